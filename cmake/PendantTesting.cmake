@@ -1,0 +1,43 @@
+# Test helpers. Every test carries labels so one kind runs alone: `ctest -L unit`.
+# Labels in use: unit, dds, can, integration, reliability, fuzz, install.
+set(PENDANT_VCAN_HARNESS ${CMAKE_SOURCE_DIR}/deploy/with-vcan CACHE INTERNAL "")
+
+# pendant_add_gtest(NAME name SOURCES a.cpp ... LINK lib... LABELS l... [TIMEOUT s] [VCAN] [ARGS ...])
+# Builds a GoogleTest binary and registers it as one ctest test. VCAN runs it through
+# deploy/with-vcan, which uses the host's vcan0 when the kernel has CAN and user-mode-linux otherwise,
+# so no SocketCAN test is ever skipped.
+function(pendant_add_gtest)
+  cmake_parse_arguments(T "VCAN" "NAME;TIMEOUT" "SOURCES;LINK;LABELS;ARGS" ${ARGN})
+  if(NOT PENDANT_BUILD_TESTS)
+    return()
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LINK} GTest::gtest GTest::gtest_main pendant::warnings)
+  set(cmd $<TARGET_FILE:${T_NAME}> ${T_ARGS})
+  if(T_VCAN)
+    set(cmd ${PENDANT_VCAN_HARNESS} -- ${cmd})
+  endif()
+  add_test(NAME ${T_NAME} COMMAND ${cmd})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+# pendant_add_test(NAME name COMMAND cmd... LABELS l... [TIMEOUT s] [VCAN])
+# Registers a command (script, process pair, ...) as a ctest test with labels.
+function(pendant_add_test)
+  cmake_parse_arguments(T "VCAN" "NAME;TIMEOUT" "COMMAND;LABELS" ${ARGN})
+  if(NOT PENDANT_BUILD_TESTS)
+    return()
+  endif()
+  set(cmd ${T_COMMAND})
+  if(T_VCAN)
+    set(cmd ${PENDANT_VCAN_HARNESS} -- ${cmd})
+  endif()
+  add_test(NAME ${T_NAME} COMMAND ${cmd})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
