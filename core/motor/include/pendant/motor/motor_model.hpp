@@ -23,14 +23,14 @@ struct MotorParams {
 };
 
 /// Normalised throttle in [0, 1] needed for `thrust_n` (clamped to [0, max]). NaN maps to 0.
-constexpr double throttle_from_thrust(double thrust_n, double max_thrust_n = kDefaultMaxThrustN) noexcept {
+inline double throttle_from_thrust(double thrust_n, double max_thrust_n = kDefaultMaxThrustN) noexcept {
   if (!(thrust_n > 0.0)) return 0.0;  // also catches NaN
   if (thrust_n >= max_thrust_n) return 1.0;
   return std::sqrt(thrust_n / max_thrust_n);
 }
 
 /// Thrust in N produced at normalised throttle `throttle` (clamped to [0, 1]).
-constexpr double thrust_from_throttle(double throttle, double max_thrust_n = kDefaultMaxThrustN) noexcept {
+inline double thrust_from_throttle(double throttle, double max_thrust_n = kDefaultMaxThrustN) noexcept {
   const double t = std::clamp(std::isnan(throttle) ? 0.0 : throttle, 0.0, 1.0);
   return max_thrust_n * t * t;
 }
@@ -41,7 +41,7 @@ inline std::int16_t command_from_thrust(double thrust_n, double max_thrust_n = k
 }
 
 /// Thrust in N commanded by a RawCommand value; negative (reverse) commands give 0.
-constexpr double thrust_from_command(int command, double max_thrust_n = kDefaultMaxThrustN) noexcept {
+inline double thrust_from_command(int command, double max_thrust_n = kDefaultMaxThrustN) noexcept {
   const int c = std::clamp(command, 0, kRawCommandMax);
   return thrust_from_throttle(static_cast<double>(c) / kRawCommandMax, max_thrust_n);
 }
