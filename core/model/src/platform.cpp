@@ -11,18 +11,24 @@ std::optional<PlatformKind> parse_platform(std::string_view name) noexcept {
 
 std::string_view to_string(PlatformKind kind) noexcept {
   switch (kind) {
-    case PlatformKind::kOmnidirectional: return "od";
-    case PlatformKind::kPlanarThrust: return "pt";
-    case PlatformKind::kMinimalActuated: return "ma";
+    case PlatformKind::kOmnidirectional:
+      return "od";
+    case PlatformKind::kPlanarThrust:
+      return "pt";
+    case PlatformKind::kMinimalActuated:
+      return "ma";
   }
   return "?";
 }
 
 int rotor_count(PlatformKind kind) noexcept {
   switch (kind) {
-    case PlatformKind::kOmnidirectional: return 8;
-    case PlatformKind::kPlanarThrust: return 6;
-    case PlatformKind::kMinimalActuated: return 4;
+    case PlatformKind::kOmnidirectional:
+      return 8;
+    case PlatformKind::kPlanarThrust:
+      return 6;
+    case PlatformKind::kMinimalActuated:
+      return 4;
   }
   return 0;
 }

@@ -27,7 +27,8 @@ ConfigNode ConfigNode::parse(std::string_view text, std::string source) {
                       std::to_string(e.mark.column + 1) + ": invalid YAML: " + e.msg);
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw ConfigError(source + ": the document must be a mapping of keys to values");
+  if (!root.IsMap())
+    throw ConfigError(source + ": the document must be a mapping of keys to values");
   return ConfigNode(root, std::move(source), "");
 }
 
@@ -77,7 +78,8 @@ void ConfigNode::check_keys(const std::vector<std::string>& allowed) const {
   }
 }
 
-std::vector<double> ConfigNode::get_vector(std::string_view key, const std::vector<double>& fallback,
+std::vector<double> ConfigNode::get_vector(std::string_view key,
+                                           const std::vector<double>& fallback,
                                            std::size_t expected_size) const {
   if (!has(key)) return fallback;
   const YAML::Node value = lookup(key);
@@ -108,11 +110,13 @@ double ConfigNode::get_checked(std::string_view key, double fallback,
 }
 
 double ConfigNode::get_positive(std::string_view key, double fallback) const {
-  return get_checked(key, fallback, [](double v) { return v > 0.0; }, "must be > 0");
+  return get_checked(
+      key, fallback, [](double v) { return v > 0.0; }, "must be > 0");
 }
 
 double ConfigNode::get_non_negative(std::string_view key, double fallback) const {
-  return get_checked(key, fallback, [](double v) { return v >= 0.0; }, "must be >= 0");
+  return get_checked(
+      key, fallback, [](double v) { return v >= 0.0; }, "must be >= 0");
 }
 
 std::string ConfigNode::get_choice(std::string_view key, const std::string& fallback,
@@ -136,7 +140,8 @@ std::string ConfigNode::value_text(std::string_view key) const {
 }
 
 void ConfigNode::fail(std::string_view key, std::string_view value, std::string_view reason) const {
-  throw ConfigError(source_ + ": " + field(key) + ": " + std::string(value) + ": " + std::string(reason));
+  throw ConfigError(source_ + ": " + field(key) + ": " + std::string(value) + ": " +
+                    std::string(reason));
 }
 
 void ConfigNode::fail_at(std::string_view key, std::string_view reason) const {

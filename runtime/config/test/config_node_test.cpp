@@ -36,9 +36,13 @@ TEST(ConfigNode, RejectsUnknownKeys) {
 TEST(ConfigNode, RejectsWrongTypesAndLengths) {
   const auto root = ConfigNode::parse("a: hello\nv: [1, 2]\nn: [1, x]\n", "c.yaml");
   EXPECT_EQ(error_of([&] { root.get<double>("a", 0.0); }), "c.yaml: a: hello: must be a number");
-  EXPECT_EQ(error_of([&] { root.get_vector("v", {}, 3); }), "c.yaml: v: [1, 2]: must have 3 entries, has 2");
-  EXPECT_EQ(error_of([&] { root.get_vector("n", {}); }), "c.yaml: n: [1, x]: must be a list of numbers");
-  EXPECT_EQ(error_of([&] { root.get_choice("a", "od", {"od", "pt", "ma"}); }),
+  EXPECT_EQ(error_of([&] { root.get_vector("v", {}, 3); }),
+            "c.yaml: v: [1, 2]: must have 3 entries, has 2");
+  EXPECT_EQ(error_of([&] { root.get_vector("n", {}); }),
+            "c.yaml: n: [1, x]: must be a list of numbers");
+  EXPECT_EQ(error_of([&] {
+              root.get_choice("a", "od", {"od", "pt", "ma"});
+            }),
             "c.yaml: a: hello: must be one of: od, pt, ma");
 }
 

@@ -3,17 +3,22 @@
 // Frames and conventions
 // - World frame W: origin at the suspension point on the carrier, z up (gravity along -z), x and y
 //   horizontal. The carrier is assumed fixed.
-// - Joint 1 (spherical, at the suspension point): R1 = Rx(q1) * Ry(q2) * Rz(q3), i.e. rotations about
+// - Joint 1 (spherical, at the suspension point): R1 = Rx(q1) * Ry(q2) * Rz(q3), i.e. rotations
+// about
 //   x, then the new y, then the new z (intrinsic x-y-z). Link 1 (length L1, massless) points along
 //   -z of the frame after joint 1.
-// - Joint 2 (at the end of link 1): R2 = Rx(q4) * Ry(q5) (no rotation about z: the cables forbid it).
-//   Link 2 (length L2, massless) points along -z of the frame after joint 2, and ends at the platform's
-//   centre of mass.
+// - Joint 2 (at the end of link 1): R2 = Rx(q4) * Ry(q5) (no rotation about z: the cables forbid
+// it).
+//   Link 2 (length L2, massless) points along -z of the frame after joint 2, and ends at the
+//   platform's centre of mass.
 // - Platform (body) frame B: origin at the centre of mass, R_WB = R1 * R2, so at q = 0 the platform
-//   hangs level below the suspension point with B parallel to W. Body z points up, towards the cables.
-// - Body wrench u = [F; M] (N, N m): force and moment on the platform, expressed in B, applied at the
+//   hangs level below the suspension point with B parallel to W. Body z points up, towards the
+//   cables.
+// - Body wrench u = [F; M] (N, N m): force and moment on the platform, expressed in B, applied at
+// the
 //   centre of mass. Joint torques tau = J(q)^T u.
-// - Body Jacobian J(q) (6x5): [v_B; w_B] = J(q) qdot, with v_B the centre of mass velocity and w_B the
+// - Body Jacobian J(q) (6x5): [v_B; w_B] = J(q) qdot, with v_B the centre of mass velocity and w_B
+// the
 //   angular velocity, both expressed in B.
 // - Dynamics M(q) qddot + C(q, qdot) qdot + g(q) = J(q)^T u, with M = J^T Lambda J,
 //   Lambda = blockdiag(m I3, I_B). C is chosen so that Mdot - 2C is skew-symmetric.
@@ -25,8 +30,11 @@
 // Jacobians of f.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include <string>
 
 namespace pendant::model {
 
@@ -45,11 +53,11 @@ using Matrix10x6d = Eigen::Matrix<double, 10, 6>;
 
 /// Physical parameters; defaults are the paper's (section V-A).
 struct PendulumParams {
-  double link1_m = 0.75;      ///< L1, suspension point to joint 2, m
-  double link2_m = 0.75;      ///< L2, joint 2 to platform centre of mass, m
-  double mass_kg = 4.06;      ///< platform mass, kg
+  double link1_m = 0.75;                          ///< L1, suspension point to joint 2, m
+  double link2_m = 0.75;                          ///< L2, joint 2 to platform centre of mass, m
+  double mass_kg = 4.06;                          ///< platform mass, kg
   Vector3d inertia_kgm2{0.0646, 0.0646, 0.0682};  ///< principal inertia about body x, y, z, kg m^2
-  double gravity_mps2 = 9.81; ///< g, m/s^2
+  double gravity_mps2 = 9.81;                     ///< g, m/s^2
 };
 
 /// Checks physical validity. Returns an empty string when valid, otherwise "field: value: reason"
@@ -60,7 +68,7 @@ std::string validate(const PendulumParams& params);
 /// Platform pose in the world frame.
 template <typename Scalar>
 struct Pose {
-  Eigen::Matrix<Scalar, 3, 1> position_m;         ///< centre of mass in W, m
+  Eigen::Matrix<Scalar, 3, 1> position_m;           ///< centre of mass in W, m
   Eigen::Matrix<Scalar, 3, 3> rotation_world_body;  ///< R_WB
 };
 
@@ -87,15 +95,23 @@ class PendulumModel {
   /// Body Jacobian J(q), 6x5: [v_B; w_B] = J qdot.
   template <typename Scalar>
   Eigen::Matrix<Scalar, 6, 5> body_jacobian(const Eigen::Matrix<Scalar, 5, 1>& q) const noexcept;
-  /// World Jacobian, 6x5: [v_W; w_W] = J_W qdot (centre of mass velocity and angular velocity in W).
+  /// World Jacobian, 6x5: [v_W; w_W] = J_W qdot (centre of mass velocity and angular velocity in
+  /// W).
   template <typename Scalar>
   Eigen::Matrix<Scalar, 6, 5> world_jacobian(const Eigen::Matrix<Scalar, 5, 1>& q) const noexcept;
+  /// d/dt J(q) along qdot.
+  template <typename Scalar>
+  Eigen::Matrix<Scalar, 6, 5> body_jacobian_dot(
+      const Eigen::Matrix<Scalar, 5, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& qd) const noexcept;
   /// Jdot(q, qdot) * qdot for the body Jacobian (the velocity-product acceleration).
   template <typename Scalar>
-  Eigen::Matrix<Scalar, 6, 1> body_jacobian_dot_times_qdot(const Eigen::Matrix<Scalar, 5, 1>& q,
-                                                           const Eigen::Matrix<Scalar, 5, 1>& qd) const noexcept;
+  Eigen::Matrix<Scalar, 6, 1> body_jacobian_dot_times_qdot(
+      const Eigen::Matrix<Scalar, 5, 1>& q, const Eigen::Matrix<Scalar, 5, 1>& qd) const noexcept;
 
   // ---- dynamics ----
+  /// Lambda = blockdiag(m I3, I_B), the platform's spatial inertia in B at the centre of mass.
+  template <typename Scalar>
+  Eigen::Matrix<Scalar, 6, 6> spatial_inertia() const noexcept;
   template <typename Scalar>
   Eigen::Matrix<Scalar, 5, 5> mass_matrix(const Eigen::Matrix<Scalar, 5, 1>& q) const noexcept;
   /// C(q, qdot) with Mdot - 2C skew-symmetric.
@@ -113,13 +129,17 @@ class PendulumModel {
   // ---- double-precision conveniences ----
   /// A = df/dx and B = df/du at (x, u), by forward-mode automatic differentiation (exact up to
   /// rounding; no finite differences). Does not allocate.
-  void f_jacobians(const Vector10d& x, const Vector6d& u, Matrix10d* A, Matrix10x6d* B) const noexcept;
+  void f_jacobians(const Vector10d& x, const Vector6d& u, Matrix10d* A,
+                   Matrix10x6d* B) const noexcept;
   /// One fixed-step classical Runge-Kutta step of xdot = f(x, u), u held constant.
   Vector10d rk4_step(const Vector10d& x, const Vector6d& u, double dt_s) const noexcept;
 
   double kinetic_energy(const Vector10d& x) const noexcept;  ///< 1/2 qdot^T M qdot, J
-  double potential_energy(const Vector5d& q) const noexcept;  ///< m g z_com, J (0 at the suspension point)
-  double energy(const Vector10d& x) const noexcept { return kinetic_energy(x) + potential_energy(x.head<5>()); }
+  double potential_energy(
+      const Vector5d& q) const noexcept;  ///< m g z_com, J (0 at the suspension point)
+  double energy(const Vector10d& x) const noexcept {
+    return kinetic_energy(x) + potential_energy(x.head<5>());
+  }
 
  private:
   PendulumParams params_;

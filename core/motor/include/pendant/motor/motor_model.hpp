@@ -14,7 +14,7 @@
 
 namespace pendant::motor {
 
-inline constexpr int kRawCommandMax = 8191;      ///< int14 full scale of esc.RawCommand
+inline constexpr int kRawCommandMax = 8191;        ///< int14 full scale of esc.RawCommand
 inline constexpr double kDefaultMaxThrustN = 9.0;  ///< per-rotor limit from the paper
 
 struct MotorParams {
@@ -23,21 +23,25 @@ struct MotorParams {
 };
 
 /// Normalised throttle in [0, 1] needed for `thrust_n` (clamped to [0, max]). NaN maps to 0.
-inline double throttle_from_thrust(double thrust_n, double max_thrust_n = kDefaultMaxThrustN) noexcept {
+inline double throttle_from_thrust(double thrust_n,
+                                   double max_thrust_n = kDefaultMaxThrustN) noexcept {
   if (!(thrust_n > 0.0)) return 0.0;  // also catches NaN
   if (thrust_n >= max_thrust_n) return 1.0;
   return std::sqrt(thrust_n / max_thrust_n);
 }
 
 /// Thrust in N produced at normalised throttle `throttle` (clamped to [0, 1]).
-inline double thrust_from_throttle(double throttle, double max_thrust_n = kDefaultMaxThrustN) noexcept {
+inline double thrust_from_throttle(double throttle,
+                                   double max_thrust_n = kDefaultMaxThrustN) noexcept {
   const double t = std::clamp(std::isnan(throttle) ? 0.0 : throttle, 0.0, 1.0);
   return max_thrust_n * t * t;
 }
 
 /// RawCommand value (0..8191) for a thrust in N, rounded to the nearest step.
-inline std::int16_t command_from_thrust(double thrust_n, double max_thrust_n = kDefaultMaxThrustN) noexcept {
-  return static_cast<std::int16_t>(std::lround(throttle_from_thrust(thrust_n, max_thrust_n) * kRawCommandMax));
+inline std::int16_t command_from_thrust(double thrust_n,
+                                        double max_thrust_n = kDefaultMaxThrustN) noexcept {
+  return static_cast<std::int16_t>(
+      std::lround(throttle_from_thrust(thrust_n, max_thrust_n) * kRawCommandMax));
 }
 
 /// Thrust in N commanded by a RawCommand value; negative (reverse) commands give 0.

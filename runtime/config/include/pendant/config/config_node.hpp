@@ -73,7 +73,8 @@ class ConfigNode {
                          std::initializer_list<std::string_view> choices) const;
 
   /// Throws ConfigError "<source>: <field>: <value>: <reason>".
-  [[noreturn]] void fail(std::string_view key, std::string_view value, std::string_view reason) const;
+  [[noreturn]] void fail(std::string_view key, std::string_view value,
+                         std::string_view reason) const;
   /// Throws ConfigError for the value currently stored at `key`.
   [[noreturn]] void fail_at(std::string_view key, std::string_view reason) const;
 
