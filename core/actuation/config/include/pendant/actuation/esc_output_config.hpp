@@ -1,0 +1,17 @@
+// YAML loader for EscOutputParams.
+//
+//   esc_output:
+//     command_timeout_ms: 20   # newest wrench command older than this -> zero thrust
+//     max_source_age_ms: 20    # command derived from a sensor sample older than this -> zero
+//     thrust latch_faults: false      # true: a timeout/stale fault also needs an explicit re-arm
+#pragma once
+
+#include "pendant/actuation/esc_output_logic.hpp"
+#include "pendant/config/config_node.hpp"
+
+namespace pendant::actuation {
+
+/// @throws config::ConfigError naming file, field and value.
+EscOutputParams load_esc_output_params(const config::ConfigNode& node);
+
+}  // namespace pendant::actuation

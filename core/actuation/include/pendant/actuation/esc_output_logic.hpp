@@ -1,0 +1,116 @@
+// What esc_output decides, without any I/O: arming, the command watchdog, allocation of the body
+// wrench to rotor thrusts, and the DroneCAN RawCommand values to send.
+//
+// Arming states
+//   kDisarmed  - every output is zero. Only arm() leaves it.
+//   kArmed     - outputs follow the commands, but drop to zero whenever the command stream is
+//   unfit:
+//                no command yet, the newest command older than command_timeout (its receipt time),
+//                its source sensor sample older than max_source_age (a stale estimate upstream), or
+//                a non-finite command. The zero is immediate (this step) and lasts while the cause
+//                does. With latch_faults, a watchdog or non-finite fault moves to kFailsafe
+//                instead.
+//   kFailsafe  - zero until an explicit arm() (re-arming takes a command, as on a real vehicle).
+//   A non-finite command always latches kFailsafe: it means a broken controller, not a late one.
+// The suspended platform is passively stable, so zero thrust is the safe output everywhere.
+//
+// Times are CLOCK_MONOTONIC ns passed in. Every method is noexcept and allocation-free; the output
+// is never non-finite and every thrust is within [0, max_thrust].
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include "pendant/allocation/allocator.hpp"
+#include "pendant/model/pendulum.hpp"
+
+namespace pendant::actuation {
+
+struct EscOutputParams {
+  std::uint64_t command_timeout_ns = 20'000'000;  ///< newest command older than this -> zero
+  std::uint64_t max_source_age_ns = 20'000'000;   ///< command's sensor sample older -> zero
+  bool latch_faults = false;                      ///< timeouts/staleness latch kFailsafe too
+};
+
+/// Returns "" when valid, else "field: value: reason".
+std::string validate(const EscOutputParams& p);
+
+enum class ArmState : std::uint8_t { kDisarmed = 0, kArmed = 1, kFailsafe = 2 };
+std::string_view to_string(ArmState s) noexcept;
+
+/// Why the output is zero (kNone: it follows the command).
+enum class ZeroReason : std::uint8_t {
+  kNone = 0,
+  kDisarmed,
+  kNoCommandYet,
+  kCommandTimeout,
+  kStaleSource,
+  kNonFiniteCommand,
+  kFailsafe,
+};
+std::string_view to_string(ZeroReason r) noexcept;
+
+/// One body-wrench command as esc_output received it.
+struct WrenchCommand {
+  model::Vector6d wrench_b = model::Vector6d::Zero();  ///< [F; M] in B at the CoM, N / N m
+  std::uint64_t received_ns = 0;                       ///< when esc_output received it
+  std::uint64_t source_sample_ns = 0;  ///< timestamp_sample of the sensor sample it derives from
+  std::uint32_t source_seq = 0;        ///< sequence number of that sensor sample
+};
+
+struct EscOutput {
+  allocation::ThrustVector thrust_n;                               ///< per rotor, N, in [0, max]
+  std::array<std::int16_t, allocation::kMaxRotors> raw_command{};  ///< DroneCAN RawCommand values
+  int rotor_count = 0;
+  ZeroReason zero_reason = ZeroReason::kNone;
+  bool reachable = true;  ///< allocation reproduced the wrench
+  model::Vector6d achieved_wrench_b = model::Vector6d::Zero();  ///< body wrench the thrusts produce
+  std::uint32_t source_seq = 0;  ///< of the command the output follows (0 if zero)
+  std::uint64_t source_sample_ns = 0;
+};
+
+struct EscOutputCounters {
+  std::uint64_t commands = 0;
+  std::uint64_t non_finite_commands = 0;
+  std::uint64_t command_timeouts = 0;  ///< transitions into the timed-out condition
+  std::uint64_t stale_sources = 0;     ///< commands whose source sample was too old
+  std::uint64_t unreachable = 0;       ///< allocations that could not reproduce the wrench
+  std::uint64_t failsafe_entries = 0;
+};
+
+class EscOutputLogic {
+ public:
+  /// @throws std::invalid_argument if validate(params) fails.
+  EscOutputLogic(const allocation::PlatformGeometry& geometry, const EscOutputParams& params);
+
+  void arm() noexcept;
+  void disarm() noexcept;
+  ArmState arm_state() const noexcept { return state_; }
+
+  /// A new command arrived at now_ns: allocate and return what to send now.
+  EscOutput on_command(const WrenchCommand& cmd, std::uint64_t now_ns) noexcept;
+  /// Periodic check (call at least every few ms): what to send now (the watchdog may zero it).
+  EscOutput on_tick(std::uint64_t now_ns) noexcept;
+
+  const EscOutputCounters& counters() const noexcept { return counters_; }
+  const allocation::PlatformGeometry& geometry() const noexcept { return geometry_; }
+
+ private:
+  EscOutput evaluate(std::uint64_t now_ns) noexcept;
+  EscOutput zero_output(ZeroReason reason) const noexcept;
+  void enter_failsafe() noexcept;
+
+  allocation::PlatformGeometry geometry_;
+  allocation::Allocator allocator_;
+  model::UnderactuationMatrix b_;  ///< u = B u_p: the actuated part is B^T u
+  EscOutputParams params_;
+  ArmState state_ = ArmState::kDisarmed;
+  bool have_command_ = false;
+  bool timed_out_ = false;
+  WrenchCommand last_{};
+  EscOutput last_output_{};  ///< allocation of last_, reused by ticks while it is fresh
+  EscOutputCounters counters_{};
+};
+
+}  // namespace pendant::actuation

@@ -1,0 +1,143 @@
+#include "pendant/actuation/esc_output_logic.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "pendant/motor/motor_model.hpp"
+
+namespace pendant::actuation {
+
+std::string validate(const EscOutputParams& p) {
+  if (p.command_timeout_ns == 0) return "command_timeout_ms: 0: must be > 0";
+  if (p.max_source_age_ns == 0) return "max_source_age_ms: 0: must be > 0";
+  return {};
+}
+
+std::string_view to_string(ArmState s) noexcept {
+  switch (s) {
+    case ArmState::kDisarmed:
+      return "disarmed";
+    case ArmState::kArmed:
+      return "armed";
+    case ArmState::kFailsafe:
+      return "failsafe";
+  }
+  return "?";
+}
+
+std::string_view to_string(ZeroReason r) noexcept {
+  switch (r) {
+    case ZeroReason::kNone:
+      return "none";
+    case ZeroReason::kDisarmed:
+      return "disarmed";
+    case ZeroReason::kNoCommandYet:
+      return "no_command_yet";
+    case ZeroReason::kCommandTimeout:
+      return "command_timeout";
+    case ZeroReason::kStaleSource:
+      return "stale_source";
+    case ZeroReason::kNonFiniteCommand:
+      return "non_finite_command";
+    case ZeroReason::kFailsafe:
+      return "failsafe";
+  }
+  return "?";
+}
+
+EscOutputLogic::EscOutputLogic(const allocation::PlatformGeometry& geometry,
+                               const EscOutputParams& params)
+    : geometry_(geometry),
+      allocator_(geometry),
+      b_(model::underactuation_matrix(geometry.kind)),
+      params_(params) {
+  if (const std::string e = validate(params); !e.empty()) {
+    throw std::invalid_argument("invalid esc_output parameters: " + e);
+  }
+  last_output_ = zero_output(ZeroReason::kNoCommandYet);
+}
+
+void EscOutputLogic::arm() noexcept {
+  state_ = ArmState::kArmed;
+  // Commands from before arming do not count: wait for a fresh one.
+  have_command_ = false;
+  timed_out_ = false;
+}
+
+void EscOutputLogic::disarm() noexcept {
+  state_ = ArmState::kDisarmed;
+}
+
+void EscOutputLogic::enter_failsafe() noexcept {
+  if (state_ != ArmState::kFailsafe) ++counters_.failsafe_entries;
+  state_ = ArmState::kFailsafe;
+}
+
+EscOutput EscOutputLogic::zero_output(ZeroReason reason) const noexcept {
+  EscOutput out;
+  out.rotor_count = static_cast<int>(geometry_.actuated.cols());
+  out.thrust_n = allocation::ThrustVector::Zero(out.rotor_count);
+  out.raw_command.fill(0);
+  out.zero_reason = reason;
+  return out;
+}
+
+EscOutput EscOutputLogic::on_command(const WrenchCommand& cmd, std::uint64_t now_ns) noexcept {
+  ++counters_.commands;
+  if (!cmd.wrench_b.allFinite()) {
+    ++counters_.non_finite_commands;
+    if (state_ == ArmState::kArmed) enter_failsafe();
+    return zero_output(state_ == ArmState::kDisarmed ? ZeroReason::kDisarmed
+                                                     : ZeroReason::kNonFiniteCommand);
+  }
+  if (now_ns > cmd.source_sample_ns && now_ns - cmd.source_sample_ns > params_.max_source_age_ns) {
+    ++counters_.stale_sources;
+  }
+  last_ = cmd;
+  have_command_ = true;
+  timed_out_ = false;
+  // Allocate now; ticks reuse the result while the command stays fresh.
+  const allocation::WrenchVector w = b_.transpose() * cmd.wrench_b;
+  const allocation::AllocationResult r = allocator_.allocate(w);
+  EscOutput out = zero_output(ZeroReason::kNone);
+  out.thrust_n = r.thrust_n;
+  for (int i = 0; i < out.rotor_count; ++i) {
+    out.raw_command[static_cast<std::size_t>(i)] =
+        motor::command_from_thrust(r.thrust_n(i), geometry_.max_thrust_n);
+  }
+  out.reachable = r.reachable;
+  if (!r.reachable) ++counters_.unreachable;
+  out.achieved_wrench_b = geometry_.body * r.thrust_n;
+  out.source_seq = cmd.source_seq;
+  out.source_sample_ns = cmd.source_sample_ns;
+  last_output_ = out;
+  return evaluate(now_ns);
+}
+
+EscOutput EscOutputLogic::on_tick(std::uint64_t now_ns) noexcept {
+  return evaluate(now_ns);
+}
+
+EscOutput EscOutputLogic::evaluate(std::uint64_t now_ns) noexcept {
+  if (state_ == ArmState::kDisarmed) return zero_output(ZeroReason::kDisarmed);
+  if (state_ == ArmState::kFailsafe) return zero_output(ZeroReason::kFailsafe);
+  if (!have_command_) return zero_output(ZeroReason::kNoCommandYet);
+  const bool late =
+      now_ns > last_.received_ns && now_ns - last_.received_ns > params_.command_timeout_ns;
+  const bool stale = now_ns > last_.source_sample_ns &&
+                     now_ns - last_.source_sample_ns > params_.max_source_age_ns;
+  if (late || stale) {
+    if (!timed_out_) {
+      timed_out_ = true;
+      if (late) ++counters_.command_timeouts;
+    }
+    if (params_.latch_faults) {
+      enter_failsafe();
+      return zero_output(ZeroReason::kFailsafe);
+    }
+    return zero_output(late ? ZeroReason::kCommandTimeout : ZeroReason::kStaleSource);
+  }
+  return last_output_;
+}
+
+}  // namespace pendant::actuation
