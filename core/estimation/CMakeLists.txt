@@ -1,0 +1,19 @@
+# pendant::estimation: the continuous-discrete EKF with intermittent multi-rate measurements (pure).
+add_library(pendant_estimation src/ekf.cpp)
+add_library(pendant::estimation ALIAS pendant_estimation)
+target_include_directories(pendant_estimation PUBLIC include)
+target_link_libraries(pendant_estimation PUBLIC pendant::model PRIVATE pendant::sensors
+                      pendant::warnings)
+
+# YAML loader for EkfParams (separate so the filter itself stays free of file I/O).
+add_library(pendant_estimation_config config/ekf_config.cpp)
+add_library(pendant::estimation_config ALIAS pendant_estimation_config)
+target_include_directories(pendant_estimation_config PUBLIC config/include)
+target_link_libraries(pendant_estimation_config PUBLIC pendant::estimation pendant::config
+                      PRIVATE pendant::warnings)
+
+pendant_add_gtest(NAME ekf_test SOURCES test/ekf_test.cpp
+                  LINK pendant::estimation pendant::sensors pendant::allocation_guard
+                  LABELS unit TIMEOUT 120)
+pendant_add_gtest(NAME ekf_config_test SOURCES test/ekf_config_test.cpp
+                  LINK pendant::estimation_config LABELS unit TIMEOUT 30)

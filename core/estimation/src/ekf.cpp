@@ -1,0 +1,354 @@
+#include "pendant/estimation/ekf.hpp"
+
+#include <unsupported/Eigen/AutoDiff>
+
+#include <Eigen/Cholesky>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "pendant/sensors/measurement_models.hpp"
+
+namespace pendant::estimation {
+namespace {
+
+// Forward-mode derivatives with fixed-size derivative vectors: no heap allocation.
+using Ad5 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 5, 1>>;
+using Ad10 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 10, 1>>;
+
+// A measurement stamped this much before the filter time still counts as "now" (clock rounding).
+constexpr double kTimeToleranceS = 1e-6;
+
+enum SensorIndex : int { kOrientation = 0, kVelocity = 1, kAngularRate = 2 };
+
+std::string problem(const char* field, double value, const char* reason) {
+  return std::string(field) + ": " + std::to_string(value) + ": " + reason;
+}
+
+/// Wraps an angle to (-pi, pi]; f is 2 pi-periodic in every joint angle, so this changes nothing
+/// physical and keeps the state bounded when a joint (e.g. q3) keeps turning.
+double wrap_angle(double a) noexcept {
+  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;
+  a = std::remainder(a, 2.0 * std::numbers::pi);
+  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
+}
+
+void symmetrize(Matrix10d* p) noexcept {
+  *p = 0.5 * (*p + p->transpose()).eval();
+}
+
+}  // namespace
+
+const char* to_string(EkfStatus status) noexcept {
+  switch (status) {
+    case EkfStatus::kOk:
+      return "ok";
+    case EkfStatus::kNotInitialized:
+      return "not initialised";
+    case EkfStatus::kNonFinite:
+      return "non-finite or invalid input";
+    case EkfStatus::kGated:
+      return "gated (NIS)";
+    case EkfStatus::kOutOfOrder:
+      return "out of order";
+    case EkfStatus::kTimeJump:
+      return "time jump";
+    case EkfStatus::kDisabled:
+      return "disabled";
+    case EkfStatus::kNumericalFault:
+      return "numerical fault";
+  }
+  return "?";
+}
+
+std::string validate(const EkfParams& p) {
+  struct Field {
+    const char* name;
+    double value;
+  };
+  for (const Field& f :
+       {Field{"orientation_noise_rad", p.orientation_noise_rad},
+        Field{"velocity_noise_mps", p.velocity_noise_mps},
+        Field{"angular_rate_noise_radps", p.angular_rate_noise_radps},
+        Field{"initial_std_q123_rad", p.initial_std_q123_rad},
+        Field{"initial_std_q45_rad", p.initial_std_q45_rad},
+        Field{"initial_std_qdot_radps", p.initial_std_qdot_radps}, Field{"nis_gate", p.nis_gate},
+        Field{"max_step_s", p.max_step_s}, Field{"max_prediction_s", p.max_prediction_s}}) {
+    if (!std::isfinite(f.value) || f.value <= 0.0) return problem(f.name, f.value, "must be > 0");
+  }
+  for (const Field& f : {Field{"process_noise_q", p.process_noise_q},
+                         Field{"process_noise_qdot", p.process_noise_qdot}}) {
+    if (!std::isfinite(f.value) || f.value < 0.0) return problem(f.name, f.value, "must be >= 0");
+  }
+  if (p.process_noise_q + p.process_noise_qdot <= 0.0) {
+    return problem("process_noise_qdot", p.process_noise_qdot,
+                   "process noise must not be zero everywhere (the covariance would collapse)");
+  }
+  if (p.max_consecutive_gated < 1) {
+    return "max_consecutive_gated: " + std::to_string(p.max_consecutive_gated) + ": must be >= 1";
+  }
+  if (p.max_step_s > p.max_prediction_s) {
+    return problem("max_step_s", p.max_step_s, "must not exceed max_prediction_s");
+  }
+  return {};
+}
+
+Ekf::Ekf(const model::PendulumModel& model, const EkfParams& params)
+    : model_(model), params_(params) {
+  if (const std::string error = validate(params); !error.empty()) {
+    throw std::invalid_argument("EKF parameters: " + error);
+  }
+  q_continuous_.setZero();
+  q_continuous_.diagonal().head<5>().setConstant(params.process_noise_q);
+  q_continuous_.diagonal().tail<5>().setConstant(params.process_noise_qdot);
+}
+
+EkfStatus Ekf::initialize(double t_s, const Vector10d& x0, const Matrix10d& p0) noexcept {
+  if (!std::isfinite(t_s) || !x0.allFinite() || !p0.allFinite()) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  const Matrix10d sym = 0.5 * (p0 + p0.transpose());
+  if (Eigen::LLT<Matrix10d>(sym).info() != Eigen::Success) {
+    ++counters_.numerical_faults;
+    return EkfStatus::kNumericalFault;
+  }
+  time_s_ = t_s;
+  x_ = x0;
+  for (int i = 0; i < 5; ++i) x_(i) = wrap_angle(x_(i));
+  p_ = sym;
+  u_held_.setZero();
+  for (Innovation& in : innov_) in = Innovation{};
+  for (int& c : consecutive_gated_) c = 0;
+  initialized_ = true;
+  return EkfStatus::kOk;
+}
+
+EkfStatus Ekf::initialize_from_orientation(double t_s,
+                                           const Eigen::Quaterniond& q_world_body) noexcept {
+  const double norm = q_world_body.norm();
+  if (!std::isfinite(t_s) || !q_world_body.coeffs().allFinite() || !(std::abs(norm - 1.0) < 0.1)) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  // With q4 = q5 = 0, R_WB = Rx(q1) Ry(q2) Rz(q3):
+  //   R(0,2) = sin q2, R(1,2) = -sin q1 cos q2, R(2,2) = cos q1 cos q2,
+  //   R(0,1) = -cos q2 sin q3, R(0,0) = cos q2 cos q3.
+  const Eigen::Matrix3d r = q_world_body.normalized().toRotationMatrix();
+  Vector10d x0 = Vector10d::Zero();
+  x0(0) = std::atan2(-r(1, 2), r(2, 2));
+  x0(1) = std::asin(std::clamp(r(0, 2), -1.0, 1.0));
+  x0(2) = std::atan2(-r(0, 1), r(0, 0));
+  Matrix10d p0 = Matrix10d::Zero();
+  const double s123 = params_.initial_std_q123_rad, s45 = params_.initial_std_q45_rad,
+               sqd = params_.initial_std_qdot_radps;
+  p0.diagonal() << s123 * s123, s123 * s123, s123 * s123, s45 * s45, s45 * s45, sqd * sqd,
+      sqd * sqd, sqd * sqd, sqd * sqd, sqd * sqd;
+  return initialize(t_s, x0, p0);
+}
+
+void Ekf::reset() noexcept {
+  initialized_ = false;
+  time_s_ = 0.0;
+  x_.setZero();
+  p_.setIdentity();
+  u_held_.setZero();
+  for (Innovation& in : innov_) in = Innovation{};
+  for (int& c : consecutive_gated_) c = 0;
+}
+
+EkfStatus Ekf::check_time(double t_s) noexcept {
+  if (!initialized_) {
+    ++counters_.not_initialized;
+    return EkfStatus::kNotInitialized;
+  }
+  if (!std::isfinite(t_s)) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  if (t_s < time_s_ - kTimeToleranceS) {
+    ++counters_.out_of_order;
+    return EkfStatus::kOutOfOrder;
+  }
+  if (t_s - time_s_ > params_.max_prediction_s) {
+    ++counters_.time_jumps;
+    return EkfStatus::kTimeJump;
+  }
+  return EkfStatus::kOk;
+}
+
+EkfStatus Ekf::advance_to(double t_s) noexcept {
+  if (const EkfStatus s = check_time(t_s); s != EkfStatus::kOk) return s;
+  const double span = t_s - time_s_;
+  if (span <= 0.0) return EkfStatus::kOk;  // already there (within the tolerance)
+
+  const int steps = static_cast<int>(std::ceil(span / params_.max_step_s - 1e-9));
+  const double h = span / static_cast<double>(steps);
+  Vector10d x = x_;
+  Matrix10d p = p_;
+  Matrix10d a;
+  model::Matrix10x6d b;
+  for (int i = 0; i < steps; ++i) {
+    model_.f_jacobians(x, u_held_, &a, &b);
+    // Pdot = A P + P A^T + Q with A frozen over the sub-step, classical RK4.
+    const auto lyap = [&](const Matrix10d& pp) -> Matrix10d {
+      const Matrix10d ap = a * pp;
+      return ap + ap.transpose() + q_continuous_;
+    };
+    const Matrix10d k1 = lyap(p);
+    const Matrix10d k2 = lyap(p + 0.5 * h * k1);
+    const Matrix10d k3 = lyap(p + 0.5 * h * k2);
+    const Matrix10d k4 = lyap(p + h * k3);
+    p += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    x = model_.rk4_step(x, u_held_, h);
+  }
+  symmetrize(&p);
+  if (!x.allFinite() || !p.allFinite()) {
+    ++counters_.numerical_faults;
+    return EkfStatus::kNumericalFault;
+  }
+  for (int i = 0; i < 5; ++i) x(i) = wrap_angle(x(i));
+  x_ = x;
+  p_ = p;
+  time_s_ = t_s;
+  ++counters_.predictions;
+  return EkfStatus::kOk;
+}
+
+EkfStatus Ekf::predict_to(double t_s, const Vector6d& u_body_wrench) noexcept {
+  if (!u_body_wrench.allFinite()) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  const Vector6d previous = u_held_;
+  u_held_ = u_body_wrench;
+  const EkfStatus s = advance_to(t_s);
+  if (s != EkfStatus::kOk) u_held_ = previous;
+  return s;
+}
+
+EkfStatus Ekf::hold_input(const Vector6d& u_body_wrench) noexcept {
+  if (!u_body_wrench.allFinite()) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  u_held_ = u_body_wrench;
+  return EkfStatus::kOk;
+}
+
+EkfStatus Ekf::correct(int sensor, const Vector3d& residual, const Matrix3x10d& h, double sigma,
+                       std::uint64_t* accepted, std::uint64_t* gated) noexcept {
+  const Eigen::Matrix3d r_noise = Eigen::Matrix3d::Identity() * (sigma * sigma);
+  const Eigen::Matrix<double, 10, 3> pht = p_ * h.transpose();
+  const Eigen::Matrix3d s = h * pht + r_noise;
+  const Eigen::LLT<Eigen::Matrix3d> llt(s);
+  if (llt.info() != Eigen::Success || !residual.allFinite()) {
+    ++counters_.numerical_faults;
+    return EkfStatus::kNumericalFault;
+  }
+  Innovation& innov = innov_[sensor];
+  innov.residual = residual;
+  innov.nis = residual.dot(llt.solve(residual));
+  innov.valid = true;
+  if (!(innov.nis <= params_.nis_gate)) {
+    if (consecutive_gated_[sensor] < params_.max_consecutive_gated) {
+      ++consecutive_gated_[sensor];
+      ++*gated;
+      return EkfStatus::kGated;
+    }
+    ++counters_.gate_reopened;  // persistent disagreement: trust the sensor again
+  }
+  consecutive_gated_[sensor] = 0;
+
+  // K = P H^T S^-1 (S symmetric).
+  const Eigen::Matrix<double, 10, 3> k = llt.solve(pht.transpose()).transpose();
+  // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T stays symmetric positive definite.
+  const Matrix10d ikh = Matrix10d::Identity() - k * h;
+  Matrix10d p = ikh * p_ * ikh.transpose() + k * r_noise * k.transpose();
+  symmetrize(&p);
+  Vector10d x = x_ + k * residual;
+  if (!x.allFinite() || !p.allFinite()) {
+    ++counters_.numerical_faults;
+    return EkfStatus::kNumericalFault;
+  }
+  for (int i = 0; i < 5; ++i) x(i) = wrap_angle(x(i));
+  x_ = x;
+  p_ = p;
+  ++*accepted;
+  return EkfStatus::kOk;
+}
+
+EkfStatus Ekf::update_orientation(double t_s, const Eigen::Quaterniond& q_world_body) noexcept {
+  const double norm = q_world_body.norm();
+  if (!std::isfinite(t_s) || !q_world_body.coeffs().allFinite() || !(std::abs(norm - 1.0) < 0.1)) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
+
+  // h(q) = R_WB(q); residual and Jacobian both in the body frame at R_pred:
+  //   r = Log(R_pred^T R_meas),   H = d/dq vee(skew(R_pred^T R(q))) |_{q_pred}
+  // (vee(skew(.)) equals Log to first order at the identity, and is smooth there, unlike Log).
+  Eigen::Matrix<Ad5, 5, 1> q;
+  for (int i = 0; i < 5; ++i) q(i) = Ad5(x_(i), 5, i);
+  const Eigen::Matrix<Ad5, 3, 3> rot = sensors::attitude<Ad5>(model_, q);
+  Eigen::Matrix3d r_pred;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r_pred(i, j) = rot(i, j).value();
+  }
+  const Eigen::Matrix<Ad5, 3, 3> rel = r_pred.transpose().cast<Ad5>() * rot;
+  const Ad5 e0 = 0.5 * (rel(2, 1) - rel(1, 2));
+  const Ad5 e1 = 0.5 * (rel(0, 2) - rel(2, 0));
+  const Ad5 e2 = 0.5 * (rel(1, 0) - rel(0, 1));
+  Matrix3x10d h = Matrix3x10d::Zero();
+  h.block<1, 5>(0, 0) = e0.derivatives().transpose();
+  h.block<1, 5>(1, 0) = e1.derivatives().transpose();
+  h.block<1, 5>(2, 0) = e2.derivatives().transpose();
+
+  const Eigen::Quaterniond q_pred(r_pred);
+  const Vector3d residual = sensors::rotation_log(q_pred.conjugate() * q_world_body.normalized());
+  return correct(kOrientation, residual, h, params_.orientation_noise_rad,
+                 &counters_.orientation_updates, &counters_.gated_orientation);
+}
+
+EkfStatus Ekf::update_velocity(double t_s, const Vector3d& v_world_mps) noexcept {
+  if (!std::isfinite(t_s) || !v_world_mps.allFinite()) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
+  Eigen::Matrix<Ad10, 10, 1> x;
+  for (int i = 0; i < 10; ++i) x(i) = Ad10(x_(i), 10, i);
+  const Eigen::Matrix<Ad10, 3, 1> v = sensors::velocity_world<Ad10>(model_, x);
+  Matrix3x10d h;
+  Vector3d predicted;
+  for (int i = 0; i < 3; ++i) {
+    predicted(i) = v(i).value();
+    h.row(i) = v(i).derivatives().transpose();
+  }
+  return correct(kVelocity, v_world_mps - predicted, h, params_.velocity_noise_mps,
+                 &counters_.velocity_updates, &counters_.gated_velocity);
+}
+
+EkfStatus Ekf::update_angular_rate(double t_s, const Vector3d& w_body_radps) noexcept {
+  if (!params_.use_angular_rate) return EkfStatus::kDisabled;
+  if (!std::isfinite(t_s) || !w_body_radps.allFinite()) {
+    ++counters_.rejected_non_finite;
+    return EkfStatus::kNonFinite;
+  }
+  if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
+  Eigen::Matrix<Ad10, 10, 1> x;
+  for (int i = 0; i < 10; ++i) x(i) = Ad10(x_(i), 10, i);
+  const Eigen::Matrix<Ad10, 3, 1> w = sensors::angular_rate_body<Ad10>(model_, x);
+  Matrix3x10d h;
+  Vector3d predicted;
+  for (int i = 0; i < 3; ++i) {
+    predicted(i) = w(i).value();
+    h.row(i) = w(i).derivatives().transpose();
+  }
+  return correct(kAngularRate, w_body_radps - predicted, h, params_.angular_rate_noise_radps,
+                 &counters_.angular_rate_updates, &counters_.gated_angular_rate);
+}
+
+}  // namespace pendant::estimation
