@@ -87,5 +87,5 @@ add_library(pendant::msg ALIAS pendant_msg)
 target_include_directories(pendant_msg PUBLIC ${nt_dir}/include ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pendant_msg PUBLIC CycloneDDS::ddsc fastrtps fastcdr)
 
-pendant_add_gtest(NAME msg_generated_test SOURCES test/msg_generated_test.cpp LINK pendant::msg
+pendant_add_gtest(NAME msg_generated_test SOURCES test/msg_generated_test.cpp LINK pendant::msg pendant::allocation_guard
                   LABELS unit)

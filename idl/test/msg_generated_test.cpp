@@ -12,6 +12,7 @@
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include "pendant/msg/all.hpp"
+#include "pendant/testing/allocation_guard.hpp"
 
 namespace {
 
@@ -43,9 +44,15 @@ void round_trip_both_vendors() {
       static_cast<eprosima::fastdds::dds::TopicDataType*>(ops.new_fastdds_type()));
   EXPECT_EQ(type->getName(), std::string(Traits<T>::kTypeName));
   void* fd = type->createData();
-  ops.to_fastdds(&in, fd);
   T out_fd{};
-  ops.from_fastdds(fd, &out_fd);
+  {
+    pendant::testing::AllocationGuard guard;  // the hot-path conversions never allocate
+    ops.to_fastdds(&in, fd);
+    ops.from_fastdds(fd, &out_fd);
+    ops.to_cyclone(&in, cy.data());
+    ops.from_cyclone(cy.data(), &out_cy);
+    EXPECT_EQ(guard.allocations(), 0U) << Traits<T>::kTypeName;
+  }
   type->deleteData(fd);
   d.clear();
   pendant::msg::diff(in, out_fd, "", d);

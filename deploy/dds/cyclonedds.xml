@@ -1,0 +1,13 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Cyclone DDS domain configuration used by Pendant when CYCLONEDDS_URI is not set (an explicit
+     CYCLONEDDS_URI wins, e.g. to pick the network interface inside user-mode-linux:
+     <General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces></General>). -->
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain Id="any">
+    <Internal>
+      <!-- Without a key hash Fast DDS readers ignore a Cyclone writer's graceful dispose/unregister
+           for the whole lease (10 s); with it, about 180 ms (facts/dds.md). -->
+      <GenerateKeyhash>true</GenerateKeyhash>
+    </Internal>
+  </Domain>
+</CycloneDDS>

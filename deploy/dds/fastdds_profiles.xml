@@ -1,0 +1,149 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Pendant QoS profiles for Fast DDS. Fast DDS's native XML profile format, loaded with
+     DomainParticipantFactory::load_XML_profiles_file.
+     Keep the profiles equal to the other vendor's file (tests/dds checks it): Pendant code names
+     profiles, never QoS values. Durations: sec + nanosec. -->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <!-- Flight-controller samples (500 Hz attitude, 100 Hz velocity): newest wins, a late sample is useless.
+       Deadline 20 ms: two missed 100 Hz samples make a sensor stale. -->
+  <data_writer profile_name="sensor">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>20000000</nanosec></period></deadline>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="sensor">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>20000000</nanosec></period></deadline>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_reader>
+
+  <!-- Derived 500 Hz chain (measurement, estimate, thrusts): reliable, short history, same staleness bound. -->
+  <data_writer profile_name="stream">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>20000000</nanosec></period></deadline>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="stream">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>20000000</nanosec></period></deadline>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_reader>
+
+  <!-- Wrench commands: exclusive ownership between competing controllers. MANUAL_BY_TOPIC liveliness with a
+       50 ms lease asserted by writing is the only setting that fails over fast on both vendors
+       (facts/dds.md: 50-53 ms); writers must write faster than every 50 ms. -->
+  <data_writer profile_name="command">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+      <liveliness><kind>MANUAL_BY_TOPIC</kind><lease_duration><sec>0</sec><nanosec>50000000</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>10000000</nanosec></announcement_period></liveliness>
+      <ownership><kind>EXCLUSIVE</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="command">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+      <liveliness><kind>MANUAL_BY_TOPIC</kind><lease_duration><sec>0</sec><nanosec>50000000</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>10000000</nanosec></announcement_period></liveliness>
+      <ownership><kind>EXCLUSIVE</kind></ownership>
+    </qos>
+  </data_reader>
+
+  <!-- Latched state (active controller): late joiners get the current value. -->
+  <data_writer profile_name="state">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="state">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_reader>
+
+  <!-- Operator commands (switch, arm, disturbance): every request delivered, in order. -->
+  <data_writer profile_name="event">
+    <topic>
+      <historyQos><kind>KEEP_ALL</kind></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="event">
+    <topic>
+      <historyQos><kind>KEEP_ALL</kind></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_reader>
+
+  <!-- Health and latency traces: a late-joining monitor or recorder gets the recent history. -->
+  <data_writer profile_name="diagnostics">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="diagnostics">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_reader>
+</profiles>

@@ -1,0 +1,237 @@
+// pendant::dds: the one DDS API every Pendant service and plant_sim uses. Vendor-neutral: Cyclone
+// DDS 0.10 and Fast DDS 2.9 are both built into every binary and chosen at run time.
+//
+//   pendant::dds::ParticipantOptions opts;            // vendor/domain from
+//   PENDANT_DDS/PENDANT_DOMAIN pendant::dds::add_cli_options(app, opts);         // --dds, --domain
+//   on every executable pendant::dds::Participant p(opts); auto w =
+//   p.create_writer<pendant::msg::Attitude>("sensor");   // QoS profile by name auto r =
+//   p.create_reader<pendant::msg::WrenchCommand>("command"); pendant::dds::WaitSet ws(p);
+//   ws.attach(r); while (ws.wait(std::chrono::milliseconds(100)) != WaitResult::kStopped) {
+//     pendant::msg::WrenchCommand cmd;
+//     while (r.take(cmd)) { ... }
+//   }
+//
+// Messages are the generated fixed-size types of idl/ (pendant::msg::*, see pendant/msg/all.hpp).
+// QoS comes only from the profile files in deploy/dds/ (fastdds_profiles.xml, Fast DDS's native
+// format; cyclonedds_profiles.xml, the same shape read by this library), found in $PENDANT_QOS_DIR,
+// else <exe>/../share/pendant/dds, else the source tree's deploy/dds.
+//
+// Threading and real time: write(), take(), status() and WaitSet::wait() are noexcept and do not
+// allocate in Pendant code (samples are converted into preallocated vendor samples). Creating
+// participants, writers, readers and wait sets throws std::runtime_error / std::invalid_argument
+// with a message that says what to do; that happens only while configuring.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "pendant/msg/type_ops.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace pendant::dds {
+
+enum class Vendor { kCycloneDds, kFastDds };
+
+/// "cyclonedds" or "fastdds"; anything else throws std::invalid_argument listing the choices.
+Vendor parse_vendor(std::string_view name);
+std::string_view to_string(Vendor vendor) noexcept;
+/// $PENDANT_DDS, default cyclonedds. Throws like parse_vendor.
+Vendor vendor_from_env();
+/// $PENDANT_DOMAIN, default 0. Throws std::invalid_argument unless an integer in 0..232.
+std::uint32_t domain_from_env();
+/// Where the QoS profile files are (see the file comment). Throws if none of the places has them.
+std::filesystem::path find_qos_dir();
+
+struct ParticipantOptions {
+  Vendor vendor = Vendor::kCycloneDds;
+  std::uint32_t domain = 0;
+  std::string name = "pendant";   ///< participant name (shows up in vendor tools)
+  std::filesystem::path qos_dir;  ///< empty: find_qos_dir()
+  /// Fast DDS only: false uses the vendor's default transports (shared memory + UDPv4); true UDPv4
+  /// only and no data sharing (for user-mode-linux, where shared memory may not work). Default from
+  /// PENDANT_FASTDDS_TRANSPORT=udp|default.
+  bool fastdds_udp_only = false;
+
+  /// vendor, domain and transport from the environment (PENDANT_DDS, PENDANT_DOMAIN,
+  /// PENDANT_FASTDDS_TRANSPORT); throws like vendor_from_env/domain_from_env.
+  static ParticipantOptions from_env(std::string name = "pendant");
+};
+
+/// Adds `--dds cyclonedds|fastdds` and `--domain N` to `app`; defaults are `options`' values (call
+/// with ParticipantOptions::from_env() so the environment is the default and the flag overrides).
+void add_cli_options(CLI::App& app, ParticipantOptions& options);
+
+/// Counts are totals since the entity was created.
+struct WriterStatus {
+  std::int32_t matched_readers = 0;
+  std::uint32_t offered_deadline_missed = 0;
+  std::uint32_t liveliness_lost = 0;
+};
+
+struct ReaderStatus {
+  std::int32_t matched_writers = 0;
+  std::uint32_t requested_deadline_missed = 0;
+  std::int32_t alive_writers = 0;      ///< writers whose liveliness is currently asserted
+  std::int32_t not_alive_writers = 0;  ///< matched writers whose lease expired
+  std::uint32_t samples_lost = 0;
+};
+
+/// Per-writer settings that are not QoS profile material.
+struct WriterOptions {
+  /// Exclusive-ownership strength of this writer (the profile must have EXCLUSIVE ownership).
+  std::optional<std::int32_t> ownership_strength;
+};
+
+namespace detail {
+class WriterBackend {
+ public:
+  virtual ~WriterBackend() = default;
+  virtual bool write(const void* neutral_sample) noexcept = 0;
+  virtual bool assert_liveliness() noexcept = 0;
+  virtual WriterStatus status() noexcept = 0;
+};
+class ReaderBackend {
+ public:
+  virtual ~ReaderBackend() = default;
+  virtual bool take(void* neutral_sample) noexcept = 0;
+  virtual ReaderStatus status() noexcept = 0;
+};
+class WaitSetBackend;
+class ParticipantBackend;
+}  // namespace detail
+
+/// Typed writer. Movable, not copyable. Keeps its participant alive.
+template <msg::TopicType T>
+class Writer {
+ public:
+  Writer() = default;
+  explicit Writer(std::unique_ptr<detail::WriterBackend> impl) : impl_(std::move(impl)) {}
+  /// Publishes one sample; false if the vendor refused it (counted by the caller, never thrown).
+  bool write(const T& sample) noexcept { return impl_->write(&sample); }
+  /// For MANUAL_BY_TOPIC liveliness when there is nothing to write (writing asserts it too).
+  bool assert_liveliness() noexcept { return impl_->assert_liveliness(); }
+  WriterStatus status() noexcept { return impl_->status(); }
+  explicit operator bool() const noexcept { return impl_ != nullptr; }
+
+ private:
+  std::unique_ptr<detail::WriterBackend> impl_;
+};
+
+/// Typed reader. Movable, not copyable. Keeps its participant alive.
+template <msg::TopicType T>
+class Reader {
+ public:
+  Reader() = default;
+  explicit Reader(std::unique_ptr<detail::ReaderBackend> impl) : impl_(std::move(impl)) {}
+  /// Takes the next sample into `sample`; false when there is none (sample left unchanged).
+  bool take(T& sample) noexcept { return impl_->take(&sample); }
+  ReaderStatus status() noexcept { return impl_->status(); }
+  explicit operator bool() const noexcept { return impl_ != nullptr; }
+  detail::ReaderBackend& backend() noexcept { return *impl_; }
+
+ private:
+  std::unique_ptr<detail::ReaderBackend> impl_;
+};
+
+/// A domain participant of one vendor.
+class Participant {
+ public:
+  /// Throws std::runtime_error when the participant cannot be created or the QoS files are
+  /// missing or invalid (message says which file and what to do).
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(Participant&&) noexcept;
+  Participant& operator=(Participant&&) noexcept;
+
+  Vendor vendor() const noexcept;
+  std::uint32_t domain() const noexcept;
+
+  /// Writer on `topic` (default: the type's topic from its IDL) with QoS profile `profile`.
+  /// Throws std::invalid_argument for an unknown profile (listing the known ones).
+  template <msg::TopicType T>
+  Writer<T> create_writer(std::string_view profile, const WriterOptions& options = {},
+                          std::string_view topic = msg::Traits<T>::kTopicName) {
+    return Writer<T>(create_writer_backend(msg::Traits<T>::ops(), topic, profile, options));
+  }
+  template <msg::TopicType T>
+  Reader<T> create_reader(std::string_view profile,
+                          std::string_view topic = msg::Traits<T>::kTopicName) {
+    return Reader<T>(create_reader_backend(msg::Traits<T>::ops(), topic, profile));
+  }
+
+  detail::ParticipantBackend& backend() noexcept { return *impl_; }
+
+ private:
+  std::unique_ptr<detail::WriterBackend> create_writer_backend(const msg::TypeOps& ops,
+                                                               std::string_view topic,
+                                                               std::string_view profile,
+                                                               const WriterOptions& options);
+  std::unique_ptr<detail::ReaderBackend> create_reader_backend(const msg::TypeOps& ops,
+                                                               std::string_view topic,
+                                                               std::string_view profile);
+  std::shared_ptr<detail::ParticipantBackend> impl_;
+};
+
+enum class WaitResult {
+  kData,     ///< at least one attached reader has a sample
+  kTimeout,  ///< nothing within the timeout
+  kStopped,  ///< stop() was called (also from the signal thread of StopOnSignal)
+};
+
+/// Waits on several readers of one participant plus a stop condition.
+class WaitSet {
+ public:
+  explicit WaitSet(Participant& participant);
+  ~WaitSet();
+  WaitSet(const WaitSet&) = delete;
+  WaitSet& operator=(const WaitSet&) = delete;
+
+  template <msg::TopicType T>
+  void attach(Reader<T>& reader) {
+    attach_backend(reader.backend());
+  }
+  /// Blocks until data, stop() or the timeout. Once stopped, always returns kStopped.
+  WaitResult wait(std::chrono::nanoseconds timeout) noexcept;
+  /// Wakes every wait() and makes the next ones return kStopped. Thread-safe; not
+  /// async-signal-safe (use StopOnSignal for signals).
+  void stop() noexcept;
+  bool stopped() const noexcept;
+
+ private:
+  void attach_backend(detail::ReaderBackend& reader);
+  std::unique_ptr<detail::WaitSetBackend> impl_;
+};
+
+/// Turns SIGINT/SIGTERM into WaitSet::stop(). The constructor blocks both signals in the calling
+/// thread, so create it first in main(), before any participant: every thread started later
+/// (including the vendors') inherits the mask. A small thread of its own waits for them with
+/// sigwait() and then stops every attached wait set.
+class StopOnSignal {
+ public:
+  StopOnSignal();
+  ~StopOnSignal();
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+  /// `waitset` must outlive this object or be detached by destroying this object first.
+  void attach(WaitSet& waitset);
+  /// True once SIGINT or SIGTERM arrived.
+  bool requested() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// CLOCK_MONOTONIC in ns: the time base of every timestamp in the messages.
+std::uint64_t now_ns() noexcept;
+
+}  // namespace pendant::dds
