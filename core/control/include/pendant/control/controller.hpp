@@ -1,12 +1,13 @@
 // The controller interface the offline simulator and the controller service call.
 //
-// A Controller is pure: (state estimate, time) -> body wrench. No I/O, no logging; step() is noexcept
-// and does not allocate (every matrix it needs is sized at construction). Construction may throw.
+// A Controller is pure: (state estimate, time) -> body wrench. No I/O, no logging; step() is
+// noexcept and does not allocate (every matrix it needs is sized at construction). Construction may
+// throw.
 #pragma once
 
 #include "pendant/control/params.hpp"
-#include "pendant/model/platform.hpp"
 #include "pendant/model/pendulum.hpp"
+#include "pendant/model/platform.hpp"
 
 #include <memory>
 #include <string_view>
@@ -32,7 +33,8 @@ class Controller {
 /// "lqr" | "pdplus" for a platform. @throws std::invalid_argument naming the unknown controller
 /// and the valid names, or when params are invalid or the LQR design fails.
 std::unique_ptr<Controller> make_controller(std::string_view name, model::PlatformKind platform,
-                                            const model::PendulumModel& model, const ControlParams& params);
+                                            const model::PendulumModel& model,
+                                            const ControlParams& params);
 std::vector<std::string_view> controller_names();
 
 }  // namespace pendant::control
