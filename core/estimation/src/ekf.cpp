@@ -119,6 +119,7 @@ EkfStatus Ekf::initialize(double t_s, const Vector10d& x0, const Matrix10d& p0) 
   for (int i = 0; i < 5; ++i) x_(i) = wrap_angle(x_(i));
   p_ = sym;
   u_held_.setZero();
+  jacobian_valid_ = false;
   for (Innovation& in : innov_) in = Innovation{};
   for (int& c : consecutive_gated_) c = 0;
   initialized_ = true;
@@ -154,6 +155,7 @@ void Ekf::reset() noexcept {
   x_.setZero();
   p_.setIdentity();
   u_held_.setZero();
+  jacobian_valid_ = false;
   for (Innovation& in : innov_) in = Innovation{};
   for (int& c : consecutive_gated_) c = 0;
 }
@@ -187,10 +189,17 @@ EkfStatus Ekf::advance_to(double t_s) noexcept {
   const double h = span / static_cast<double>(steps);
   Vector10d x = x_;
   Matrix10d p = p_;
-  Matrix10d a;
+  Matrix10d a = jacobian_;
+  double a_time = jacobian_time_s_;
+  bool a_valid = jacobian_valid_ && jacobian_u_ == u_held_;
   model::Matrix10x6d b;
   for (int i = 0; i < steps; ++i) {
-    model_.f_jacobians(x, u_held_, &a, &b);
+    const double t_sub = time_s_ + h * static_cast<double>(i);
+    if (!a_valid || t_sub - a_time >= params_.max_step_s - kTimeToleranceS || t_sub < a_time) {
+      model_.f_jacobians(x, u_held_, &a, &b);
+      a_time = t_sub;
+      a_valid = true;
+    }
     // Pdot = A P + P A^T + Q with A frozen over the sub-step, classical RK4.
     const auto lyap = [&](const Matrix10d& pp) -> Matrix10d {
       const Matrix10d ap = a * pp;
@@ -212,6 +221,10 @@ EkfStatus Ekf::advance_to(double t_s) noexcept {
   x_ = x;
   p_ = p;
   time_s_ = t_s;
+  jacobian_ = a;
+  jacobian_u_ = u_held_;
+  jacobian_time_s_ = a_time;
+  jacobian_valid_ = true;
   ++counters_.predictions;
   return EkfStatus::kOk;
 }

@@ -8,6 +8,9 @@
 // sub-step (sub-steps of at most max_step_s). With F frozen, the covariance ODE is linear and RK4
 // matches its exact solution to O((|F| h)^5); |F| h is ~0.05 for the paper's pendulum at 2 ms,
 // far below the measurement noise. u is the body wrench actually commanded, held (zero-order hold).
+// F is re-evaluated when it is max_step_s old or the held wrench changed, not at every measurement
+// instant: the short hops between a sample time and the control tick reuse it, which is the same
+// frozen-F approximation (the state moves less over a hop than over a sub-step) at half the cost.
 //
 // Measurements (lambda_i of the paper: a sensor that has not published is simply not applied):
 // - orientation R_WB as a unit quaternion (either sign accepted; normalised). Residual
@@ -179,6 +182,11 @@ class Ekf {
   Vector10d x_ = Vector10d::Zero();
   Matrix10d p_ = Matrix10d::Identity();
   Vector6d u_held_ = Vector6d::Zero();
+  // df/dx cache: evaluated at time jacobian_time_s_ with wrench jacobian_u_.
+  Matrix10d jacobian_ = Matrix10d::Zero();
+  Vector6d jacobian_u_ = Vector6d::Zero();
+  double jacobian_time_s_ = 0.0;
+  bool jacobian_valid_ = false;
   EkfCounters counters_;
   Innovation innov_[3];
   int consecutive_gated_[3] = {0, 0, 0};

@@ -1,0 +1,128 @@
+#include "pendant/offline/simulation.hpp"
+
+#include "pendant/motor/motor_model.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace pendant::offline {
+
+namespace {
+
+/// The actuated part of a body wrench: od all six axes, pt/ma u_p = B^T u = [Fx, Fy, Mz].
+allocation::WrenchVector actuated_part(model::PlatformKind kind, const model::Vector6d& u) {
+  const model::UnderactuationMatrix b = model::underactuation_matrix(kind);
+  return b.transpose() * u;
+}
+
+}  // namespace
+
+SimulationResult simulate(const model::PendulumModel& model,
+                          const allocation::PlatformGeometry& geometry,
+                          control::Controller& controller, const SimulationSettings& s) {
+  if (!(s.duration_s > 0.0) || !(s.dt_control_s > 0.0) || !(s.dt_physics_s > 0.0) ||
+      !std::isfinite(s.duration_s)) {
+    throw std::invalid_argument(
+        "simulation: duration_s, dt_control_s and dt_physics_s must be > 0");
+  }
+  const double ratio = s.dt_control_s / s.dt_physics_s;
+  const long substeps = std::lround(ratio);
+  if (substeps < 1 || std::abs(ratio - static_cast<double>(substeps)) > 1e-9) {
+    throw std::invalid_argument("simulation: dt_physics_s: " + std::to_string(s.dt_physics_s) +
+                                ": must divide dt_control_s = " + std::to_string(s.dt_control_s));
+  }
+  if (!s.initial_q.allFinite() || !s.initial_qdot.allFinite()) {
+    throw std::invalid_argument("simulation: initial state must be finite");
+  }
+
+  const allocation::Allocator allocator(geometry);
+  const long control_steps = std::lround(s.duration_s / s.dt_control_s);
+  const double rest_potential = model.potential_energy(model::Vector5d::Zero());
+
+  SimulationResult result;
+  result.samples.reserve(static_cast<std::size_t>(control_steps + 1));
+  model::Vector10d x;
+  x << s.initial_q, s.initial_qdot;
+  controller.reset(x, 0.0);
+
+  double energy_hat = 0.0;
+  long unreachable = 0, saturated_rotor_samples = 0;
+  long last_unsettled = -1;
+  for (long k = 0; k <= control_steps; ++k) {
+    const double t = static_cast<double>(k) * s.dt_control_s;
+    model::Vector6d u_cmd = controller.step(x, t);
+    if (!u_cmd.allFinite()) {
+      ++result.nonfinite_wrench_count;
+      u_cmd.setZero();
+    }
+    const auto alloc = allocator.allocate(actuated_part(geometry.kind, u_cmd));
+    ++result.allocation_status_counts[static_cast<int>(alloc.status)];
+    const model::Vector6d u_applied = geometry.body * alloc.thrust_n;
+
+    // E-hat over the period this thrust is held; pwm = normalised throttle = sqrt(F / F_max).
+    double power_like = 0.0;
+    for (Eigen::Index i = 0; i < alloc.thrust_n.size(); ++i) {
+      const double f = alloc.thrust_n(i);
+      power_like += f * motor::throttle_from_thrust(f, geometry.max_thrust_n);
+    }
+    energy_hat += power_like * s.dt_control_s;
+
+    const model::Vector5d q = x.head<5>();
+    result.samples.push_back(Sample{t, x, u_cmd, u_applied, alloc.thrust_n,
+                                    model.energy(x) - rest_potential, energy_hat, alloc.reachable});
+    result.max_abs_q_rad = result.max_abs_q_rad.cwiseMax(q.cwiseAbs());
+    result.iae_q += q.cwiseAbs() * s.dt_control_s;
+    if ((q.cwiseAbs().array() >= s.settle_threshold_rad).any()) last_unsettled = k;
+    if (!alloc.reachable) ++unreachable;
+    saturated_rotor_samples += alloc.saturated_count;
+    result.peak_thrust_n = std::max(result.peak_thrust_n, alloc.thrust_n.maxCoeff());
+    if (k == control_steps) break;
+
+    for (long j = 0; j < substeps; ++j) x = model.rk4_step(x, u_applied, s.dt_physics_s);
+    if (!x.allFinite()) {
+      ++result.nonfinite_state_count;
+      break;
+    }
+  }
+  const auto n_samples = static_cast<double>(result.samples.size());
+  result.energy_hat = energy_hat;
+  result.unreachable_fraction = static_cast<double>(unreachable) / n_samples;
+  result.rotor_saturation_fraction = static_cast<double>(saturated_rotor_samples) /
+                                     (n_samples * static_cast<double>(geometry.body.cols()));
+  const long last = static_cast<long>(result.samples.size()) - 1;
+  if (result.nonfinite_state_count == 0 && last_unsettled < last) {
+    result.settling_time_s = static_cast<double>(last_unsettled + 1) * s.dt_control_s;
+  }
+  return result;
+}
+
+std::vector<std::complex<double>> closed_loop_eigenvalues(const model::PendulumModel& model,
+                                                          control::Controller& controller) {
+  model::Matrix10d a;
+  model::Matrix10x6d b;
+  model.f_jacobians(model::Vector10d::Zero(), model::Vector6d::Zero(), &a, &b);
+  Eigen::Matrix<double, 6, 10> k_c;
+  const double h = 1e-6;
+  for (int i = 0; i < 10; ++i) {
+    model::Vector10d e = model::Vector10d::Zero();
+    e(i) = h;
+    controller.reset(e, 0.0);
+    const model::Vector6d plus = controller.step(e, 0.0);
+    controller.reset(-e, 0.0);
+    const model::Vector6d minus = controller.step(-e, 0.0);
+    k_c.col(i) = (plus - minus) / (2.0 * h);
+  }
+  controller.reset(model::Vector10d::Zero(), 0.0);
+  const Eigen::EigenSolver<model::Matrix10d> eig(a + b * k_c, false);
+  std::vector<std::complex<double>> values(eig.eigenvalues().data(), eig.eigenvalues().data() + 10);
+  std::sort(values.begin(), values.end(), [](const auto& l, const auto& r) {
+    return l.real() != r.real() ? l.real() < r.real() : l.imag() < r.imag();
+  });
+  return values;
+}
+
+}  // namespace pendant::offline
