@@ -17,3 +17,13 @@ pendant_add_gtest(NAME ekf_test SOURCES test/ekf_test.cpp
                   LABELS unit TIMEOUT 120)
 pendant_add_gtest(NAME ekf_config_test SOURCES test/ekf_config_test.cpp
                   LINK pendant::estimation_config LABELS unit TIMEOUT 30)
+
+# The EKF fed by the sensor simulator, for simulated closed loops (pendant-offline, tests).
+add_library(pendant_estimation_sim sim/simulated_estimator.cpp)
+add_library(pendant::estimation_sim ALIAS pendant_estimation_sim)
+target_include_directories(pendant_estimation_sim PUBLIC sim/include)
+target_link_libraries(pendant_estimation_sim PUBLIC pendant::estimation pendant::sensors
+                      PRIVATE pendant::warnings)
+
+pendant_add_gtest(NAME simulated_estimator_test SOURCES test/simulated_estimator_test.cpp
+                  LINK pendant::estimation_sim pendant::allocation_guard LABELS unit TIMEOUT 60)

@@ -1,6 +1,6 @@
 // YAML loader for EkfParams (kept out of the pure EKF library).
 //
-//   ekf:
+//   estimator:                         # deploy/config/pendant.yaml
 //     orientation_noise_rad: 0.005     # 1 sigma, body-frame rotation vector
 //     velocity_noise_mps: 0.02         # 1 sigma, world frame
 //     angular_rate_noise_radps: 0.01   # 1 sigma, body frame
@@ -21,7 +21,7 @@
 
 namespace pendant::estimation {
 
-/// Reads the mapping `node` (usually root.child("ekf")); absent keys keep the defaults.
+/// Reads the mapping `node` (usually root.child("estimator")); absent keys keep the defaults.
 /// @throws config::ConfigError naming file, field and value on an unknown key or invalid value.
 EkfParams load_ekf_params(const config::ConfigNode& node);
 
