@@ -108,6 +108,9 @@ class CycloneWriter final : public WriterBackend {
     return dds_write(writer_, sample_.get()) >= 0;
   }
   bool assert_liveliness() noexcept override { return dds_assert_liveliness(writer_) >= 0; }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) noexcept override {
+    return dds_wait_for_acks(writer_, timeout.count()) >= 0;
+  }
   WriterStatus status() noexcept override {
     WriterStatus s;
     dds_publication_matched_status_t m{};

@@ -65,6 +65,12 @@ class FastWriter final : public WriterBackend {
   bool assert_liveliness() noexcept override {
     return writer_->assert_liveliness() == ReturnCode_t::RETCODE_OK;
   }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) noexcept override {
+    const auto sec = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+    const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(sec.count()),
+                                           static_cast<std::uint32_t>((timeout - sec).count()));
+    return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+  }
   WriterStatus status() noexcept override {
     WriterStatus s;
     fdds::PublicationMatchedStatus m;

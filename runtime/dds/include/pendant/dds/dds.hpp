@@ -96,6 +96,7 @@ class WriterBackend {
   virtual ~WriterBackend() = default;
   virtual bool write(const void* neutral_sample) noexcept = 0;
   virtual bool assert_liveliness() noexcept = 0;
+  virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) noexcept = 0;
   virtual WriterStatus status() noexcept = 0;
 };
 class ReaderBackend {
@@ -118,6 +119,11 @@ class Writer {
   bool write(const T& sample) noexcept { return impl_->write(&sample); }
   /// For MANUAL_BY_TOPIC liveliness when there is nothing to write (writing asserts it too).
   bool assert_liveliness() noexcept { return impl_->assert_liveliness(); }
+  /// Blocks until every matched reliable reader acknowledged everything written (e.g. before a
+  /// graceful exit); false on timeout. Blocking: not for the hot path.
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) noexcept {
+    return impl_->wait_for_acknowledgments(timeout);
+  }
   WriterStatus status() noexcept { return impl_->status(); }
   explicit operator bool() const noexcept { return impl_ != nullptr; }
 
