@@ -75,6 +75,15 @@ SocketCan SocketCan::open(const std::string& interface, const Options& options) 
             sizeof options.send_buffer_bytes, "SO_SNDBUF");
   }
 
+  if (options.receive_buffer_bytes > 0) {
+    // FORCE lifts the rmem_max cap when privileged; otherwise the capped size is still fine.
+    if (::setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &options.receive_buffer_bytes,
+                     sizeof options.receive_buffer_bytes) != 0) {
+      set_opt(fd, interface, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes,
+              sizeof options.receive_buffer_bytes, "SO_RCVBUF");
+    }
+  }
+
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifr.ifr_ifindex;

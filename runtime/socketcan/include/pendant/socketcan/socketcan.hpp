@@ -32,6 +32,9 @@ struct Options {
   bool receive_error_frames = true;
   bool receive_own_frames = false;  ///< CAN_RAW_RECV_OWN_MSGS
   int send_buffer_bytes = 0;        ///< SO_SNDBUF, 0 = kernel default
+  /// SO_RCVBUF(FORCE), 0 = kernel default (~200 kB, a few hundred frames: a receiver that can
+  /// stall, e.g. under user-mode-linux, wants more).
+  int receive_buffer_bytes = 0;
 };
 
 struct RxFrame {
