@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   CLI::App app{"pendant-offline: nonlinear pendulum + controller + bounded allocation, offline"};
   std::string platform_name, controller_name, initial_text, config_file, out_dir;
   std::string estimator = "truth";
+  std::string controller_platform_name;
   std::string python = "/usr/bin/python3";
   double duration = 15.0;
   bool plot = false;
@@ -118,6 +119,11 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_file,
                  "YAML with model:, control:, allocation:, simulation: sections")
       ->check(CLI::ExistingFile);
+  app.add_option(
+         "--controller-platform", controller_platform_name,
+         "design the controller for this platform's wrench space (default --platform); e.g. od "
+         "rotors driven by the 3D [Fx, Fy, Mz] law of pt")
+      ->check(CLI::IsMember({"od", "pt", "ma"}));
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--plot", plot, "draw PNG figures with matplotlib");
   app.add_option("--estimator", estimator, "truth (controller sees the true state) | ekf")
@@ -153,11 +159,19 @@ int main(int argc, char** argv) {
 
     const auto kind = *pendant::model::parse_platform(platform_name);
     const auto geometry = pendant::allocation::make_geometry(kind, max_thrust);
+    if (controller_platform_name.empty()) controller_platform_name = platform_name;
+    const auto controller_kind = *pendant::model::parse_platform(controller_platform_name);
+    if (pendant::model::actuated_dimension(controller_kind) >
+        pendant::model::actuated_dimension(kind)) {
+      throw std::invalid_argument("--controller-platform: " + controller_platform_name +
+                                  ": needs wrench axes the " + platform_name +
+                                  " rotors cannot produce");
+    }
     auto controller =
-        pendant::control::make_controller(controller_name, kind, model, control_params);
+        pendant::control::make_controller(controller_name, controller_kind, model, control_params);
 
-    // Linear analysis at the hanging equilibrium (configuration time).
-    const auto lin = pendant::control::linearize(model, kind);
+    // Linear analysis at the hanging equilibrium, for the wrench space the controller uses.
+    const auto lin = pendant::control::linearize(model, controller_kind);
     const auto modes = pendant::control::open_loop_mode_frequencies_hz(lin.A);
     const auto ctrb = pendant::control::controllability(lin.A, lin.B);
     const auto eigenvalues = pendant::offline::closed_loop_eigenvalues(model, *controller);
@@ -175,6 +189,7 @@ int main(int argc, char** argv) {
     json s;
     s["platform"] = platform_name;
     s["controller"] = controller_name;
+    s["controller_platform"] = controller_platform_name;
     s["estimator"] = estimator;
     s["duration_s"] = duration;
     s["dt_control_s"] = settings.dt_control_s;
