@@ -203,8 +203,9 @@ TEST_F(PendulumTest, JacobiansMatchFiniteDifferences) {
 }
 
 // Unforced motion from the paper's initial condition plus a velocity kick, 20 s of RK4 at 1 ms.
-// RK4's local energy error scales as (omega dt)^5 with omega ~ 10 rad/s for the fast mode, so over
-// 2e4 steps the relative drift must stay below 1e-6 of the swing energy (bound stated, not fitted).
+// For an oscillation at w, RK4 scales the energy per step by |R(i w dt)|^2 = 1 - (w dt)^6 / 72 +
+// ...; the fastest mode here is the 4.86 Hz second-joint swing (w dt = 0.031), so even with all the
+// energy in it the drift over 2e4 steps is < 2.3e-7 of the swing energy. Bound: 1e-6.
 TEST_F(PendulumTest, UnforcedEnergyIsConservedUnderRk4) {
   Vector10d x;
   x << 0.15, 0.2, 0.2, 0.0, 0.0, 0.1, -0.2, 0.3, 0.5, -0.4;
