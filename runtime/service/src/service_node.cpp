@@ -1,0 +1,64 @@
+#include "pendant/service/service_node.hpp"
+
+#include <algorithm>
+
+#include "pendant/rt/clock.hpp"
+
+namespace pendant::service {
+
+void ServiceNode::on_configure() {
+  if (options_.config_path.empty()) {
+    throw config::ConfigError(
+        "no configuration file: pass --config FILE or set PENDANT_CONFIG "
+        "(deploy/config/pendant.yaml "
+        "is the default in the source tree)");
+  }
+  const auto root = config::ConfigNode::load_file(options_.config_path.string());
+  root.check_keys(std::vector<std::string>(std::begin(kConfigSections), std::end(kConfigSections)));
+  const auto services = root.child("services");
+  service_config_ = services.child(options_.service);
+  std::vector<std::string> keys = {"realtime", "health_rate_hz"};
+  for (auto& k : extra_service_keys()) keys.push_back(std::move(k));
+  service_config_->check_keys(keys);
+  const double health_rate = service_config_->get_checked(
+      "health_rate_hz", 4.0, [](double v) { return v > 0.0 && v <= 100.0; },
+      "must be in (0, 100] Hz");
+  const auto realtime = rt::load_realtime_config(service_config_->child("realtime"));
+
+  participant_ = std::make_unique<dds::Participant>(options_.dds);
+  health_ = std::make_unique<HealthReporter>(*participant_, options_.instance, health_rate);
+  waitset_ = std::make_unique<dds::WaitSet>(*participant_);
+  configure_node(root);
+  realtime_report_ = rt::apply_realtime(realtime);  // last: the loop thread is this one
+  for (const auto& failure : realtime_report_.failures) {
+    std::fprintf(stderr, "%s: warning: real-time setup: %s\n", options_.instance.c_str(),
+                 failure.c_str());
+  }
+}
+
+void ServiceNode::on_state_changed(rt::LifecycleState /*from*/, rt::LifecycleState to) {
+  if (health_) health_->publish(to, rt::monotonic_ns());
+}
+
+int run_node(ServiceNode& node, dds::StopOnSignal& stop) {
+  node.configure();  // throws on configuration errors -> exit status 2 in run_service
+  stop.attach(node.waitset());
+  if (!node.options().start_inactive && !node.activate()) {
+    std::fprintf(stderr, "%s: error: %s\n", node.options().instance.c_str(),
+                 node.last_error().c_str());
+    node.shutdown();
+    return 1;
+  }
+  std::fprintf(stderr, "%s: %s on %s domain %u\n", node.options().instance.c_str(),
+               std::string(rt::to_string(node.state())).c_str(),
+               std::string(dds::to_string(node.options().dds.vendor)).c_str(),
+               node.options().dds.domain);
+  while (!stop.requested() && !node.waitset().stopped()) {
+    node.spin_once(node.waitset());
+    node.health().maybe_publish(node.state(), rt::monotonic_ns());
+  }
+  node.shutdown();
+  return 0;
+}
+
+}  // namespace pendant::service

@@ -1,0 +1,354 @@
+// pendantctl: talks to the running Pendant stack over DDS.
+//
+//   pendantctl status [--once]                  live table (like top): services, active controller,
+//                                               ESC telemetry, per-hop latency, counters
+//   pendantctl controller lqr|pdplus            swap the controller (answered on active_controller)
+//   pendantctl arm | disarm                     operator arming (kept transient-local: a restarted
+//                                               esc_output follows the operator's last word)
+//   pendantctl disturb --wrench Fx,Fy,Fz,Mx,My,Mz [--duration S] [--step]
+//   pendantctl wait --ready svc,svc,... [--timeout S]   exit 0 once each reports active
+//   pendantctl snapshot --out FILE [--listen S] newest health of every service as JSON
+//
+// Exit status: 0 ok, 2 usage or DDS setup error, 3 refused by the stack, 4 no answer in time.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pendant/dds/dds.hpp"
+#include "pendant/msg/all.hpp"
+#include "pendant/rt/clock.hpp"
+#include "pendant/service/health_reporter.hpp"
+#include "stack_view.hpp"
+
+namespace pendant::ctl {
+namespace {
+
+using service::copy_text;
+using service::text_of;
+using namespace std::chrono_literals;
+
+constexpr int kExitRefused = 3;
+constexpr int kExitNoAnswer = 4;
+constexpr std::uint64_t kHealthMaxAgeNs = 2'000'000'000;  // 2 s: a service that stopped reporting
+
+std::uint64_t new_request_id() {
+  std::random_device rd;
+  return (static_cast<std::uint64_t>(rd()) << 32) ^ rt::monotonic_ns();
+}
+
+msg::SampleHeader header_now(std::uint64_t seq) {
+  msg::SampleHeader h{};
+  h.timestamp_sample = rt::monotonic_ns();
+  h.timestamp = h.timestamp_sample;
+  h.seq = seq;
+  return h;
+}
+
+/// Waits until `writer` has matched at least one reader (or the timeout), so the first sample is
+/// not published into the void while discovery is still running.
+template <typename W>
+bool wait_matched(W& writer, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (writer.status().matched_readers == 0) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(10ms);
+  }
+  return true;
+}
+
+void sleep_polling(StackView& view, std::chrono::milliseconds d) {
+  const auto end = std::chrono::steady_clock::now() + d;
+  while (std::chrono::steady_clock::now() < end) {
+    view.poll();
+    std::this_thread::sleep_for(20ms);
+  }
+}
+
+std::vector<double> parse_numbers(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(std::stod(item));
+  return out;
+}
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+int cmd_controller(dds::Participant& p, const std::string& name, double timeout_s) {
+  auto writer = p.create_writer<msg::ControllerSwitchRequest>("event");
+  auto reader = p.create_reader<msg::ActiveController>("state");
+  const auto timeout = std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+  if (!wait_matched(writer, timeout)) {
+    std::fprintf(stderr, "pendantctl: no controller is listening for switch requests\n");
+    return kExitNoAnswer;
+  }
+  msg::ControllerSwitchRequest req{};
+  req.header = header_now(0);
+  req.request_id = new_request_id();
+  copy_text(req.controller_name, name);
+  writer.write(req);
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  msg::ActiveController state;
+  while (std::chrono::steady_clock::now() < end) {
+    while (reader.take(state)) {
+      if (state.last_request_id != req.request_id) continue;
+      if (state.last_request_accepted) {
+        std::printf("controller: %s\n", std::string(text_of(state.controller_name)).c_str());
+        return 0;
+      }
+      std::fprintf(stderr, "pendantctl: controller '%s' refused: %s (still running: %s)\n",
+                   name.c_str(), std::string(text_of(state.last_request_reason)).c_str(),
+                   std::string(text_of(state.controller_name)).c_str());
+      return kExitRefused;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  std::fprintf(stderr, "pendantctl: no answer to the switch request within %.1f s\n", timeout_s);
+  return kExitNoAnswer;
+}
+
+int cmd_arm(dds::Participant& p, bool arm, double timeout_s) {
+  auto writer = p.create_writer<msg::ArmCommand>("state");
+  if (!wait_matched(writer, std::chrono::milliseconds(static_cast<int>(timeout_s * 1000)))) {
+    std::fprintf(stderr, "pendantctl: nobody (esc_output) is listening for arm commands\n");
+    return kExitNoAnswer;
+  }
+  msg::ArmCommand cmd{};
+  cmd.header = header_now(0);
+  cmd.request_id = new_request_id();
+  cmd.arm = arm;
+  writer.write(cmd);
+  // Linger briefly: transient-local keeps it for late joiners only while this writer exists, and a
+  // reliable write must be acknowledged before the participant goes away.
+  std::this_thread::sleep_for(300ms);
+  std::printf("%s\n", arm ? "armed" : "disarmed");
+  return 0;
+}
+
+int cmd_disturb(dds::Participant& p, const std::string& wrench_text, double duration_s, bool step,
+                double timeout_s) {
+  const auto w = parse_numbers(wrench_text);
+  if (w.size() != 6) {
+    std::fprintf(stderr,
+                 "pendantctl: --wrench needs 6 numbers Fx,Fy,Fz,Mx,My,Mz (N, N m), got %zu\n",
+                 w.size());
+    return 2;
+  }
+  auto writer = p.create_writer<msg::DisturbanceCommand>("event");
+  if (!wait_matched(writer, std::chrono::milliseconds(static_cast<int>(timeout_s * 1000)))) {
+    std::fprintf(stderr, "pendantctl: plant_sim is not listening for disturbances\n");
+    return kExitNoAnswer;
+  }
+  msg::DisturbanceCommand cmd{};
+  cmd.header = header_now(0);
+  cmd.request_id = new_request_id();
+  cmd.shape =
+      step ? msg::DisturbanceShape::DISTURBANCE_STEP : msg::DisturbanceShape::DISTURBANCE_IMPULSE;
+  for (std::size_t i = 0; i < 6; ++i) cmd.wrench_b[i] = w[i];
+  cmd.duration_ns = static_cast<std::uint64_t>(duration_s * 1e9);
+  writer.write(cmd);
+  std::this_thread::sleep_for(200ms);
+  std::printf("disturbance sent\n");
+  return 0;
+}
+
+int cmd_wait(dds::Participant& p, const std::string& list, double timeout_s) {
+  StackView view(p);
+  const auto names = split(list);
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+  while (std::chrono::steady_clock::now() < end) {
+    view.poll();
+    bool all = true;
+    for (const auto& n : names) all = all && view.is_active(n, rt::monotonic_ns(), kHealthMaxAgeNs);
+    if (all) return 0;
+    std::this_thread::sleep_for(50ms);
+  }
+  std::string missing;
+  for (const auto& n : names) {
+    if (view.is_active(n, rt::monotonic_ns(), kHealthMaxAgeNs)) continue;
+    if (!missing.empty()) missing += ", ";
+    missing += n;
+  }
+  std::fprintf(stderr, "pendantctl: not active after %.1f s: %s\n", timeout_s, missing.c_str());
+  return kExitNoAnswer;
+}
+
+nlohmann::json to_json(const StackView& view) {
+  nlohmann::json j;
+  for (const auto& [name, e] : view.services()) {
+    nlohmann::json s;
+    s["state"] = state_text(e.health);
+    s["loop_rate_hz"] = e.health.loop_rate_hz;
+    s["loop_period_max_s"] = e.health.loop_period_max_s;
+    s["last_error"] = std::string(text_of(e.health.last_error));
+    nlohmann::json counters = nlohmann::json::object();
+    for (std::uint32_t i = 0; i < e.health.counter_count && i < e.health.counters.size(); ++i) {
+      counters[std::string(text_of(e.health.counters[i].name))] = e.health.counters[i].value;
+    }
+    s["counters"] = counters;
+    j["services"][name] = s;
+  }
+  if (view.active_controller()) {
+    j["active_controller"] = std::string(text_of(view.active_controller()->controller_name));
+  }
+  return j;
+}
+
+int cmd_snapshot(dds::Participant& p, const std::string& out, double listen_s) {
+  StackView view(p);
+  sleep_polling(view, std::chrono::milliseconds(static_cast<int>(listen_s * 1000)));
+  std::ofstream f(out);
+  if (!f) {
+    std::fprintf(stderr, "pendantctl: cannot write %s\n", out.c_str());
+    return 2;
+  }
+  f << to_json(view).dump(2) << "\n";
+  return 0;
+}
+
+void print_table(const StackView& view) {
+  const std::uint64_t now = rt::monotonic_ns();
+  std::printf("%-14s %-18s %9s %10s  %s\n", "SERVICE", "STATE", "RATE Hz", "MAX dt ms",
+              "COUNTERS / LAST ERROR");
+  for (const auto& [name, e] : view.services()) {
+    const bool stale = now - e.received_ns > kHealthMaxAgeNs;
+    std::string counters;
+    for (std::uint32_t i = 0; i < e.health.counter_count && i < e.health.counters.size(); ++i) {
+      if (!counters.empty()) counters += " ";
+      counters += std::string(text_of(e.health.counters[i].name)) + "=" +
+                  std::to_string(e.health.counters[i].value);
+    }
+    const auto err = text_of(e.health.last_error);
+    std::printf("%-14s %-18s %9.1f %10.2f  %s%s%s\n", name.c_str(),
+                stale ? "silent" : state_text(e.health).c_str(), e.health.loop_rate_hz,
+                e.health.loop_period_max_s * 1e3, counters.c_str(), err.empty() ? "" : "  | ",
+                std::string(err).c_str());
+  }
+  if (view.services().empty()) std::printf("(no service is publishing health)\n");
+  if (view.active_controller()) {
+    std::printf("\nactive controller: %s\n",
+                std::string(text_of(view.active_controller()->controller_name)).c_str());
+  }
+  if (view.thrusts()) {
+    const auto& t = *view.thrusts();
+    std::printf("thrusts N:");
+    for (std::uint32_t i = 0; i < t.count && i < t.thrust.size(); ++i)
+      std::printf(" %5.2f", t.thrust[i]);
+    std::printf("%s\n", t.reachable ? "" : "  (wrench not reachable)");
+  }
+  if (view.esc_telemetry()) {
+    const auto& t = *view.esc_telemetry();
+    std::printf("ESC  idx    rpm   V      A     errors%s\n",
+                t.watchdog_tripped ? "   WATCHDOG TRIPPED" : "");
+    for (std::uint32_t i = 0; i < t.count && i < t.esc.size(); ++i) {
+      const auto& e = t.esc[i];
+      std::printf("     %3u %6d %5.1f %6.2f %6u\n", e.index, e.rpm, static_cast<double>(e.voltage),
+                  static_cast<double>(e.current), e.error_count);
+    }
+  }
+  if (!view.hop_latency().empty()) {
+    std::printf("latency per hop (stage: last / max us):");
+    for (const auto& [stage, h] : view.hop_latency())
+      std::printf("  %s: %.0f / %.0f", stage.c_str(), h.last_us, h.max_us);
+    std::printf("\n");
+  }
+}
+
+int cmd_status(dds::Participant& p, bool once, double interval_s) {
+  StackView view(p);
+  if (once) {
+    sleep_polling(view, 1500ms);
+    print_table(view);
+    return 0;
+  }
+  dds::StopOnSignal stop;
+  while (!stop.requested()) {
+    sleep_polling(view, std::chrono::milliseconds(static_cast<int>(interval_s * 1000)));
+    std::printf("\033[H\033[2J");  // home + clear, like top
+    print_table(view);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace pendant::ctl
+
+int main(int argc, char** argv) {
+  using namespace pendant;
+  CLI::App app{"pendantctl: talk to the running Pendant stack"};
+  app.require_subcommand(1);
+  app.fallthrough();  // --dds/--timeout may also follow the subcommand
+  auto dds_options = dds::ParticipantOptions::from_env("pendantctl");
+  dds::add_cli_options(app, dds_options);
+  double timeout_s = 5.0;
+  app.add_option("--timeout", timeout_s, "seconds to wait for the stack to answer")
+      ->capture_default_str();
+
+  bool once = false;
+  double interval_s = 0.5;
+  auto* status = app.add_subcommand("status", "live status table");
+  status->add_flag("--once", once, "print one table and exit");
+  status->add_option("--interval", interval_s, "refresh period, s");
+
+  std::string controller_name;
+  auto* controller = app.add_subcommand("controller", "switch the active controller");
+  controller->add_option("name", controller_name, "lqr | pdplus")->required();
+
+  auto* arm = app.add_subcommand("arm", "arm the motors");
+  auto* disarm = app.add_subcommand("disarm", "disarm the motors (zero thrust)");
+
+  std::string wrench;
+  double duration_s = 0.05;
+  bool step = false;
+  auto* disturb = app.add_subcommand("disturb", "inject a disturbance wrench into plant_sim");
+  disturb->add_option("--wrench", wrench, "Fx,Fy,Fz,Mx,My,Mz in the body frame, N and N m")
+      ->required();
+  disturb->add_option("--duration", duration_s, "seconds")->capture_default_str();
+  disturb->add_flag("--step", step, "a step (held for --duration) instead of an impulse");
+
+  std::string ready;
+  auto* wait = app.add_subcommand("wait", "wait until services report active");
+  wait->add_option("--ready", ready, "comma-separated service names")->required();
+
+  std::string out;
+  double listen_s = 1.0;
+  auto* snapshot =
+      app.add_subcommand("snapshot", "write the newest health of every service as JSON");
+  snapshot->add_option("--out", out, "JSON file")->required();
+  snapshot->add_option("--listen", listen_s, "seconds to listen")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    dds::Participant participant(dds_options);
+    if (*status) return ctl::cmd_status(participant, once, interval_s);
+    if (*controller) return ctl::cmd_controller(participant, controller_name, timeout_s);
+    if (*arm) return ctl::cmd_arm(participant, true, timeout_s);
+    if (*disarm) return ctl::cmd_arm(participant, false, timeout_s);
+    if (*disturb) return ctl::cmd_disturb(participant, wrench, duration_s, step, timeout_s);
+    if (*wait) return ctl::cmd_wait(participant, ready, timeout_s);
+    if (*snapshot) return ctl::cmd_snapshot(participant, out, listen_s);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pendantctl: error: %s\n", e.what());
+    return 2;
+  }
+  return 2;
+}

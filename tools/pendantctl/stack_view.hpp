@@ -1,0 +1,59 @@
+// What pendantctl knows about the running stack: the newest sample of every status topic, kept per
+// service. Filled by poll(), which takes whatever arrived since the last call.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "pendant/dds/dds.hpp"
+#include "pendant/msg/all.hpp"
+
+namespace pendant::ctl {
+
+struct ServiceEntry {
+  msg::ServiceHealth health{};
+  std::uint64_t received_ns = 0;  ///< when pendantctl received the newest report
+};
+
+/// One hop's latency statistics over the traces seen so far (microseconds).
+struct HopLatency {
+  double last_us = 0.0;
+  double max_us = 0.0;
+  std::uint64_t count = 0;
+};
+
+class StackView {
+ public:
+  explicit StackView(dds::Participant& participant);
+
+  /// Takes every pending sample. Returns true if anything arrived.
+  bool poll();
+
+  const std::map<std::string, ServiceEntry>& services() const { return services_; }
+  const std::optional<msg::ActiveController>& active_controller() const { return active_; }
+  const std::optional<msg::EscTelemetry>& esc_telemetry() const { return esc_; }
+  const std::optional<msg::MotorThrusts>& thrusts() const { return thrusts_; }
+  const std::map<std::string, HopLatency>& hop_latency() const { return hops_; }
+
+  /// True when `name`'s newest health report says it is active and arrived within `max_age_ns`.
+  bool is_active(const std::string& name, std::uint64_t now_ns, std::uint64_t max_age_ns) const;
+
+ private:
+  dds::Reader<msg::ServiceHealth> health_reader_;
+  dds::Reader<msg::ActiveController> active_reader_;
+  dds::Reader<msg::EscTelemetry> esc_reader_;
+  dds::Reader<msg::MotorThrusts> thrust_reader_;
+  dds::Reader<msg::LatencyTrace> latency_reader_;
+  std::map<std::string, ServiceEntry> services_;
+  std::optional<msg::ActiveController> active_;
+  std::optional<msg::EscTelemetry> esc_;
+  std::optional<msg::MotorThrusts> thrusts_;
+  std::map<std::string, HopLatency> hops_;
+};
+
+/// "active", "inactive", ... for a health report (with "+degraded" when flagged).
+std::string state_text(const msg::ServiceHealth& h);
+
+}  // namespace pendant::ctl
