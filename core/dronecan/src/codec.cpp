@@ -219,10 +219,11 @@ bool deserialize(std::span<const std::uint8_t> payload, NodeStatus& out) noexcep
 // ---- CRC ----
 std::uint16_t crc16_ccitt_false(std::uint16_t crc, std::span<const std::uint8_t> bytes) noexcept {
   for (const std::uint8_t byte : bytes) {
-    crc = static_cast<std::uint16_t>(crc ^ (std::uint16_t{byte} << 8));
+    crc = static_cast<std::uint16_t>(crc ^ (static_cast<unsigned>(byte) << 8u));
     for (int bit = 0; bit < 8; ++bit) {
-      crc = (crc & 0x8000u) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021u)
-                            : static_cast<std::uint16_t>(crc << 1);
+      crc = (crc & 0x8000u)
+                ? static_cast<std::uint16_t>((static_cast<unsigned>(crc) << 1u) ^ 0x1021u)
+                : static_cast<std::uint16_t>(static_cast<unsigned>(crc) << 1u);
     }
   }
   return crc;
