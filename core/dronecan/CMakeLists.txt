@@ -6,3 +6,8 @@ target_link_libraries(pendant_dronecan PRIVATE pendant::warnings)
 
 pendant_add_gtest(NAME dronecan_codec_test SOURCES test/codec_test.cpp test/decoder_test.cpp
   LINK pendant::dronecan pendant::allocation_guard LABELS unit TIMEOUT 30)
+
+# Fuzz builds: instrument the codec itself for coverage (the fuzz target links -fsanitize=fuzzer).
+if(PENDANT_FUZZ)
+  target_compile_options(pendant_dronecan PRIVATE -fsanitize=fuzzer-no-link)
+endif()
