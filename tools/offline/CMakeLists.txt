@@ -4,10 +4,11 @@ add_library(pendant_offline src/simulation.cpp)
 add_library(pendant::offline ALIAS pendant_offline)
 target_include_directories(pendant_offline PUBLIC include)
 target_link_libraries(pendant_offline PUBLIC pendant::model pendant::allocation pendant::control
-  PRIVATE pendant::warnings)
+  pendant::estimation_sim PRIVATE pendant::warnings)
 
 add_executable(pendant-offline src/main.cpp)
 target_link_libraries(pendant-offline PRIVATE pendant::offline pendant::model_config pendant::control_config
+  pendant::estimation_config pendant::sensors_config
   pendant::config nlohmann_json::nlohmann_json CLI11::CLI11 pendant::warnings)
 target_compile_definitions(pendant-offline PRIVATE
   PENDANT_OFFLINE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_offline.py")

@@ -5,18 +5,22 @@
 #include "pendant/control/control_config.hpp"
 #include "pendant/control/controller.hpp"
 #include "pendant/control/lqr.hpp"
+#include "pendant/estimation/ekf_config.hpp"
 #include "pendant/model/model_config.hpp"
 #include "pendant/offline/simulation.hpp"
+#include "pendant/sensors/sensor_config.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -72,13 +76,16 @@ fs::path plot_script() {
   return PENDANT_OFFLINE_PLOT_SCRIPT;
 }
 
-void write_csv(const fs::path& file, const pendant::offline::SimulationResult& r, int rotors) {
+void write_csv(const fs::path& file, const pendant::offline::SimulationResult& r, int rotors,
+               bool with_estimate) {
   std::ofstream out(file);
   out << "t_s,q1,q2,q3,q4,q5,qd1,qd2,qd3,qd4,qd5";
   for (const char* w : {"Fx", "Fy", "Fz", "Mx", "My", "Mz"}) out << ",cmd_" << w;
   for (const char* w : {"Fx", "Fy", "Fz", "Mx", "My", "Mz"}) out << ",app_" << w;
   for (int i = 0; i < rotors; ++i) out << ",F" << i + 1;
-  out << ",energy_j,energy_hat,reachable\n";
+  out << ",energy_j,energy_hat,reachable";
+  if (with_estimate) out << ",qh1,qh2,qh3,qh4,qh5,qdh1,qdh2,qdh3,qdh4,qdh5";
+  out << '\n';
   char buf[64];
   auto put = [&](double v) {
     std::snprintf(buf, sizeof buf, ",%.9g", v);
@@ -93,7 +100,11 @@ void write_csv(const fs::path& file, const pendant::offline::SimulationResult& r
     for (int i = 0; i < rotors; ++i) put(s.thrust_n(i));
     put(s.mechanical_energy_j);
     put(s.energy_hat);
-    out << ',' << (s.reachable ? 1 : 0) << '\n';
+    out << ',' << (s.reachable ? 1 : 0);
+    if (with_estimate) {
+      for (int i = 0; i < 10; ++i) put(s.x_hat(i));
+    }
+    out << '\n';
   }
 }
 
@@ -129,13 +140,11 @@ int main(int argc, char** argv) {
   app.add_option("--estimator", estimator, "truth (controller sees the true state) | ekf")
       ->check(CLI::IsMember({"truth", "ekf"}));
   app.add_option("--python", python, "Python with matplotlib for --plot");
+  std::uint64_t seed = 1;
+  app.add_option("--seed", seed, "sensor noise seed for --estimator ekf");
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (estimator == "ekf") {
-      throw std::invalid_argument(
-          "--estimator ekf: not available yet (core/estimation has not landed)");
-    }
     const auto root = config_file.empty() ? pendant::config::ConfigNode::empty("<defaults>")
                                           : pendant::config::ConfigNode::load_file(config_file);
     root.check_keys({"model", "control", "allocation", "simulation", "estimation", "sensors"});
@@ -176,21 +185,33 @@ int main(int argc, char** argv) {
     const auto ctrb = pendant::control::controllability(lin.A, lin.B);
     const auto eigenvalues = pendant::offline::closed_loop_eigenvalues(model, *controller);
 
+    std::optional<pendant::estimation::SimulatedEstimator> ekf;
+    if (estimator == "ekf") {
+      ekf.emplace(model, pendant::estimation::load_ekf_params(root.child("estimation")),
+                  pendant::sensors::load_sensor_params(root.child("sensors")), seed);
+    }
+
     const auto wall0 = std::chrono::steady_clock::now();
-    const auto result = pendant::offline::simulate(model, geometry, *controller, settings);
+    const auto result =
+        pendant::offline::simulate(model, geometry, *controller, settings, ekf ? &*ekf : nullptr);
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
     const fs::path dir(out_dir);
     fs::create_directories(dir);
     const int rotors = static_cast<int>(geometry.body.cols());
-    write_csv(dir / "timeseries.csv", result, rotors);
+    write_csv(dir / "timeseries.csv", result, rotors, ekf.has_value());
 
     json s;
     s["platform"] = platform_name;
     s["controller"] = controller_name;
     s["controller_platform"] = controller_platform_name;
     s["estimator"] = estimator;
+    if (result.estimation_rms) {
+      s["estimation_rms"] = to_json_vector(result.estimation_rms->head<5>());
+      s["estimation_rms_qdot"] = to_json_vector(result.estimation_rms->tail<5>());
+      s["sensor_seed"] = seed;
+    }
     s["duration_s"] = duration;
     s["dt_control_s"] = settings.dt_control_s;
     s["dt_physics_s"] = settings.dt_physics_s;

@@ -23,7 +23,8 @@ allocation::WrenchVector actuated_part(model::PlatformKind kind, const model::Ve
 
 SimulationResult simulate(const model::PendulumModel& model,
                           const allocation::PlatformGeometry& geometry,
-                          control::Controller& controller, const SimulationSettings& s) {
+                          control::Controller& controller, const SimulationSettings& s,
+                          estimation::SimulatedEstimator* estimator) {
   if (!(s.duration_s > 0.0) || !(s.dt_control_s > 0.0) || !(s.dt_physics_s > 0.0) ||
       !std::isfinite(s.duration_s)) {
     throw std::invalid_argument(
@@ -47,14 +48,20 @@ SimulationResult simulate(const model::PendulumModel& model,
   result.samples.reserve(static_cast<std::size_t>(control_steps + 1));
   model::Vector10d x;
   x << s.initial_q, s.initial_qdot;
-  controller.reset(x, 0.0);
+  if (estimator != nullptr) estimator->observe(0.0, x);
+  controller.reset(estimator != nullptr ? estimator->estimate(0.0) : x, 0.0);
 
   double energy_hat = 0.0;
   long unreachable = 0, saturated_rotor_samples = 0;
   long last_unsettled = -1;
   for (long k = 0; k <= control_steps; ++k) {
     const double t = static_cast<double>(k) * s.dt_control_s;
-    model::Vector6d u_cmd = controller.step(x, t);
+    model::Vector10d x_hat = x;
+    if (estimator != nullptr) {
+      x_hat = estimator->estimate(t);
+      estimator->record_error(x);
+    }
+    model::Vector6d u_cmd = controller.step(x_hat, t);
     if (!u_cmd.allFinite()) {
       ++result.nonfinite_wrench_count;
       u_cmd.setZero();
@@ -62,6 +69,7 @@ SimulationResult simulate(const model::PendulumModel& model,
     const auto alloc = allocator.allocate(actuated_part(geometry.kind, u_cmd));
     ++result.allocation_status_counts[static_cast<int>(alloc.status)];
     const model::Vector6d u_applied = geometry.body * alloc.thrust_n;
+    if (estimator != nullptr) estimator->apply_wrench(u_applied);
 
     // E-hat over the period this thrust is held; pwm = normalised throttle = sqrt(F / F_max).
     double power_like = 0.0;
@@ -72,7 +80,7 @@ SimulationResult simulate(const model::PendulumModel& model,
     energy_hat += power_like * s.dt_control_s;
 
     const model::Vector5d q = x.head<5>();
-    result.samples.push_back(Sample{t, x, u_cmd, u_applied, alloc.thrust_n,
+    result.samples.push_back(Sample{t, x, x_hat, u_cmd, u_applied, alloc.thrust_n,
                                     model.energy(x) - rest_potential, energy_hat, alloc.reachable});
     result.max_abs_q_rad = result.max_abs_q_rad.cwiseMax(q.cwiseAbs());
     result.iae_q += q.cwiseAbs() * s.dt_control_s;
@@ -82,7 +90,12 @@ SimulationResult simulate(const model::PendulumModel& model,
     result.peak_thrust_n = std::max(result.peak_thrust_n, alloc.thrust_n.maxCoeff());
     if (k == control_steps) break;
 
-    for (long j = 0; j < substeps; ++j) x = model.rk4_step(x, u_applied, s.dt_physics_s);
+    for (long j = 0; j < substeps; ++j) {
+      x = model.rk4_step(x, u_applied, s.dt_physics_s);
+      if (estimator != nullptr) {
+        estimator->observe(t + static_cast<double>(j + 1) * s.dt_physics_s, x);
+      }
+    }
     if (!x.allFinite()) {
       ++result.nonfinite_state_count;
       break;
@@ -90,6 +103,7 @@ SimulationResult simulate(const model::PendulumModel& model,
   }
   const auto n_samples = static_cast<double>(result.samples.size());
   result.energy_hat = energy_hat;
+  if (estimator != nullptr) result.estimation_rms = estimator->rms_error();
   result.unreachable_fraction = static_cast<double>(unreachable) / n_samples;
   result.rotor_saturation_fraction = static_cast<double>(saturated_rotor_samples) /
                                      (n_samples * static_cast<double>(geometry.body.cols()));

@@ -5,7 +5,8 @@ Invariants checked on every platform/controller pair (short runs): exit status, 
 of issue 3 section 5 with the right shape, thrusts within [0, F_max] in the CSV, sorted open-loop
 modes, full controllability, a stable LQR closed loop. From the paper's initial condition pt/lqr must
 settle (|q_i| < 0.01 rad to the end) by 6.0 s: measured 4.03 s on the reference run (margin 1.5x;
-the slow closed-loop pair has real part -0.72 1/s). Bad arguments and configs must fail with a
+the slow closed-loop pair has real part -0.72 1/s). With --estimator ekf the same run must
+settle by 6 s with a small estimation error. Bad arguments and configs must fail with a
 message naming the field and value.
 """
 import csv
@@ -81,6 +82,18 @@ if p.returncode == 0:
           "pt/lqr settles by 6 s: %s" % s["settling_time_s"])
     check(s["mechanical_energy_final_j"] < 0.01 * s["mechanical_energy_initial_j"], "energy damped")
 
+# The controller on the EKF estimate from the simulated sensors: still settles, and the estimate is
+# good (RMS of q - q_hat below 0.01 rad per joint; measured 0.001-0.0025 rad with seed 1).
+d = os.path.join(OUT, "pt-lqr-ekf")
+p = run(["--platform", "pt", "--controller", "lqr", "--estimator", "ekf", "--duration", "8", "--out", d])
+check(p.returncode == 0, "ekf run exit: " + p.stderr)
+if p.returncode == 0:
+    s = summary_of(d)
+    check(len(s.get("estimation_rms", [])) == 5, "estimation_rms per joint")
+    check(all(0 < v < 0.01 for v in s.get("estimation_rms", [1])), "estimation rms < 0.01 rad")
+    check(s["settling_time_s"] is not None and s["settling_time_s"] <= 6.0,
+          "pt/lqr on the estimate settles by 6 s: %s" % s["settling_time_s"])
+
 # --initial and --plot.
 d = os.path.join(OUT, "plot")
 p = run(["--platform", "ma", "--controller", "lqr", "--duration", "1", "--initial", "0.1,0,0,0,0",
@@ -103,7 +116,7 @@ base = ["--platform", "pt", "--controller", "lqr", "--duration", "1"]
 expect_error(["--platform", "xx", "--controller", "lqr"], ["xx"], "unknown platform")
 expect_error(base + ["--initial", "0.1,0.2"], ["--initial", "0.1,0.2"], "short --initial")
 expect_error(base + ["--initial", "0.1,a,0,0,0"], ["'a'"], "non-numeric --initial")
-expect_error(base + ["--estimator", "ekf"], ["ekf", "not available"], "ekf placeholder")
+expect_error(base + ["--estimator", "kalman"], ["kalman"], "unknown estimator")
 os.makedirs(OUT, exist_ok=True)
 bad_key = os.path.join(OUT, "bad_key.yaml")
 with open(bad_key, "w") as f:

@@ -10,6 +10,7 @@
 
 #include "pendant/allocation/allocator.hpp"
 #include "pendant/control/controller.hpp"
+#include "pendant/estimation/simulated_estimator.hpp"
 #include "pendant/model/pendulum.hpp"
 
 #include <complex>
@@ -32,7 +33,8 @@ struct SimulationSettings {
 /// One control sample (the state at t, what was commanded, what the rotors produced until t + dt).
 struct Sample {
   double t_s;
-  model::Vector10d x;
+  model::Vector10d x;                ///< true state
+  model::Vector10d x_hat;            ///< what the controller saw (= x without an estimator)
   model::Vector6d commanded_wrench;  ///< controller output, body frame
   model::Vector6d applied_wrench;    ///< body_matrix * F, body frame
   allocation::ThrustVector thrust_n;
@@ -54,14 +56,20 @@ struct SimulationResult {
   std::int64_t nonfinite_wrench_count = 0;  ///< controller outputs replaced by zero
   std::int64_t nonfinite_state_count = 0;   ///< plant state went non-finite (simulation stopped)
   std::int64_t allocation_status_counts[5] = {0, 0, 0, 0, 0};  ///< by AllocationStatus value
+  /// RMS of x - x_hat per state over the control samples; only with an estimator.
+  std::optional<model::Vector10d> estimation_rms;
 };
 
-/// Runs the closed loop. The controller is reset at t = 0 with the initial state.
+/// Runs the closed loop. The controller is reset at t = 0 with the initial state (or, with an
+/// estimator, with its first estimate). With `estimator` the controller acts on the EKF estimate
+/// from the simulated multi-rate sensors, which sample the true state after every physics step;
+/// without it, on the true state.
 /// @throws std::invalid_argument for inconsistent settings (non-positive steps, dt_physics not
 ///         dividing dt_control, non-finite initial state).
 SimulationResult simulate(const model::PendulumModel& model,
                           const allocation::PlatformGeometry& geometry,
-                          control::Controller& controller, const SimulationSettings& settings);
+                          control::Controller& controller, const SimulationSettings& settings,
+                          estimation::SimulatedEstimator* estimator = nullptr);
 
 /// Linearisation of the closed loop at the origin: eig(A + B_u K_c) with A, B_u = df/dx, df/du at 0
 /// and K_c = d(controller.step)/dx there (central differences of the controller at configuration
