@@ -55,7 +55,9 @@
 
   <!-- Wrench commands: exclusive ownership between competing controllers. MANUAL_BY_TOPIC liveliness with a
        50 ms lease asserted by writing is the only setting that fails over fast on both vendors
-       (facts/dds.md: 50-53 ms); writers must write faster than every 50 ms. -->
+       (facts/dds.md: 50-53 ms); writers must write faster than every 50 ms. The deadline equals
+       the lease: a Fast DDS reader also hands ownership over on a missed deadline, and a shorter
+       one (10 ms tried) made ownership flap whenever the 2-core machine stalled the writer. -->
   <data_writer profile_name="command">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -63,7 +65,7 @@
     <qos>
       <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+      <deadline><period><sec>0</sec><nanosec>50000000</nanosec></period></deadline>
       <liveliness><kind>MANUAL_BY_TOPIC</kind><lease_duration><sec>0</sec><nanosec>50000000</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>10000000</nanosec></announcement_period></liveliness>
       <ownership><kind>EXCLUSIVE</kind></ownership>
     </qos>
@@ -75,7 +77,7 @@
     <qos>
       <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+      <deadline><period><sec>0</sec><nanosec>50000000</nanosec></period></deadline>
       <liveliness><kind>MANUAL_BY_TOPIC</kind><lease_duration><sec>0</sec><nanosec>50000000</nanosec></lease_duration><announcement_period><sec>0</sec><nanosec>10000000</nanosec></announcement_period></liveliness>
       <ownership><kind>EXCLUSIVE</kind></ownership>
     </qos>

@@ -196,12 +196,19 @@ int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
     s.header.seq = i;
     s.header.timestamp = dds::now_ns();
     s.request_id = 1000 + i;
-    if (!w.write(s)) ++refused;
+    // A KEEP_ALL writer refuses (after max_blocking_time) while its history is full of samples
+    // not yet acknowledged; the application retries. Every accepted sample must arrive, in order.
+    while (!w.write(s)) {
+      if (++refused > 100) {
+        say("FAIL: writer refused sample %zu 100 times", i);
+        return 1;
+      }
+    }
   }
-  say("published %zu, refused %zu", c.count, refused);
+  say("published %zu, refused and retried %zu", c.count, refused);
   const bool acked = w.wait_for_acknowledgments(c.timeout());
   if (!acked) say("FAIL: not acknowledged within %.1f s", c.timeout_s);
-  return refused == 0 && acked ? 0 : 1;
+  return acked ? 0 : 1;
 }
 
 int reliable_sub(const Common& c, const dds::StopOnSignal& stop) {
