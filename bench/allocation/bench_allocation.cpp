@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -46,6 +47,19 @@ int main(int argc, char** argv) {
                        {"release", uts.release},
                        {"machine", uts.machine},
                        {"hardware_threads", std::thread::hardware_concurrency()}};
+  std::string cpu = "unknown";
+  {
+    std::ifstream info("/proc/cpuinfo");
+    for (std::string line; std::getline(info, line);) {
+      if (line.rfind("model name", 0) == 0) {
+        cpu = line.substr(line.find(':') + 2);
+        break;
+      }
+    }
+  }
+  report["machine"]["cpu"] = cpu;
+  std::printf("machine: %s %s %s, %s, %u hardware threads; %d calls per platform\n", uts.sysname,
+              uts.release, uts.machine, cpu.c_str(), std::thread::hardware_concurrency(), calls);
   report["calls_per_platform"] = calls;
   std::printf("%-4s %10s %10s %10s %10s %12s %10s\n", "kind", "median_us", "p90_us", "p99_us",
               "max_us", "reachable_%", "mean_iter");

@@ -39,9 +39,13 @@ def plot_run(run_dir):
 
     fig, axes = plt.subplots(5, 1, sharex=True, figsize=(7, 8))
     for i, ax in enumerate(axes):
-        ax.plot(t, c["q%d" % (i + 1)])
+        ax.plot(t, c["q%d" % (i + 1)], label="true")
+        if "qh1" in c:
+            ax.plot(t, c["qh%d" % (i + 1)], "--", lw=0.8, label="EKF estimate")
         ax.set_ylabel("q%d [rad]" % (i + 1))
         ax.grid(True, alpha=0.3)
+    if "qh1" in c:
+        axes[0].legend(loc="upper right", fontsize=8)
     axes[0].set_title("Joint angles, " + title)
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
