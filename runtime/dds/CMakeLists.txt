@@ -17,3 +17,5 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/deploy/dds/ DESTINATION ${CMAKE_INSTALL_DA
 
 pendant_add_gtest(NAME dds_api_test SOURCES test/dds_api_test.cpp
                   LINK pendant::dds pendant::allocation_guard LABELS unit dds TIMEOUT 60)
+pendant_add_gtest(NAME dds_stop_signal_test SOURCES test/stop_on_signal_test.cpp
+                  LINK pendant::dds LABELS unit dds TIMEOUT 60)
