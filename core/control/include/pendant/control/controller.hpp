@@ -30,7 +30,8 @@ class Controller {
   virtual model::Vector6d step(const model::Vector10d& x, double t_s) noexcept = 0;
 };
 
-/// "lqr" | "pdplus" for a platform. @throws std::invalid_argument naming the unknown controller
+/// "lqr" | "pdplus" for a platform. `model` must outlive the controller (PD+ evaluates it in every
+/// step; LQR only while designing K). @throws std::invalid_argument naming the unknown controller
 /// and the valid names, or when params are invalid or the LQR design fails.
 std::unique_ptr<Controller> make_controller(std::string_view name, model::PlatformKind platform,
                                             const model::PendulumModel& model,
