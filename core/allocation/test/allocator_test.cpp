@@ -113,7 +113,11 @@ TEST_P(AllocatorVsBruteForce, RandomReachableAndUnreachableWrenches) {
     if (t % 2 == 0) {
       // A thrust vector inside the box: w is reachable by construction.
       Eigen::VectorXd f(a.cols());
-      for (int i = 0; i < f.size(); ++i) f(i) = fmax * unit(rng) * (t % 4 == 0 ? 1.0 : 0.3);
+      for (int i = 0; i < f.size(); ++i) {
+        f(i) = fmax * unit(rng) * (t % 4 == 0 ? 1.0 : 0.3);
+        // Every 8th problem: thrusts exactly at the bounds (degenerate, w on a face of the box).
+        if (t % 8 == 6) f(i) = i % 3 == 0 ? 0.0 : (i % 3 == 1 ? fmax : f(i));
+      }
       w = a * f;
     } else {
       for (int i = 0; i < w.size(); ++i) w(i) = normal(rng) * (t % 3 == 0 ? 40.0 : 5.0);
