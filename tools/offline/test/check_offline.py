@@ -60,6 +60,8 @@ for platform in ("od", "pt", "ma"):
         modes = s["open_loop_modes_hz"]
         check(modes == sorted(modes) and len(modes) >= 2 and modes[0] > 0, tag + ": sorted modes")
         check(s["controllability_rank"] == 10, tag + ": controllable")
+        check(s["allocation_status_counts"]["iteration_limit"] == 0, tag + ": allocator converged")
+        check(s["nonfinite_wrench_count"] == 0 and s["nonfinite_state_count"] == 0, tag + ": finite")
         check(all(len(e) == 2 for e in s["closed_loop_eigenvalues"]), tag + ": [re, im] pairs")
         if controller == "lqr":
             check(all(e[0] < 0 for e in s["closed_loop_eigenvalues"]), tag + ": stable LQR")
