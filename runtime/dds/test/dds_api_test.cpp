@@ -157,6 +157,11 @@ void loopback(dds::Vendor writer_vendor, dds::Vendor reader_vendor, std::uint32_
   }
   EXPECT_TRUE(taken);
   EXPECT_EQ(got, sent);
+  // Everything taken: the wait set must block again (no busy loop on a stale data-available).
+  EXPECT_FALSE(reader.take(got));
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(ws.wait(50ms), dds::WaitResult::kTimeout);
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 45ms);
   EXPECT_GE(writer.status().matched_readers, 1);
   EXPECT_GE(reader.status().matched_writers, 1);
 

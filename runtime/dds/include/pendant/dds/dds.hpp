@@ -16,10 +16,11 @@
 // format; cyclonedds_profiles.xml, the same shape read by this library), found in $PENDANT_QOS_DIR,
 // else <exe>/../share/pendant/dds, else the source tree's deploy/dds.
 //
-// Threading and real time: write(), take(), status() and WaitSet::wait() are noexcept and do not
-// allocate in Pendant code (samples are converted into preallocated vendor samples). Creating
-// participants, writers, readers and wait sets throws std::runtime_error / std::invalid_argument
-// with a message that says what to do; that happens only while configuring.
+// Threading: one thread per writer, reader and wait set (the vendors' entities are thread-safe, the
+// preallocated conversion sample is not). Real time: write(), take(), status() and WaitSet::wait()
+// are noexcept and do not allocate in Pendant code (samples are converted into preallocated vendor
+// samples). Creating participants, writers, readers and wait sets throws std::runtime_error /
+// std::invalid_argument with a message that says what to do; that happens only while configuring.
 #pragma once
 
 #include <chrono>
