@@ -4,5 +4,5 @@ add_library(pendant_service src/service_options.cpp src/health_reporter.cpp src/
 add_library(pendant::service ALIAS pendant_service)
 target_include_directories(pendant_service PUBLIC include)
 target_compile_definitions(pendant_service PRIVATE PENDANT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(pendant_service PUBLIC pendant::dds pendant::rt pendant::config CLI11::CLI11
+target_link_libraries(pendant_service PUBLIC pendant::dds pendant::rt pendant::config pendant::model CLI11::CLI11
                       PRIVATE pendant::warnings)

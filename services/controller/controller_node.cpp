@@ -1,0 +1,139 @@
+#include "controller_node.hpp"
+
+#include <chrono>
+
+#include "pendant/control/control_config.hpp"
+#include "pendant/model/model_config.hpp"
+#include "pendant/rt/clock.hpp"
+#include "pendant/service/message_header.hpp"
+#include "pendant/service/platform_option.hpp"
+
+namespace pendant::controller {
+
+using service::copy_text;
+using service::text_of;
+
+namespace {
+msg::ControllerKind kind_of(std::string_view name) noexcept {
+  if (name == "lqr") return msg::ControllerKind::CONTROLLER_LQR;
+  if (name == "pdplus") return msg::ControllerKind::CONTROLLER_TASK_SPACE;
+  return msg::ControllerKind::CONTROLLER_NONE;
+}
+msg::PlatformKind wire_platform(model::PlatformKind p) noexcept {
+  switch (p) {
+    case model::PlatformKind::kOmnidirectional:
+      return msg::PlatformKind::PLATFORM_OD;
+    case model::PlatformKind::kPlanarThrust:
+      return msg::PlatformKind::PLATFORM_PT;
+    case model::PlatformKind::kMinimalActuated:
+      return msg::PlatformKind::PLATFORM_MA;
+  }
+  return msg::PlatformKind::PLATFORM_PT;
+}
+}  // namespace
+
+void ControllerNode::add_options(CLI::App& app) {
+  service::add_platform_option(app, platform_cli_);
+  app.add_option("--controller", initial_controller_, "initial law: lqr | pdplus")
+      ->capture_default_str();
+  app.add_option("--strength", strength_,
+                 "exclusive-ownership strength of the wrench writer (higher wins)")
+      ->capture_default_str();
+  app.add_option("--instance", instance_, "instance id reported in the wrench command")
+      ->capture_default_str();
+}
+
+void ControllerNode::configure_node(const config::ConfigNode& root) {
+  platform_ = service::resolve_platform(root, platform_cli_);
+  model_.emplace(model::load_pendulum_params(root.child("model")));
+  const auto params = control::load_control_params(root.child("control"));
+  switcher_.emplace(platform_, *model_, params, initial_controller_);  // throws: unknown controller
+  const auto b = model::underactuation_matrix(platform_);
+  for (int axis = 0; axis < 6; ++axis)
+    actuated_axes_[static_cast<std::size_t>(axis)] = b.row(axis).cwiseAbs().sum() > 0.0;
+
+  estimate_ = participant().create_reader<msg::JointStateEstimate>("stream");
+  switch_requests_ = participant().create_reader<msg::ControllerSwitchRequest>("event");
+  dds::WriterOptions wo;
+  wo.ownership_strength = strength_;
+  wrench_ = participant().create_writer<msg::WrenchCommand>("command", wo);
+  active_ = participant().create_writer<msg::ActiveController>("state");
+  waitset().attach(estimate_);
+  waitset().attach(switch_requests_);
+  const auto& c = switcher_->counters();
+  auto& h = health();
+  h.add_counter("estimates", &estimates_);
+  h.add_counter("published", &published_);
+  h.add_counter("switches", &c.switches);
+  h.add_counter("refused_switches", &c.refused_requests);
+  h.add_counter("non_finite_state", &c.non_finite_states);
+  h.add_counter("non_finite_out", &c.non_finite_outputs);
+  h.add_counter("diverged_est", &diverged_estimates_);
+  publish_active(0, true, "");
+}
+
+void ControllerNode::spin_once(dds::WaitSet& waitset) {
+  waitset.wait(std::chrono::milliseconds(20));
+  msg::ControllerSwitchRequest r;
+  while (switch_requests_.take(r)) on_switch_request(r);
+  msg::JointStateEstimate e;
+  while (estimate_.take(e)) {
+    on_estimate(e);
+    health().tick(rt::monotonic_ns());
+  }
+}
+
+void ControllerNode::on_estimate(const msg::JointStateEstimate& e) noexcept {
+  ++estimates_;
+  if (e.diverged) {
+    ++diverged_estimates_;
+    return;
+  }
+  if (state() != rt::LifecycleState::kActive) return;
+  if (epoch_ns_ == 0) epoch_ns_ = e.header.timestamp_sample;
+  model::Vector10d x;
+  for (int i = 0; i < 5; ++i) {
+    x(i) = e.q[static_cast<std::size_t>(i)];
+    x(5 + i) = e.qdot[static_cast<std::size_t>(i)];
+  }
+  const double t_s =
+      static_cast<double>(static_cast<std::int64_t>(e.header.timestamp_sample - epoch_ns_)) * 1e-9;
+  const bool switching = !switcher_->pending_name().empty();
+  const model::Vector6d u = switcher_->step(x, t_s);  // finite by construction (zero otherwise)
+  if (switching) publish_active(last_request_id_, last_accepted_, "");
+  msg::WrenchCommand cmd{};
+  cmd.channel = 0;
+  cmd.header = service::derived_header(e.header, seq_++);
+  for (int i = 0; i < 6; ++i) cmd.wrench_b[static_cast<std::size_t>(i)] = u(i);
+  cmd.actuated_axes = actuated_axes_;
+  cmd.controller = kind_of(switcher_->active_name());
+  cmd.platform = wire_platform(platform_);
+  cmd.controller_instance = instance_;
+  cmd.header.timestamp = rt::monotonic_ns();
+  if (wrench_.write(cmd)) ++published_;
+}
+
+void ControllerNode::on_switch_request(const msg::ControllerSwitchRequest& r) noexcept {
+  const auto reply = switcher_->request(text_of(r.controller_name));
+  last_request_id_ = r.request_id;
+  last_accepted_ = reply.accepted;
+  if (!reply.accepted) health().set_error(text_of(reply.reason));
+  publish_active(r.request_id, reply.accepted, text_of(reply.reason));
+}
+
+void ControllerNode::publish_active(std::uint64_t request_id, bool accepted,
+                                    std::string_view reason) noexcept {
+  msg::ActiveController a{};
+  a.header = service::source_header(rt::monotonic_ns(), active_seq_++);
+  // A pending switch is reported as the active law: it takes over at the next estimate (<= 2 ms).
+  const std::string_view name =
+      switcher_->pending_name().empty() ? switcher_->active_name() : switcher_->pending_name();
+  a.controller = kind_of(name);
+  copy_text(a.controller_name, name);
+  a.last_request_id = request_id;
+  a.last_request_accepted = accepted;
+  copy_text(a.last_request_reason, reason);
+  active_.write(a);
+}
+
+}  // namespace pendant::controller

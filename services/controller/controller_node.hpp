@@ -1,0 +1,59 @@
+// controller: the joint-state estimate in, the body wrench command out; LQR or PD+ swapped at run
+// time (core/controller_switch).
+//
+// Each estimate is stepped at once with the active law and published as a WrenchCommand on the
+// `command` QoS profile (exclusive ownership: a standby instance with a lower --strength takes over
+// when this one dies). Switch requests (pendantctl controller NAME) are answered on the
+// transient-local active-controller topic; a refused request (unknown name, not valid for the
+// platform) leaves the running law. Nothing non-finite is ever published.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "pendant/controller_switch/controller_switcher.hpp"
+#include "pendant/model/pendulum.hpp"
+#include "pendant/msg/all.hpp"
+#include "pendant/service/service_node.hpp"
+
+namespace pendant::controller {
+
+class ControllerNode final : public service::ServiceNode {
+ public:
+  using ServiceNode::ServiceNode;
+  void add_options(CLI::App& app) override;
+  void spin_once(dds::WaitSet& waitset) override;
+
+ protected:
+  void configure_node(const config::ConfigNode& root) override;
+
+ private:
+  void on_estimate(const msg::JointStateEstimate& e) noexcept;
+  void on_switch_request(const msg::ControllerSwitchRequest& r) noexcept;
+  void publish_active(std::uint64_t request_id, bool accepted, std::string_view reason) noexcept;
+
+  std::string platform_cli_;
+  std::string initial_controller_ = "lqr";
+  int strength_ = 100;
+  std::uint32_t instance_ = 0;
+
+  std::optional<model::PendulumModel> model_;
+  std::optional<controller_switch::ControllerSwitcher> switcher_;
+  model::PlatformKind platform_ = model::PlatformKind::kPlanarThrust;
+  std::array<bool, 6> actuated_axes_{};
+  dds::Reader<msg::JointStateEstimate> estimate_;
+  dds::Reader<msg::ControllerSwitchRequest> switch_requests_;
+  dds::Writer<msg::WrenchCommand> wrench_;
+  dds::Writer<msg::ActiveController> active_;
+  std::uint64_t epoch_ns_ = 0;
+  std::uint64_t seq_ = 0;
+  std::uint64_t active_seq_ = 0;
+  std::uint64_t last_request_id_ = 0;
+  bool last_accepted_ = true;
+
+  std::uint64_t estimates_ = 0;
+  std::uint64_t published_ = 0;
+  std::uint64_t diverged_estimates_ = 0;
+};
+
+}  // namespace pendant::controller

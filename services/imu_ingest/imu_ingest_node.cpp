@@ -1,0 +1,131 @@
+#include "imu_ingest_node.hpp"
+
+#include <chrono>
+
+#include "pendant/ingest/frames.hpp"
+#include "pendant/ingest/ingest_config.hpp"
+#include "pendant/rt/clock.hpp"
+#include "pendant/service/message_header.hpp"
+
+namespace pendant::imu_ingest {
+
+using ingest::Sensor;
+using ingest::Verdict;
+
+void ImuIngestNode::configure_node(const config::ConfigNode& root) {
+  validator_.emplace(ingest::load_ingest_params(root.child("ingest")));
+  attitude_ = participant().create_reader<msg::Attitude>("sensor");
+  velocity_ = participant().create_reader<msg::Velocity>("sensor");
+  measurement_ = participant().create_writer<msg::Measurement>("stream");
+  waitset().attach(attitude_);
+  waitset().attach(velocity_);
+  auto& h = health();
+  h.add_counter("attitude_ok", &accepted_attitude_);
+  h.add_counter("velocity_ok", &accepted_velocity_);
+  h.add_counter("non_finite", &rejected_non_finite_);
+  h.add_counter("out_of_range", &rejected_out_of_range_);
+  h.add_counter("not_unit_quat", &rejected_not_unit_);
+  h.add_counter("duplicate", &rejected_duplicate_);
+  h.add_counter("time_backwards", &rejected_backwards_);
+  h.add_counter("stale", &rejected_stale_);
+  h.add_counter("from_future", &rejected_future_);
+  h.add_counter("published", &published_);
+  h.add_counter("publish_failed", &publish_failures_);
+  h.add_counter("unavailable", &unavailable_events_);
+}
+
+void ImuIngestNode::spin_once(dds::WaitSet& waitset) {
+  waitset.wait(std::chrono::milliseconds(20));
+  msg::Attitude a;
+  while (attitude_.take(a)) {
+    const std::uint64_t now = rt::monotonic_ns();
+    on_attitude(a, now);
+    health().tick(now);
+  }
+  msg::Velocity v;
+  while (velocity_.take(v)) on_velocity(v, rt::monotonic_ns());
+  update_health(rt::monotonic_ns());
+}
+
+void ImuIngestNode::on_attitude(const msg::Attitude& in, std::uint64_t now_ns) noexcept {
+  ingest::AttitudeSample s;
+  s.t_sample_ns = in.header.timestamp_sample;
+  s.seq = static_cast<std::uint32_t>(in.header.seq);
+  const Eigen::Quaterniond q_fc(in.quaternion_ned_frd[0], in.quaternion_ned_frd[1],
+                                in.quaternion_ned_frd[2], in.quaternion_ned_frd[3]);
+  s.q_wb = ingest::attitude_fc_to_model(q_fc);
+  s.rate_b =
+      ingest::flip_yz({in.angular_rate_frd[0], in.angular_rate_frd[1], in.angular_rate_frd[2]});
+  if (validator_->check(s, now_ns) != Verdict::kAccepted) return;
+  msg::Measurement m{};
+  m.header = service::derived_header(in.header, 0);
+  m.orientation_available = true;
+  m.angular_rate_available = true;
+  m.orientation_timestamp_sample = s.t_sample_ns;
+  m.angular_rate_timestamp_sample = s.t_sample_ns;
+  m.quaternion_wb = {s.q_wb.w(), s.q_wb.x(), s.q_wb.y(), s.q_wb.z()};
+  m.angular_rate_b = {s.rate_b.x(), s.rate_b.y(), s.rate_b.z()};
+  publish(m);
+}
+
+void ImuIngestNode::on_velocity(const msg::Velocity& in, std::uint64_t now_ns) noexcept {
+  ingest::VelocitySample s;
+  s.t_sample_ns = in.header.timestamp_sample;
+  s.seq = static_cast<std::uint32_t>(in.header.seq);
+  s.v_w = ingest::flip_yz({in.velocity_ned[0], in.velocity_ned[1], in.velocity_ned[2]});
+  if (validator_->check(s, now_ns) != Verdict::kAccepted) return;
+  msg::Measurement m{};
+  m.header = service::derived_header(in.header, 0);
+  m.velocity_available = true;
+  m.velocity_timestamp_sample = s.t_sample_ns;
+  m.velocity_w = {s.v_w.x(), s.v_w.y(), s.v_w.z()};
+  publish(m);
+}
+
+void ImuIngestNode::publish(msg::Measurement& m) noexcept {
+  // Inactive: validate and count, publish nothing (lifecycle.hpp).
+  if (state() != rt::LifecycleState::kActive) return;
+  const auto& a = validator_->counters(Sensor::kAttitude);
+  const auto& v = validator_->counters(Sensor::kVelocity);
+  m.rejected_count = static_cast<std::uint32_t>(a.rejected() + v.rejected());
+  m.header.seq = seq_++;
+  m.header.timestamp = rt::monotonic_ns();
+  if (measurement_.write(m)) {
+    ++published_;
+  } else {
+    ++publish_failures_;
+  }
+}
+
+void ImuIngestNode::update_health(std::uint64_t now_ns) noexcept {
+  const auto& a = validator_->counters(Sensor::kAttitude).by_verdict;
+  const auto& v = validator_->counters(Sensor::kVelocity).by_verdict;
+  auto sum = [&](Verdict verdict) {
+    const auto i = static_cast<std::size_t>(verdict);
+    return a[i] + v[i];
+  };
+  accepted_attitude_ = a[0];
+  accepted_velocity_ = v[0];
+  rejected_non_finite_ = sum(Verdict::kNonFinite);
+  rejected_out_of_range_ = sum(Verdict::kOutOfRange);
+  rejected_not_unit_ = sum(Verdict::kNotUnitQuaternion);
+  rejected_duplicate_ = sum(Verdict::kDuplicate);
+  rejected_backwards_ = sum(Verdict::kTimeWentBackwards);
+  rejected_stale_ = sum(Verdict::kStale);
+  rejected_future_ = sum(Verdict::kFromFuture);
+
+  const bool att = validator_->available(Sensor::kAttitude, now_ns);
+  const bool vel = validator_->available(Sensor::kVelocity, now_ns);
+  if ((attitude_available_ && !att) || (velocity_available_ && !vel)) ++unavailable_events_;
+  attitude_available_ = att;
+  velocity_available_ = vel;
+  if (!att || !vel) {
+    health().set_error(!att && !vel ? "attitude and velocity unavailable (stale or missing)"
+                       : !att       ? "attitude unavailable (stale or missing)"
+                                    : "velocity unavailable (stale or missing)");
+  } else {
+    health().set_degraded(false);
+  }
+}
+
+}  // namespace pendant::imu_ingest

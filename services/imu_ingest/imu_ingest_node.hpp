@@ -1,0 +1,57 @@
+// imu_ingest: the flight controller's sensor topics in, the validated measurement out.
+//
+// Each attitude (500 Hz) and velocity (100 Hz) sample is converted from the flight controller's
+// NED/FRD frames to the model's W/B frames (core/ingest/frames.hpp), validated
+// (core/ingest/sensor_validator.hpp) and, when accepted and the node is active, published at once
+// as a Measurement whose availability flags (the paper's lambda_i) mark the sensor it carries; the
+// estimator applies it at the sample's own time. A rejected sample is counted and changes nothing.
+// The health report turns degraded while a sensor is unavailable (stale).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "pendant/ingest/sensor_validator.hpp"
+#include "pendant/msg/all.hpp"
+#include "pendant/service/service_node.hpp"
+
+namespace pendant::imu_ingest {
+
+class ImuIngestNode final : public service::ServiceNode {
+ public:
+  using ServiceNode::ServiceNode;
+  void spin_once(dds::WaitSet& waitset) override;
+
+ protected:
+  void configure_node(const config::ConfigNode& root) override;
+
+ private:
+  void on_attitude(const msg::Attitude& in, std::uint64_t now_ns) noexcept;
+  void on_velocity(const msg::Velocity& in, std::uint64_t now_ns) noexcept;
+  void publish(msg::Measurement& m) noexcept;
+  void update_health(std::uint64_t now_ns) noexcept;
+
+  std::optional<ingest::SensorValidator> validator_;
+  dds::Reader<msg::Attitude> attitude_;
+  dds::Reader<msg::Velocity> velocity_;
+  dds::Writer<msg::Measurement> measurement_;
+  std::uint64_t seq_ = 0;
+
+  // Health counters (summed over both sensors where a verdict applies to both).
+  std::uint64_t accepted_attitude_ = 0;
+  std::uint64_t accepted_velocity_ = 0;
+  std::uint64_t rejected_non_finite_ = 0;
+  std::uint64_t rejected_out_of_range_ = 0;
+  std::uint64_t rejected_not_unit_ = 0;
+  std::uint64_t rejected_duplicate_ = 0;
+  std::uint64_t rejected_backwards_ = 0;
+  std::uint64_t rejected_stale_ = 0;
+  std::uint64_t rejected_future_ = 0;
+  std::uint64_t published_ = 0;
+  std::uint64_t publish_failures_ = 0;
+  std::uint64_t unavailable_events_ = 0;
+  bool attitude_available_ = false;
+  bool velocity_available_ = false;
+};
+
+}  // namespace pendant::imu_ingest
