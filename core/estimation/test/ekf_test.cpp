@@ -25,6 +25,18 @@ namespace {
 
 constexpr double kTick = 0.002;  // 500 Hz control loop
 
+// Unoptimised builds (the debug preset) run Eigen ~45x slower: they simulate less (fewer
+// Monte-Carlo runs, shorter warm-ups) so the suite stays fast; every bound below is derived from
+// these counts.
+#ifdef __OPTIMIZE__
+constexpr bool kOptimised = true;
+#else
+constexpr bool kOptimised = false;
+#endif
+constexpr int kMonteCarloRuns = kOptimised ? 50 : 10;
+constexpr double kMonteCarloDuration = kOptimised ? 2.0 : 1.0;
+constexpr double kWarmUp = kOptimised ? 1.0 : 0.5;
+
 /// Chi-square quantile, Wilson-Hilferty: k (1 - 2/(9k) + z sqrt(2/(9k)))^3.
 double chi2_quantile(double dof, double z) {
   const double a = 2.0 / (9.0 * dof);
@@ -160,7 +172,7 @@ TEST(Ekf, ConvergesFromQOffByPointOneRadWithinPointTwoSeconds) {
   x0.head<5>().array() += 0.1;  // every joint 0.1 rad off
   ASSERT_EQ(s.ekf().initialize(0.0, x0, initial_covariance(0.15, 0.3)), EkfStatus::kOk);
   Trace trace;
-  s.run(3.0, &trace);
+  s.run(kOptimised ? 3.0 : 1.0, &trace);
   // Requirement: from 0.2 s on, every joint angle within 0.01 rad (a tenth of the initial error)
   // and every joint rate within 0.2 rad/s.
   for (std::size_t k = 0; k < trace.t.size(); ++k) {
@@ -199,15 +211,15 @@ TEST(Ekf, InitialisesFromTheFirstOrientationSample) {
   ASSERT_EQ(s.ekf().initialize_from_orientation(0.0, sensors::canonical_quaternion(measured)),
             EkfStatus::kOk);
   Trace trace;
-  s.run(2.0, &trace);
+  s.run(kWarmUp, &trace);
   EXPECT_LT(trace.error.back().head<5>().cwiseAbs().maxCoeff(), 0.01);
 }
 
 // ---- consistency over Monte-Carlo runs ----
 
-TEST(Ekf, NeesNisWithinChiSquareBoundsAndQ45EstimatedOverFiftyRuns) {
-  constexpr int kRuns = 50;
-  constexpr double kDuration = 2.0;
+TEST(Ekf, NeesNisWithinChiSquareBoundsAndQ45EstimatedOverMonteCarloRuns) {
+  constexpr int kRuns = kMonteCarloRuns;
+  constexpr double kDuration = kMonteCarloDuration;
   constexpr int kEvery = 50;  // check at every 0.1 s
   const Matrix10d p0 = initial_covariance(0.05, 0.2);
   const Matrix10d l0 = p0.llt().matrixL();
@@ -234,7 +246,7 @@ TEST(Ekf, NeesNisWithinChiSquareBoundsAndQ45EstimatedOverFiftyRuns) {
       nees_sum[k] += trace.nees[k];
       nis_o_sum[k] += trace.nis_orientation[k];
       nis_v_sum[k] += trace.nis_velocity[k];
-      if (trace.t[k] >= 1.0) {
+      if (trace.t[k] >= 0.5 * kDuration) {
         for (int i = 3; i < 5; ++i) {
           q45_sq_sum += trace.error[k](i) * trace.error[k](i);
           q45_max = std::max(q45_max, std::abs(trace.error[k](i)));
@@ -260,14 +272,16 @@ TEST(Ekf, NeesNisWithinChiSquareBoundsAndQ45EstimatedOverFiftyRuns) {
                 0.002 * static_cast<double>(k + 1), nees, nees_lo, nees_hi, nis_o, nis_v, nis_lo,
                 nis_hi);
   }
-  // 99 % bounds at 20 instants: expect ~0.2 outside by chance; require at least 90 % inside.
+  // 99 % bounds at 10-20 instants: expect ~0.1-0.2 outside by chance; require 90 % inside.
   EXPECT_GE(nees_in, (9 * checked) / 10) << nees_in << " of " << checked;
   EXPECT_GE(nis_o_in, (9 * checked) / 10) << nis_o_in << " of " << checked;
   EXPECT_GE(nis_v_in, (9 * checked) / 10) << nis_v_in << " of " << checked;
 
-  // q4, q5 (never measured directly): requirement RMS <= 5 mrad and max <= 20 mrad after 1 s.
+  // q4, q5 (never measured directly): requirement RMS <= 5 mrad and max <= 20 mrad over the second
+  // half of each run (after 1 s).
   const double q45_rms = std::sqrt(q45_sq_sum / q45_count);
-  std::printf("q4/q5 after 1 s: RMS %.4f rad, max %.4f rad\n", q45_rms, q45_max);
+  std::printf("%d runs of %.1f s; q4/q5 over the second half: RMS %.4f rad, max %.4f rad\n", kRuns,
+              kDuration, q45_rms, q45_max);
   EXPECT_LT(q45_rms, 0.005);
   EXPECT_LT(q45_max, 0.02);
 }
@@ -278,10 +292,10 @@ TEST(Ekf, VelocityStopsCovarianceGrowsEstimateStaysBoundedForFiveSeconds) {
   Scenario s(7, paper_initial_state());
   ASSERT_EQ(s.ekf().initialize(0.0, paper_initial_state(), initial_covariance(0.05, 0.2)),
             EkfStatus::kOk);
-  s.run(2.0, nullptr);
+  s.run(2.0 * kWarmUp, nullptr);
   const Matrix10d p_before = s.ekf().covariance();
   const std::uint64_t velocity_updates = s.ekf().counters().velocity_updates;
-  EXPECT_GT(velocity_updates, 190u);  // 100 Hz for 2 s
+  EXPECT_GT(velocity_updates, static_cast<std::uint64_t>(95.0 * 2.0 * kWarmUp));  // 100 Hz
 
   s.sensors().set_enabled(sensors::Sensor::kVelocity, false);  // lambda_velocity = 0 from now on
   Trace trace;
@@ -328,7 +342,7 @@ Scenario converged(std::uint64_t seed) {
   Scenario s(seed, paper_initial_state());
   EXPECT_EQ(s.ekf().initialize(0.0, paper_initial_state(), initial_covariance(0.05, 0.2)),
             EkfStatus::kOk);
-  s.run(1.0, nullptr);
+  s.run(kWarmUp, nullptr);
   return s;
 }
 

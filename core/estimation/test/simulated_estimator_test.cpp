@@ -65,8 +65,13 @@ TEST(SimulatedEstimator, TracksTheFreeOscillation) {
 TEST(SimulatedEstimator, DampingOnTheEstimateRemovesTheOscillation) {
   // d = 6 N m s/rad: the slow mode (M11 ~ m (L1 + L2)^2 = 9.1 kg m^2) loses energy as
   // exp(-d t / M11), ~1e-3 after 10 s with the true state; allow 2 % with the estimate.
-  const LoopResult r = run_loop(10.0, 6.0);
-  EXPECT_LT(r.final_energy_j, 0.02 * r.initial_energy_j)
+#ifdef __OPTIMIZE__
+  const double duration = 10.0, bound = 0.02;
+#else
+  const double duration = 5.0, bound = 0.08;  // unoptimised build: shorter (exp(-3.3) = 3.7 %)
+#endif
+  const LoopResult r = run_loop(duration, 6.0);
+  EXPECT_LT(r.final_energy_j, bound * r.initial_energy_j)
       << r.final_energy_j << " of " << r.initial_energy_j;
 }
 
