@@ -131,7 +131,8 @@ int main(int argc, char** argv) {
   dds::StopOnSignal stop;
   CLI::App app{"One-hop DDS ping-pong through pendant::dds (a benchmark: it never fails on speed)"};
   app.require_subcommand(1);
-  auto opts = dds::ParticipantOptions::from_env("pendant_dds_pingpong");
+  dds::ParticipantOptions opts;
+  opts.name = "pendant_dds_pingpong";
   double rate = 500.0;
   std::size_t count = 5000;
   std::size_t warmup = 100;

@@ -36,3 +36,8 @@ pendant_dds_process_test(dds_ownership_ccc ownership "dds;reliability" --reader 
 pendant_dds_process_test(dds_ownership_fff ownership "dds;reliability" --reader fastdds --weak fastdds --strong fastdds)
 pendant_dds_process_test(dds_ownership_cfc ownership "dds;reliability" --reader cyclonedds --weak fastdds --strong cyclonedds)
 pendant_dds_process_test(dds_ownership_fcf ownership "dds;reliability" --reader fastdds --weak cyclonedds --strong fastdds)
+# Fast DDS on UDPv4 only (PENDANT_FASTDDS_TRANSPORT=udp, as inside user-mode-linux), both directions.
+pendant_dds_process_test(dds_interop_cf_udp interop "dds;integration" --writer cyclonedds --reader fastdds)
+set_tests_properties(dds_interop_cf_udp PROPERTIES ENVIRONMENT PENDANT_FASTDDS_TRANSPORT=udp)
+pendant_dds_process_test(dds_interop_fc_udp interop "dds;integration" --writer fastdds --reader cyclonedds)
+set_tests_properties(dds_interop_fc_udp PROPERTIES ENVIRONMENT PENDANT_FASTDDS_TRANSPORT=udp)

@@ -105,7 +105,12 @@ def pair(t, name, extra_pub=(), extra_sub=(), sub_first=True, timeout=25):
         pub = t.start("pub " + a.writer, f"{name}-pub", a.writer, *extra_pub)
         sub = t.start("sub " + a.reader, f"{name}-sub", a.reader, *extra_sub)
     rs = sub.wait(timeout)
-    rp = pub.wait(10)
+    # The writer leaves once acknowledged; a reader that already left may never send its last
+    # acknowledgement, so after a grace period the writer is stopped (SIGTERM: it exits 0).
+    rp = pub.wait(3)
+    if rp is None:
+        pub.stop()
+        rp = pub.p.returncode
     if rs != 0:
         return fail(f"{name} reader ({a.reader}) exited {rs}")
     if rp != 0:

@@ -74,8 +74,14 @@ bool wait_until(auto&& pred, std::chrono::nanoseconds timeout, const dds::StopOn
   return true;
 }
 
+dds::ParticipantOptions named(std::string name) {
+  dds::ParticipantOptions o;
+  o.name = std::move(name);
+  return o;
+}
+
 struct Common {
-  dds::ParticipantOptions options = dds::ParticipantOptions::from_env("pendant_dds_test_driver");
+  dds::ParticipantOptions options = named("pendant_dds_test_driver");
   std::uint64_t seed = 1;
   std::size_t count = 5;
   double timeout_s = 15.0;
@@ -108,11 +114,18 @@ int interop_pub(const Common& c, const dds::StopOnSignal& stop) {
       ok = w.write(expected_sample<T>(c.seed, index, k)) && ok;
   });
   say("published %zu samples of %zu types", c.count, std::tuple_size_v<msg::AllTopics>);
-  // Exit only when the reader has everything, so nothing is cut short.
-  const bool acked = std::apply(
-      [&](auto&... w) { return (w.wait_for_acknowledgments(c.timeout()) && ...); }, writers);
-  if (!acked) say("FAIL: not acknowledged within %.1f s", c.timeout_s);
-  return ok && acked ? 0 : 1;
+  // Stay until every reader acknowledged, or until the orchestrator, which has seen the reader
+  // pass, stops us (a reader that left may never send its last acknowledgement).
+  wait_until(
+      [&] {
+        return std::apply(
+            [](auto&... w) {
+              return (w.wait_for_acknowledgments(std::chrono::milliseconds(20)) && ...);
+            },
+            writers);
+      },
+      c.timeout(), stop);
+  return ok ? 0 : 1;
 }
 
 int interop_sub(const Common& c, const dds::StopOnSignal& stop) {
@@ -206,9 +219,9 @@ int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
     }
   }
   say("published %zu, refused and retried %zu", c.count, refused);
-  const bool acked = w.wait_for_acknowledgments(c.timeout());
-  if (!acked) say("FAIL: not acknowledged within %.1f s", c.timeout_s);
-  return acked ? 0 : 1;
+  wait_until([&] { return w.wait_for_acknowledgments(std::chrono::milliseconds(20)); }, c.timeout(),
+             stop);  // as in interop_pub
+  return 0;
 }
 
 int reliable_sub(const Common& c, const dds::StopOnSignal& stop) {

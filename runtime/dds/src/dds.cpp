@@ -71,13 +71,31 @@ ParticipantOptions ParticipantOptions::from_env(std::string name) {
 }
 
 void add_cli_options(CLI::App& app, ParticipantOptions& options) {
+  // envname: the environment variable is the default, the flag overrides; a bad value from either
+  // is a CLI11 validation error (usage message, exit code), never an uncaught exception.
   app.add_option_function<std::string>(
-         "--dds", [&options](const std::string& v) { options.vendor = parse_vendor(v); },
-         "DDS vendor: cyclonedds or fastdds (default: $PENDANT_DDS, else cyclonedds)")
+         "--dds",
+         [&options](const std::string& v) {
+           try {
+             options.vendor = parse_vendor(v);
+           } catch (const std::invalid_argument& e) {
+             throw CLI::ValidationError("--dds", e.what());
+           }
+         },
+         "DDS vendor: cyclonedds or fastdds")
+      ->envname("PENDANT_DDS")
       ->default_str(std::string(to_string(options.vendor)));
-  app.add_option("--domain", options.domain, "DDS domain id (default: $PENDANT_DOMAIN, else 0)")
+  app.add_option("--domain", options.domain, "DDS domain id")
+      ->envname("PENDANT_DOMAIN")
       ->check(CLI::Range(0U, 232U))
       ->capture_default_str();
+  app.add_option_function<std::string>(
+         "--fastdds-transport",
+         [&options](const std::string& v) { options.fastdds_udp_only = v == "udp"; },
+         "Fast DDS transports: default (shared memory + UDPv4) or udp (UDPv4 only)")
+      ->envname("PENDANT_FASTDDS_TRANSPORT")
+      ->check(CLI::IsMember({"default", "udp"}))
+      ->default_str(options.fastdds_udp_only ? "udp" : "default");
 }
 
 namespace {

@@ -66,8 +66,9 @@ struct ParticipantOptions {
   static ParticipantOptions from_env(std::string name = "pendant");
 };
 
-/// Adds `--dds cyclonedds|fastdds` and `--domain N` to `app`; defaults are `options`' values (call
-/// with ParticipantOptions::from_env() so the environment is the default and the flag overrides).
+/// Adds `--dds cyclonedds|fastdds`, `--domain N` and `--fastdds-transport default|udp` to `app`,
+/// each defaulting to its environment variable (PENDANT_DDS, PENDANT_DOMAIN,
+/// PENDANT_FASTDDS_TRANSPORT), else to `options`' value. Bad values are CLI11 validation errors.
 void add_cli_options(CLI::App& app, ParticipantOptions& options);
 
 /// Counts are totals since the entity was created.
