@@ -1,15 +1,22 @@
 // pendant::dds: the one DDS API every Pendant service and plant_sim uses. Vendor-neutral: Cyclone
 // DDS 0.10 and Fast DDS 2.9 are both built into every binary and chosen at run time.
 //
-//   pendant::dds::ParticipantOptions opts;            // vendor/domain from
-//   PENDANT_DDS/PENDANT_DOMAIN pendant::dds::add_cli_options(app, opts);         // --dds, --domain
-//   on every executable pendant::dds::Participant p(opts); auto w =
-//   p.create_writer<pendant::msg::Attitude>("sensor");   // QoS profile by name auto r =
-//   p.create_reader<pendant::msg::WrenchCommand>("command"); pendant::dds::WaitSet ws(p);
-//   ws.attach(r); while (ws.wait(std::chrono::milliseconds(100)) != WaitResult::kStopped) {
-//     pendant::msg::WrenchCommand cmd;
-//     while (r.take(cmd)) { ... }
+// clang-format off
+//   pendant::dds::StopOnSignal stop;                 // first in main(): SIGINT/SIGTERM -> stop
+//   pendant::dds::ParticipantOptions opts;
+//   pendant::dds::add_cli_options(app, opts);        // --dds, --domain (env PENDANT_DDS, PENDANT_DOMAIN)
+//   CLI11_PARSE(app, argc, argv);
+//   pendant::dds::Participant p(opts);
+//   auto w = p.create_writer<pendant::msg::Attitude>("sensor");       // QoS profile by name
+//   auto r = p.create_reader<pendant::msg::WrenchCommand>("command");
+//   pendant::dds::WaitSet ws(p);
+//   ws.attach(r);
+//   stop.attach(ws);
+//   pendant::msg::WrenchCommand cmd;
+//   while (ws.wait(std::chrono::milliseconds(100)) != pendant::dds::WaitResult::kStopped) {
+//     while (r.take(cmd)) { ... }                    // wake-ups may be spurious: take until false
 //   }
+// clang-format on
 //
 // Messages are the generated fixed-size types of idl/ (pendant::msg::*, see pendant/msg/all.hpp).
 // QoS comes only from the profile files in deploy/dds/ (fastdds_profiles.xml, Fast DDS's native
