@@ -216,27 +216,6 @@ bool deserialize(std::span<const std::uint8_t> payload, NodeStatus& out) noexcep
   return true;
 }
 
-// ---- CRC ----
-std::uint16_t crc16_ccitt_false(std::uint16_t crc, std::span<const std::uint8_t> bytes) noexcept {
-  for (const std::uint8_t byte : bytes) {
-    crc = static_cast<std::uint16_t>(crc ^ (static_cast<unsigned>(byte) << 8u));
-    for (int bit = 0; bit < 8; ++bit) {
-      crc = (crc & 0x8000u)
-                ? static_cast<std::uint16_t>((static_cast<unsigned>(crc) << 1u) ^ 0x1021u)
-                : static_cast<std::uint16_t>(static_cast<unsigned>(crc) << 1u);
-    }
-  }
-  return crc;
-}
-
-std::uint16_t transfer_crc_seed(std::uint64_t signature) noexcept {
-  std::array<std::uint8_t, 8> le{};
-  for (std::size_t i = 0; i < le.size(); ++i) {
-    le[i] = static_cast<std::uint8_t>(signature >> (8 * i));
-  }
-  return crc16_ccitt_false(0xFFFFu, le);
-}
-
 // ---- framing ----
 bool frame_transfer(const DataTypeInfo& type, const TransferHeader& header,
                     std::span<const std::uint8_t> payload, FrameBatch& out) noexcept {
@@ -257,7 +236,7 @@ bool frame_transfer(const DataTypeInfo& type, const TransferHeader& header,
     return true;
   }
   // Multi-frame: the CRC (little-endian) precedes the payload in the first frame.
-  const std::uint16_t crc = crc16_ccitt_false(transfer_crc_seed(type.signature), payload);
+  const std::uint16_t crc = crc16_ccitt_false(type.crc_seed, payload);
   std::array<std::uint8_t, 2 + 64> buffer{};
   buffer[0] = static_cast<std::uint8_t>(crc & 0xFFu);
   buffer[1] = static_cast<std::uint8_t>(crc >> 8);

@@ -181,7 +181,7 @@ FeedResult Decoder::feed(const CanFrame& frame, std::uint64_t t_ns, Transfer& ou
 
   s.active = false;
   const std::span<const std::uint8_t> payload(s.buf.data() + 2, s.len - 2u);
-  if (crc16_ccitt_false(transfer_crc_seed(type->signature), payload) != s.crc) {
+  if (crc16_ccitt_false(type->crc_seed, payload) != s.crc) {
     return fail(DecodeError::kBadCrc);
   }
   if (!finish(*type, payload.data(), payload.size(), out)) return fail(DecodeError::kWrongLength);

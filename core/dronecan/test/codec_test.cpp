@@ -84,6 +84,8 @@ TEST(DroneCanCrc, SignatureSeedsMatchPublishedTable) {
   // tables of {signature, crc}: RawCommand -> 0xE4B8, esc.Status -> 0x1591.
   EXPECT_EQ(dc::transfer_crc_seed(dc::kRawCommandType.signature), 0xE4B8);
   EXPECT_EQ(dc::transfer_crc_seed(dc::kEscStatusType.signature), 0x1591);
+  EXPECT_EQ(dc::kRawCommandType.crc_seed, 0xE4B8);
+  EXPECT_EQ(dc::kEscStatusType.crc_seed, 0x1591);
 }
 
 TEST(DroneCanEncode, RawCommandSpecExampleExactFrame) {

@@ -20,6 +20,29 @@
 
 namespace pendant::dronecan {
 
+// ---- transfer CRC (spec 4.1.1.4): CRC-16-CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection,
+// no final xor), fed first with the 8 bytes of the data type signature, least significant byte
+// first, then with the payload. Only multi-frame transfers carry it. ----
+constexpr std::uint16_t crc16_ccitt_false(std::uint16_t crc,
+                                          std::span<const std::uint8_t> bytes) noexcept {
+  for (const std::uint8_t byte : bytes) {
+    crc = static_cast<std::uint16_t>(crc ^ (static_cast<unsigned>(byte) << 8u));
+    for (int bit = 0; bit < 8; ++bit) {
+      crc = (crc & 0x8000u)
+                ? static_cast<std::uint16_t>((static_cast<unsigned>(crc) << 1u) ^ 0x1021u)
+                : static_cast<std::uint16_t>(static_cast<unsigned>(crc) << 1u);
+    }
+  }
+  return crc;
+}
+constexpr std::uint16_t transfer_crc_seed(std::uint64_t signature) noexcept {
+  std::array<std::uint8_t, 8> le{};
+  for (std::size_t i = 0; i < le.size(); ++i) {
+    le[i] = static_cast<std::uint8_t>(signature >> (8 * i));
+  }
+  return crc16_ccitt_false(0xFFFFu, le);
+}
+
 // ---- data types ----
 enum class MessageKind : std::uint8_t { kNone = 0, kRawCommand, kEscStatus, kNodeStatus };
 
@@ -28,14 +51,18 @@ struct DataTypeInfo {
   std::uint16_t id;
   std::uint64_t signature;
   std::uint16_t max_payload_bytes;  ///< largest valid serialised payload
+  std::uint16_t crc_seed;           ///< transfer_crc_seed(signature), precomputed
 };
 
 inline constexpr DataTypeInfo kRawCommandType{MessageKind::kRawCommand, 1030, 0x217F5C87D7EC951Dull,
-                                              35};  // 20 x 14 bits, tail array optimisation
+                                              35,  // 20 x 14 bits, tail array optimisation
+                                              transfer_crc_seed(0x217F5C87D7EC951Dull)};
 inline constexpr DataTypeInfo kEscStatusType{MessageKind::kEscStatus, 1034, 0xA9AF28AEA2FBB254ull,
-                                             14};  // 110 bits
+                                             14,  // 110 bits
+                                             transfer_crc_seed(0xA9AF28AEA2FBB254ull)};
 inline constexpr DataTypeInfo kNodeStatusType{MessageKind::kNodeStatus, 341, 0x0F0868D0C1A7C6F1ull,
-                                              7};  // 56 bits
+                                              7,  // 56 bits
+                                              transfer_crc_seed(0x0F0868D0C1A7C6F1ull)};
 
 /// The data type for a message type id, or nullptr when this codec does not know it.
 const DataTypeInfo* find_data_type(std::uint16_t type_id) noexcept;
@@ -133,12 +160,6 @@ constexpr TailByte parse_tail(std::uint8_t b) noexcept {
 }
 
 inline constexpr std::uint8_t kTransferIdModulo = 32;
-
-// ---- transfer CRC (spec 4.1.1.4): CRC-16-CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection,
-// no final xor), fed first with the 8 bytes of the data type signature, least significant byte
-// first, then with the payload. Only multi-frame transfers carry it. ----
-std::uint16_t crc16_ccitt_false(std::uint16_t crc, std::span<const std::uint8_t> bytes) noexcept;
-std::uint16_t transfer_crc_seed(std::uint64_t signature) noexcept;
 
 // ---- framing ----
 /// Enough for the largest payload here: 35 + 2 CRC bytes at 7 per frame.
