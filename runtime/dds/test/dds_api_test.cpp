@@ -134,6 +134,16 @@ void loopback(dds::Vendor writer_vendor, dds::Vendor reader_vendor, std::uint32_
   }
   EXPECT_EQ(got, sent);
 
+  // Steady state: vendors set up some things lazily on the first writes to a matched reader.
+  for (int i = 0; i < 50; ++i) {
+    writer.write(sent);
+    while (reader.take(got)) {
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(50ms);
+  while (reader.take(got)) {
+  }
   msg::random_fill(sent, rng);
   {
     pendant::testing::AllocationGuard guard;
