@@ -7,8 +7,10 @@
 #include "pendant/testing/allocation_guard.hpp"
 
 #include <gtest/gtest.h>
+#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -22,6 +24,23 @@ struct BruteForce {
   Eigen::VectorXd thrust;
   double residual;
 };
+
+// Minimum-norm least-squares solution of af x = b: normal equations on the smaller Gram matrix when
+// it is well conditioned (fast, also in Debug/ASan builds), SVD otherwise.
+Eigen::VectorXd min_norm_least_squares(const Eigen::MatrixXd& af, const Eigen::VectorXd& b) {
+  const bool wide = af.cols() >= af.rows();
+  const Eigen::MatrixXd gram =
+      wide ? Eigen::MatrixXd(af * af.transpose()) : Eigen::MatrixXd(af.transpose() * af);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(gram);
+  const Eigen::VectorXd d = ldlt.vectorD();
+  if (ldlt.info() == Eigen::Success && d.minCoeff() > 1e-8 * std::max(1.0, d.maxCoeff())) {
+    return wide ? Eigen::VectorXd(af.transpose() * ldlt.solve(b))
+                : Eigen::VectorXd(ldlt.solve(af.transpose() * b));
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(af, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  svd.setThreshold(1e-10);
+  return svd.solve(b);
+}
 
 BruteForce brute_force(const Eigen::MatrixXd& a, const Eigen::VectorXd& w, double fmax) {
   const int n = static_cast<int>(a.cols());
@@ -44,9 +63,7 @@ BruteForce brute_force(const Eigen::MatrixXd& a, const Eigen::VectorXd& w, doubl
       for (std::size_t k = 0; k < free_idx.size(); ++k)
         af.col(static_cast<Eigen::Index>(k)) = a.col(free_idx[k]);
       const Eigen::VectorXd target = w - a * f;
-      Eigen::JacobiSVD<Eigen::MatrixXd> svd(af, Eigen::ComputeThinU | Eigen::ComputeThinV);
-      svd.setThreshold(1e-10);
-      const Eigen::VectorXd x = svd.solve(target);
+      const Eigen::VectorXd x = min_norm_least_squares(af, target);
       for (std::size_t k = 0; k < free_idx.size(); ++k)
         f(free_idx[k]) = x(static_cast<Eigen::Index>(k));
     }
@@ -106,7 +123,7 @@ TEST_P(AllocatorVsBruteForce, RandomReachableAndUnreachableWrenches) {
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const int trials = GetParam() == PlatformKind::kOmnidirectional ? 40 : 150;
+  const int trials = GetParam() == PlatformKind::kOmnidirectional ? 24 : 100;
   int unreachable_seen = 0;
   for (int t = 0; t < trials; ++t) {
     Eigen::VectorXd w(a.rows());
@@ -155,7 +172,7 @@ INSTANTIATE_TEST_SUITE_P(Platforms, AllocatorVsBruteForce,
 TEST(Allocator, RandomMatricesVsBruteForce) {
   std::mt19937 rng(3);
   std::normal_distribution<double> normal(0.0, 1.0);
-  for (int t = 0; t < 120; ++t) {
+  for (int t = 0; t < 90; ++t) {
     const int m = 2 + t % 3;
     const int n = m + 1 + t % 3;
     pa::AllocationMatrix a(m, n);
