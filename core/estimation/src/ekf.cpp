@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -39,6 +40,56 @@ void symmetrize(Matrix10d* p) noexcept {
 }
 
 }  // namespace
+
+Matrix3x10d orientation_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
+                                             Eigen::Matrix3d* rotation_world_body) noexcept {
+  // h(q) = R_WB(q); residual and Jacobian both in the body frame at R_pred:
+  //   r = Log(R_pred^T R_meas),   H = d/dq vee(skew(R_pred^T R(q))) |_{q_pred}
+  // (vee(skew(.)) equals Log to first order at the identity, and is smooth there, unlike Log).
+  Eigen::Matrix<Ad5, 5, 1> q;
+  for (int i = 0; i < 5; ++i) q(i) = Ad5(x(i), 5, i);
+  const Eigen::Matrix<Ad5, 3, 3> rot = sensors::attitude<Ad5>(model, q);
+  Eigen::Matrix3d r_pred;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r_pred(i, j) = rot(i, j).value();
+  }
+  const Eigen::Matrix<Ad5, 3, 3> rel = r_pred.transpose().cast<Ad5>() * rot;
+  const Ad5 e0 = 0.5 * (rel(2, 1) - rel(1, 2));
+  const Ad5 e1 = 0.5 * (rel(0, 2) - rel(2, 0));
+  const Ad5 e2 = 0.5 * (rel(1, 0) - rel(0, 1));
+  Matrix3x10d h = Matrix3x10d::Zero();
+  h.block<1, 5>(0, 0) = e0.derivatives().transpose();
+  h.block<1, 5>(1, 0) = e1.derivatives().transpose();
+  h.block<1, 5>(2, 0) = e2.derivatives().transpose();
+  if (rotation_world_body != nullptr) *rotation_world_body = r_pred;
+  return h;
+}
+
+Matrix3x10d velocity_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
+                                          Vector3d* v_world_mps) noexcept {
+  Eigen::Matrix<Ad10, 10, 1> xa;
+  for (int i = 0; i < 10; ++i) xa(i) = Ad10(x(i), 10, i);
+  const Eigen::Matrix<Ad10, 3, 1> v = sensors::velocity_world<Ad10>(model, xa);
+  Matrix3x10d h;
+  for (int i = 0; i < 3; ++i) {
+    if (v_world_mps != nullptr) (*v_world_mps)(i) = v(i).value();
+    h.row(i) = v(i).derivatives().transpose();
+  }
+  return h;
+}
+
+Matrix3x10d angular_rate_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
+                                              Vector3d* w_body_radps) noexcept {
+  Eigen::Matrix<Ad10, 10, 1> xa;
+  for (int i = 0; i < 10; ++i) xa(i) = Ad10(x(i), 10, i);
+  const Eigen::Matrix<Ad10, 3, 1> w = sensors::angular_rate_body<Ad10>(model, xa);
+  Matrix3x10d h;
+  for (int i = 0; i < 3; ++i) {
+    if (w_body_radps != nullptr) (*w_body_radps)(i) = w(i).value();
+    h.row(i) = w(i).derivatives().transpose();
+  }
+  return h;
+}
 
 const char* to_string(EkfStatus status) noexcept {
   switch (status) {
@@ -300,25 +351,8 @@ EkfStatus Ekf::update_orientation(double t_s, const Eigen::Quaterniond& q_world_
   }
   if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
 
-  // h(q) = R_WB(q); residual and Jacobian both in the body frame at R_pred:
-  //   r = Log(R_pred^T R_meas),   H = d/dq vee(skew(R_pred^T R(q))) |_{q_pred}
-  // (vee(skew(.)) equals Log to first order at the identity, and is smooth there, unlike Log).
-  Eigen::Matrix<Ad5, 5, 1> q;
-  for (int i = 0; i < 5; ++i) q(i) = Ad5(x_(i), 5, i);
-  const Eigen::Matrix<Ad5, 3, 3> rot = sensors::attitude<Ad5>(model_, q);
   Eigen::Matrix3d r_pred;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) r_pred(i, j) = rot(i, j).value();
-  }
-  const Eigen::Matrix<Ad5, 3, 3> rel = r_pred.transpose().cast<Ad5>() * rot;
-  const Ad5 e0 = 0.5 * (rel(2, 1) - rel(1, 2));
-  const Ad5 e1 = 0.5 * (rel(0, 2) - rel(2, 0));
-  const Ad5 e2 = 0.5 * (rel(1, 0) - rel(0, 1));
-  Matrix3x10d h = Matrix3x10d::Zero();
-  h.block<1, 5>(0, 0) = e0.derivatives().transpose();
-  h.block<1, 5>(1, 0) = e1.derivatives().transpose();
-  h.block<1, 5>(2, 0) = e2.derivatives().transpose();
-
+  const Matrix3x10d h = orientation_measurement_jacobian(model_, x_, &r_pred);
   const Eigen::Quaterniond q_pred(r_pred);
   const Vector3d residual = sensors::rotation_log(q_pred.conjugate() * q_world_body.normalized());
   return correct(kOrientation, residual, h, params_.orientation_noise_rad,
@@ -331,15 +365,8 @@ EkfStatus Ekf::update_velocity(double t_s, const Vector3d& v_world_mps) noexcept
     return EkfStatus::kNonFinite;
   }
   if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
-  Eigen::Matrix<Ad10, 10, 1> x;
-  for (int i = 0; i < 10; ++i) x(i) = Ad10(x_(i), 10, i);
-  const Eigen::Matrix<Ad10, 3, 1> v = sensors::velocity_world<Ad10>(model_, x);
-  Matrix3x10d h;
   Vector3d predicted;
-  for (int i = 0; i < 3; ++i) {
-    predicted(i) = v(i).value();
-    h.row(i) = v(i).derivatives().transpose();
-  }
+  const Matrix3x10d h = velocity_measurement_jacobian(model_, x_, &predicted);
   return correct(kVelocity, v_world_mps - predicted, h, params_.velocity_noise_mps,
                  &counters_.velocity_updates, &counters_.gated_velocity);
 }
@@ -351,15 +378,8 @@ EkfStatus Ekf::update_angular_rate(double t_s, const Vector3d& w_body_radps) noe
     return EkfStatus::kNonFinite;
   }
   if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
-  Eigen::Matrix<Ad10, 10, 1> x;
-  for (int i = 0; i < 10; ++i) x(i) = Ad10(x_(i), 10, i);
-  const Eigen::Matrix<Ad10, 3, 1> w = sensors::angular_rate_body<Ad10>(model_, x);
-  Matrix3x10d h;
   Vector3d predicted;
-  for (int i = 0; i < 3; ++i) {
-    predicted(i) = w(i).value();
-    h.row(i) = w(i).derivatives().transpose();
-  }
+  const Matrix3x10d h = angular_rate_measurement_jacobian(model_, x_, &predicted);
   return correct(kAngularRate, w_body_radps - predicted, h, params_.angular_rate_noise_radps,
                  &counters_.angular_rate_updates, &counters_.gated_angular_rate);
 }

@@ -164,6 +164,36 @@ Matrix10d initial_covariance(double std_q, double std_qdot) {
   return p;
 }
 
+// ---- measurement Jacobians ----
+
+TEST(MeasurementJacobians, MatchTheModelsJacobiansAndFiniteDifferences) {
+  const model::PendulumModel m(model::PendulumParams{});
+  Vector10d x;
+  x << 0.15, 0.2, 0.2, 0.05, -0.04, 0.3, -0.2, 0.1, 0.6, 0.4;
+  const Vector5d q = x.head<5>();
+  // Orientation: a joint rate qdot turns the body at w_B = J_B,ang qdot, so H = [J_B,ang 0].
+  const Eigen::Matrix<double, 3, 10> h_o = orientation_measurement_jacobian(m, x, nullptr);
+  EXPECT_TRUE(h_o.leftCols<5>().isApprox(m.body_jacobian<double>(q).bottomRows<3>(), 1e-10));
+  EXPECT_TRUE(h_o.rightCols<5>().isZero());
+  // Velocity: linear in qdot with J_W,lin, and its q-derivative against central differences.
+  Vector3d v;
+  const Eigen::Matrix<double, 3, 10> h_v = velocity_measurement_jacobian(m, x, &v);
+  EXPECT_TRUE(h_v.rightCols<5>().isApprox(m.world_jacobian<double>(q).topRows<3>(), 1e-12));
+  EXPECT_TRUE(v.isApprox(sensors::velocity_world<double>(m, x), 1e-14));
+  for (int i = 0; i < 5; ++i) {
+    const double step = 1e-6;
+    Vector10d plus = x, minus = x;
+    plus(i) += step;
+    minus(i) -= step;
+    const Vector3d fd =
+        (sensors::velocity_world<double>(m, plus) - sensors::velocity_world<double>(m, minus)) /
+        (2.0 * step);
+    EXPECT_TRUE(h_v.col(i).isApprox(fd, 1e-6)) << "q" << i + 1;
+  }
+  const Eigen::Matrix<double, 3, 10> h_w = angular_rate_measurement_jacobian(m, x, nullptr);
+  EXPECT_TRUE(h_w.rightCols<5>().isApprox(m.body_jacobian<double>(q).bottomRows<3>(), 1e-12));
+}
+
 // ---- convergence ----
 
 TEST(Ekf, ConvergesFromQOffByPointOneRadWithinPointTwoSeconds) {

@@ -6,11 +6,12 @@
 // Prediction: between two instants, xdot = f(x, u) is integrated with the model's RK4 and the
 // covariance with Pdot = F P + P F^T + Q, also by RK4, with F = df/dx frozen at the start of each
 // sub-step (sub-steps of at most max_step_s). With F frozen, the covariance ODE is linear and RK4
-// matches its exact solution to O((|F| h)^5); |F| h is ~0.05 for the paper's pendulum at 2 ms,
-// far below the measurement noise. u is the body wrench actually commanded, held (zero-order hold).
-// F is re-evaluated when it is max_step_s old or the held wrench changed, not at every measurement
-// instant: the short hops between a sample time and the control tick reuse it, which is the same
-// frozen-F approximation (the state moves less over a hop than over a sub-step) at half the cost.
+// matches its exact solution to O((|lambda| h)^5): the fastest mode of the paper's pendulum (q4/q5,
+// 30.5 rad/s at rest) gives |lambda| h = 0.06 at 2 ms, a local relative error ~1e-8. u is the body
+// wrench actually commanded, held (zero-order hold). F is re-evaluated when it is max_step_s old or
+// the held wrench changed, not at every measurement instant: the short hops between a sample time
+// and the control tick reuse it, which is the same frozen-F approximation (the state moves less
+// over a hop than over a sub-step) at half the cost.
 //
 // Measurements (lambda_i of the paper: a sensor that has not published is simply not applied):
 // - orientation R_WB as a unit quaternion (either sign accepted; normalised). Residual
@@ -91,6 +92,18 @@ struct EkfParams {
 /// Empty when valid, else "field: value: reason" for the first problem.
 std::string validate(const EkfParams& params);
 
+using Matrix3x10d = Eigen::Matrix<double, 3, 10>;
+/// H of the orientation residual Log(R_pred^T R_meas) (body frame) at x, by autodiff; optionally
+/// R_WB(q) too. Equals [J_B,ang(q) 0]: exposed so tests can check it against the model.
+Matrix3x10d orientation_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
+                                             Eigen::Matrix3d* rotation_world_body) noexcept;
+/// H of v_W = J_W,lin(q) qdot at x, by autodiff; optionally h(x) too.
+Matrix3x10d velocity_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
+                                          Vector3d* v_world_mps) noexcept;
+/// H of w_B = J_B,ang(q) qdot at x, by autodiff; optionally h(x) too.
+Matrix3x10d angular_rate_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
+                                              Vector3d* w_body_radps) noexcept;
+
 enum class EkfStatus : std::uint8_t {
   kOk,              ///< applied
   kNotInitialized,  ///< initialise first (initialize / initialize_from_orientation)
@@ -166,7 +179,6 @@ class Ekf {
   const model::PendulumModel& model() const noexcept { return model_; }
 
  private:
-  using Matrix3x10d = Eigen::Matrix<double, 3, 10>;
   /// Checks and advances to t_s with the held wrench (shared by predict_to and the updates).
   EkfStatus advance_to(double t_s) noexcept;
   /// Gate + Joseph update with a 3-dimensional residual r = z - h, Jacobian H, noise sigma.
