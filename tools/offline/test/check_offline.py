@@ -5,7 +5,8 @@ Invariants checked on every platform/controller pair (short runs): exit status, 
 of issue 3 section 5 with the right shape, thrusts within [0, F_max] in the CSV, sorted open-loop
 modes, full controllability, a stable LQR closed loop. From the paper's initial condition pt/lqr must
 settle (|q_i| < 0.01 rad to the end) by 6.0 s: measured 4.03 s on the reference run (margin 1.5x;
-the slow closed-loop pair has real part -0.72 1/s). With --estimator ekf the same run must
+the slow closed-loop pair has real part -0.72 1/s). Under LQR all three platforms damp the
+swing in 15 s and pt, ma spend less E-hat than od (the paper's qualitative result). With --estimator ekf the same run must
 settle by 6 s with a small estimation error. Bad arguments and configs must fail with a
 message naming the field and value.
 """
@@ -83,6 +84,20 @@ if p.returncode == 0:
     check(s["settling_time_s"] is not None and s["settling_time_s"] <= 6.0,
           "pt/lqr settles by 6 s: %s" % s["settling_time_s"])
     check(s["mechanical_energy_final_j"] < 0.01 * s["mechanical_energy_initial_j"], "energy damped")
+
+# The paper's qualitative result (section V-A): under LQR from its initial condition all three
+# platforms damp the swing within the 15 s, and pt and ma spend less E-hat than od.
+ehat = {}
+for platform in ("od", "pt", "ma"):
+    d = os.path.join(OUT, "paper-%s-lqr" % platform)
+    p = run(["--platform", platform, "--controller", "lqr", "--duration", "15", "--out", d])
+    check(p.returncode == 0, "paper run exit " + platform)
+    if p.returncode == 0:
+        s = summary_of(d)
+        check(s["settling_time_s"] is not None, platform + ": damped within 15 s")
+        ehat[platform] = s["energy_hat"]
+if len(ehat) == 3:
+    check(ehat["pt"] < ehat["od"] and ehat["ma"] < ehat["od"], "pt, ma cheaper than od: %s" % ehat)
 
 # The controller on the EKF estimate from the simulated sensors: still settles, and the estimate is
 # good (RMS of q - q_hat below 0.01 rad per joint; measured 0.001-0.0025 rad with seed 1).
