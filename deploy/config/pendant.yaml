@@ -29,7 +29,11 @@ control:                     # LQR weights and PD+ gains (core/control/include/p
   lqr:
     preset: default          # default (paper's simulation Q, R = I) | paper_experiment
   pdplus:
-    preset: default          # Kp = diag(400, 400, 100), Kd = 2 sqrt(Kp)
+    # The paper's experimental gains (section V-B: Kp = [25, 25, 0.35], Kd = [10, 10, 0.13] for x, y,
+    # psi). The simulation gains (preset: default, Kp = diag(400, 400, 100), Kd = 2 sqrt(Kp)) assume
+    # no delay: their yaw loop (Kd / Izz ~ 290 rad/s) goes unstable with the few milliseconds of
+    # sensor-to-motor latency a real stack has (measured here: ~4 ms median under user-mode-linux).
+    preset: paper_experiment
 
 esc_output:                  # watchdog: zero thrust when commands stop or their source is stale
   command_timeout_ms: 20

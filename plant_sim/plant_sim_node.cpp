@@ -1,0 +1,393 @@
+#include "plant_sim_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "pendant/ingest/frames.hpp"
+#include "pendant/model/model_config.hpp"
+#include "pendant/rt/clock.hpp"
+#include "pendant/sensors/sensor_config.hpp"
+#include "pendant/service/message_header.hpp"
+#include "pendant/service/platform_option.hpp"
+
+namespace pendant::plant_sim {
+
+using service::text_of;
+
+namespace {
+
+constexpr std::uint64_t kOverrunNs = 50'000'000;  // later than this: slip the schedule
+constexpr double kPaperInitialQ[5] = {0.15, 0.2, 0.2, 0.0, 0.0};  // paper, section V-A
+
+std::vector<double> parse_list(const std::string& text, std::size_t expected,
+                               const std::string& what) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !std::isfinite(v)) {
+      throw config::ConfigError(what + ": '" + text + "': '" + item + "' is not a finite number");
+    }
+    out.push_back(v);
+  }
+  if (out.size() != expected) {
+    throw config::ConfigError(what + ": '" + text + "': needs " + std::to_string(expected) +
+                              " comma-separated numbers");
+  }
+  return out;
+}
+
+std::uint64_t realtime_minus_monotonic_ns() noexcept {
+  timespec rt{}, mono{};
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  return (static_cast<std::uint64_t>(rt.tv_sec) * 1'000'000'000ull +
+          static_cast<std::uint64_t>(rt.tv_nsec)) -
+         (static_cast<std::uint64_t>(mono.tv_sec) * 1'000'000'000ull +
+          static_cast<std::uint64_t>(mono.tv_nsec));
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(rank));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (rank - static_cast<double>(lo));
+}
+
+nlohmann::json to_json(const model::Vector5d& v) {
+  return std::vector<double>(v.data(), v.data() + 5);
+}
+
+}  // namespace
+
+void PlantSimNode::add_options(CLI::App& app) {
+  service::add_platform_option(app, platform_cli_);
+  app.add_option("--can", can_cli_, "CAN interface (overrides services.plant_sim.can_interface)");
+  app.add_option("--initial", initial_cli_,
+                 "q1,...,q5 in rad (default plant_sim.initial_q, else the paper's)");
+  app.add_option(
+      "--disturbance", disturbance_cli_,
+      "t_s,duration_s,Fx,Fy,Fz,Mx,My,Mz: a body wrench over simulated time (repeatable)");
+  app.add_option("--seed", seed_, "sensor noise seed (overrides services.plant_sim.seed)");
+  app.add_option("--out", out_dir_,
+                 "write summary.json, timeseries.csv and latency.csv here at exit");
+  app.add_flag("--start-on-arm", start_on_arm_,
+               "hold the initial state until the first arm command");
+}
+
+void PlantSimNode::configure_node(const config::ConfigNode& root) {
+  platform_ = service::resolve_platform(root, platform_cli_);
+  model_.emplace(model::load_pendulum_params(root.child("model")));
+  geometry_ = allocation::make_geometry(platform_);
+  const auto& svc = service_config();
+  if (seed_ == 1 && svc.has("seed")) seed_ = svc.require<std::uint64_t>("seed");
+  sensors_.emplace(*model_, sensors::load_sensor_params(root.child("sensors")), seed_);
+
+  const auto plant = root.child("plant_sim");
+  plant.check_keys({"initial_q", "max_duration_s"});
+  const std::vector<double> q0 =
+      initial_cli_.empty()
+          ? plant.get_vector("initial_q", {std::begin(kPaperInitialQ), std::end(kPaperInitialQ)}, 5)
+          : parse_list(initial_cli_, 5, "--initial");
+  for (int i = 0; i < 5; ++i) x_(i) = q0[static_cast<std::size_t>(i)];
+  const double max_duration = plant.get_positive("max_duration_s", 600.0);
+  for (const auto& d : disturbance_cli_) {
+    const auto v = parse_list(d, 8, "--disturbance");
+    Disturbance dist;
+    dist.start_s = v[0];
+    dist.duration_s = v[1];
+    for (int i = 0; i < 6; ++i) dist.wrench_b(i) = v[static_cast<std::size_t>(2 + i)];
+    disturbances_.push_back(dist);
+  }
+  disturbances_.reserve(disturbances_.size() + 64);  // topic requests append without allocating
+
+  const auto esc = root.child("esc_sim");
+  esc.check_keys({"first_node_id", "time_constant_s", "watchdog_timeout_s", "status_rate_hz"});
+  const int first_node = esc.get<int>("first_node_id", 20);
+  for (int i = 0; i < model::rotor_count(platform_); ++i) {
+    esc_sim::EscConfig c;
+    c.node_id = static_cast<std::uint8_t>(first_node + i);
+    c.esc_index = static_cast<std::uint8_t>(i);
+    c.motor.max_thrust_n = geometry_->max_thrust_n;
+    c.motor.time_constant_s = esc.get_positive("time_constant_s", c.motor.time_constant_s);
+    c.watchdog_timeout_s = esc.get_positive("watchdog_timeout_s", c.watchdog_timeout_s);
+    c.status_rate_hz = esc.get_positive("status_rate_hz", c.status_rate_hz);
+    escs_.push_back(std::make_unique<esc_sim::EscNode>(c));  // validates, throws
+  }
+
+  const std::string iface =
+      can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
+  socketcan::Options can_options;
+  can_options.receive_buffer_bytes = 1 << 20;
+  can_.emplace(socketcan::SocketCan::open(iface, can_options));
+
+  attitude_ = participant().create_writer<msg::Attitude>("sensor");
+  velocity_ = participant().create_writer<msg::Velocity>("sensor");
+  arm_ = participant().create_reader<msg::ArmCommand>("state");
+  disturbance_ = participant().create_reader<msg::DisturbanceCommand>("event");
+  active_ = participant().create_reader<msg::ActiveController>("state");
+  thrust_report_ = participant().create_reader<msg::MotorThrusts>("stream");
+
+  const auto rows = static_cast<std::size_t>(max_duration * 500.0) + 16;
+  rows_.reserve(rows);
+  latency_us_.reserve(rows);
+  swaps_.reserve(64);
+  started_ = !start_on_arm_;
+
+  auto& h = health();
+  h.add_counter("overruns", &overruns_);
+  h.add_counter("attitude_pub", &attitude_published_);
+  h.add_counter("velocity_pub", &velocity_published_);
+  h.add_counter("commands_rx", &commands_rx_);
+  h.add_counter("frames_rx", &frames_rx_);
+  h.add_counter("malformed_rx", &malformed_rx_);
+  h.add_counter("status_tx", &status_tx_);
+  h.add_counter("tx_dropped", &tx_dropped_);
+  h.add_counter("esc_watchdog", &esc_watchdog_trips_);
+  h.add_counter("non_finite_state", &non_finite_state_);
+}
+
+void PlantSimNode::spin_once(dds::WaitSet& /*waitset*/) {
+  std::uint64_t now = rt::monotonic_ns();
+  if (next_tick_ns_ == 0) next_tick_ns_ = now;
+  if (now < next_tick_ns_) {
+    rt::sleep_until_ns(next_tick_ns_);
+    now = rt::monotonic_ns();
+  } else if (now - next_tick_ns_ > kOverrunNs) {
+    ++overruns_;
+    next_tick_ns_ = now;
+  }
+  tick(next_tick_ns_);
+  next_tick_ns_ += kTickNs;
+  health().tick(now);
+}
+
+void PlantSimNode::send(const dronecan::CanFrame& frame) noexcept {
+  if (can_->send(frame) == socketcan::SendResult::kSent) {
+    ++status_tx_;
+  } else {
+    ++tx_dropped_;
+  }
+}
+
+void PlantSimNode::tick(std::uint64_t now_ns) noexcept {
+  read_topics(now_ns);
+  read_bus(now_ns);
+  allocation::ThrustVector thrust(static_cast<Eigen::Index>(escs_.size()));
+  std::uint64_t trips = 0;
+  for (std::size_t i = 0; i < escs_.size(); ++i) {
+    escs_[i]->poll(now_ns, *this);
+    thrust(static_cast<Eigen::Index>(i)) = escs_[i]->thrust_n();
+    trips += escs_[i]->watchdog_trips();
+  }
+  esc_watchdog_trips_ = trips;
+  applied_wrench_ = geometry_->body * thrust + disturbance_at(t_s_);
+  if (started_) {
+    const model::Vector10d next = model_->rk4_step(x_, applied_wrench_, kTickS);
+    if (next.allFinite()) {
+      x_ = next;
+    } else {
+      ++non_finite_state_;  // keep the last finite state; reported, never published as NaN
+    }
+    ++ticks_since_start_;
+    t_s_ = static_cast<double>(ticks_since_start_) * kTickS;
+    if (ticks_since_start_ % 2 == 0) {  // 500 Hz record, the controller's rate
+      metrics_.add(t_s_, 2 * kTickS, x_.head<5>(), thrust, geometry_->max_thrust_n,
+                   last_reachable_);
+      if (rows_.size() < rows_.capacity()) {
+        Row r{t_s_, x_, {}, applied_wrench_};
+        for (Eigen::Index i = 0; i < thrust.size(); ++i)
+          r.thrust_n[static_cast<std::size_t>(i)] = thrust(i);
+        rows_.push_back(r);
+      }
+    }
+  }
+  ++ticks_total_;
+  publish_sensors(now_ns);
+}
+
+model::Vector6d PlantSimNode::disturbance_at(double t_s) const noexcept {
+  model::Vector6d w = model::Vector6d::Zero();
+  for (const auto& d : disturbances_) {
+    if (t_s >= d.start_s && t_s < d.start_s + d.duration_s) w += d.wrench_b;
+  }
+  return w;
+}
+
+void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
+  msg::ArmCommand a;
+  while (arm_.take(a)) {
+    if (a.request_id == last_arm_request_) continue;
+    last_arm_request_ = a.request_id;
+    if (a.arm && !started_) started_ = true;  // time 0 of the run
+  }
+  msg::DisturbanceCommand d;
+  while (disturbance_.take(d)) {
+    if (d.request_id == last_disturbance_request_ ||
+        disturbances_.size() == disturbances_.capacity())
+      continue;
+    last_disturbance_request_ = d.request_id;
+    Disturbance dist;
+    dist.start_s = t_s_;
+    dist.duration_s = static_cast<double>(d.duration_ns) * 1e-9;
+    for (int i = 0; i < 6; ++i) dist.wrench_b(i) = d.wrench_b[static_cast<std::size_t>(i)];
+    if (dist.wrench_b.allFinite()) disturbances_.push_back(dist);
+  }
+  msg::ActiveController c;
+  while (active_.take(c)) {
+    const std::string_view name = text_of(c.controller_name);
+    if (initial_controller_.empty()) initial_controller_ = name;
+    if (!active_controller_.empty() && name != active_controller_ &&
+        swaps_.size() < swaps_.capacity()) {
+      swaps_.push_back(Swap{t_s_, active_controller_, std::string(name)});
+    }
+    active_controller_ = name;
+  }
+  msg::MotorThrusts m;
+  while (thrust_report_.take(m)) last_reachable_ = m.reachable;
+}
+
+void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
+  const std::uint64_t realtime_offset = realtime_minus_monotonic_ns();
+  socketcan::RxFrame rx;
+  while (can_->receive(rx, 0)) {
+    ++frames_rx_;
+    for (auto& esc : escs_) esc->on_frame(rx.frame, now_ns);
+    dronecan::Transfer t;
+    const auto r = observer_.feed(rx.frame, now_ns, t);
+    if (r.outcome == dronecan::FeedResult::kMalformed) ++malformed_rx_;
+    if (r.outcome != dronecan::FeedResult::kComplete ||
+        t.kind != dronecan::MessageKind::kRawCommand)
+      continue;
+    ++commands_rx_;
+    // End-to-end latency: the attitude sample whose seq % 32 is this transfer id, published at
+    // attitude_publish_ns_, to the kernel receive time of the transfer's last frame. Keepalive
+    // zero commands continue the transfer ids without a sample behind them: skip all-zero ones.
+    bool any = false;
+    for (std::size_t i = 0; i < t.raw_command.count; ++i) any = any || t.raw_command.cmd[i] != 0;
+    const std::size_t slot = t.transfer_id % 32;
+    const std::uint64_t published = attitude_publish_ns_[slot];
+    const std::uint64_t rx_mono = rx.timestamp_ns != 0 ? rx.timestamp_ns - realtime_offset : now_ns;
+    if (any && published != 0 && rx_mono > published && rx_mono - published < 100'000'000 &&
+        latency_us_.size() < latency_us_.capacity()) {
+      latency_us_.emplace_back(attitude_seq_at_[slot],
+                               static_cast<double>(rx_mono - published) * 1e-3);
+      attitude_publish_ns_[slot] = 0;  // one match per sample
+    }
+  }
+}
+
+void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
+  // The sensors run from the first tick, also while the state is held before the start, so the
+  // estimator has converged on the initial state when the run begins.
+  const double t_sensor = static_cast<double>(ticks_total_) * kTickS;
+  const sensors::SensorOutput out = sensors_->sample(t_sensor, x_);
+  if (out.orientation) {
+    msg::Attitude a{};
+    a.header = service::source_header(now_ns, attitude_seq_++);
+    const Eigen::Quaterniond q = ingest::attitude_model_to_fc(out.orientation->q_world_body);
+    a.quaternion_ned_frd = {q.w(), q.x(), q.y(), q.z()};
+    const model::Vector5d qd = x_.tail<5>();
+    const Eigen::Vector3d w_b =
+        model_->body_jacobian(model::Vector5d(x_.head<5>())).bottomRows<3>() * qd;
+    const Eigen::Vector3d w_frd =
+        ingest::flip_yz(out.angular_rate ? out.angular_rate->w_body_radps : w_b);
+    a.angular_rate_frd = {w_frd.x(), w_frd.y(), w_frd.z()};
+    if (attitude_.write(a)) {
+      ++attitude_published_;
+      const std::size_t slot = a.header.seq % 32;
+      attitude_publish_ns_[slot] = rt::monotonic_ns();
+      attitude_seq_at_[slot] = a.header.seq;
+    }
+  }
+  if (out.velocity) {
+    msg::Velocity v{};
+    v.header = service::source_header(now_ns, velocity_seq_++);
+    const Eigen::Vector3d v_ned = ingest::flip_yz(out.velocity->v_world_mps);
+    v.velocity_ned = {v_ned.x(), v_ned.y(), v_ned.z()};
+    if (velocity_.write(v)) ++velocity_published_;
+  }
+}
+
+void PlantSimNode::on_shutdown() {
+  if (!out_dir_.empty()) write_report();
+}
+
+void PlantSimNode::write_report() const {
+  namespace fs = std::filesystem;
+  const fs::path dir(out_dir_);
+  fs::create_directories(dir);
+  const auto s = metrics_.summary();
+  std::vector<double> lat;
+  lat.reserve(latency_us_.size());
+  for (const auto& l : latency_us_) lat.push_back(l.second);
+  nlohmann::json j;
+  j["platform"] = std::string(model::to_string(platform_));
+  j["controller"] = initial_controller_;
+  j["dt_control_s"] = 0.002;
+  j["dt_physics_s"] = kTickS;
+  j["duration_s"] = s.duration_s;
+  j["settling_time_s"] =
+      s.settling_time_s ? nlohmann::json(*s.settling_time_s) : nlohmann::json(nullptr);
+  j["max_abs_q_rad"] = to_json(s.max_abs_q_rad);
+  j["iae_q"] = to_json(s.iae_q);
+  j["energy_hat"] = s.energy_hat;
+  j["energy_hat_motor_model"] =
+      "pwm_i = normalised throttle = sqrt(F_i / F_max), F_max = 9 N (core/motor)";
+  j["saturated_fraction"] = s.unreachable_fraction;
+  j["rotor_saturation_fraction"] = s.rotor_saturation_fraction;
+  j["peak_thrust_n"] = s.peak_thrust_n;
+  j["final_q_rad"] = std::vector<double>(x_.data(), x_.data() + 5);
+  nlohmann::json swaps = nlohmann::json::array();
+  for (const auto& w : swaps_) swaps.push_back({{"t_s", w.t_s}, {"from", w.from}, {"to", w.to}});
+  j["controller_swaps"] = swaps;
+  j["seed"] = seed_;
+  j["can_latency"] = {{"definition",
+                       "attitude sample published -> kernel receive time of the last CAN frame of "
+                       "the RawCommand computed from it"},
+                      {"samples", lat.size()},
+                      {"p50_us", percentile(lat, 50)},
+                      {"p90_us", percentile(lat, 90)},
+                      {"p99_us", percentile(lat, 99)},
+                      {"max_us", lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end())}};
+  j["plant_counters"] = {{"overruns", overruns_},
+                         {"attitude_published", attitude_published_},
+                         {"velocity_published", velocity_published_},
+                         {"commands_rx", commands_rx_},
+                         {"malformed_rx", malformed_rx_},
+                         {"esc_watchdog_trips", esc_watchdog_trips_},
+                         {"non_finite_state", non_finite_state_}};
+  std::ofstream(dir / "summary.json") << j.dump(2) << "\n";
+
+  std::ofstream ts(dir / "timeseries.csv");
+  ts << "t_s,q1,q2,q3,q4,q5,qd1,qd2,qd3,qd4,qd5";
+  for (int i = 0; i < model::rotor_count(platform_); ++i) ts << ",thrust" << i + 1 << "_n";
+  ts << ",fx,fy,fz,mx,my,mz\n";
+  for (const auto& r : rows_) {
+    ts << r.t_s;
+    for (int i = 0; i < 10; ++i) ts << ',' << r.x(i);
+    for (int i = 0; i < model::rotor_count(platform_); ++i)
+      ts << ',' << r.thrust_n[static_cast<std::size_t>(i)];
+    for (int i = 0; i < 6; ++i) ts << ',' << r.wrench_b(i);
+    ts << '\n';
+  }
+  std::ofstream lf(dir / "latency.csv");
+  lf << "sample_seq,latency_us\n";
+  for (const auto& l : latency_us_) lf << l.first << ',' << l.second << '\n';
+}
+
+}  // namespace pendant::plant_sim

@@ -1,0 +1,147 @@
+// plant_sim: the simulated platform that closes the loop (the stand-in for the real platform, its
+// flight controller and its ESCs).
+//
+// Every 1 ms of CLOCK_MONOTONIC (a fixed-rate loop with clock_nanosleep) it
+//   1. reads the CAN bus: RawCommand frames go to the simulated DroneCAN ESC nodes (core/esc_sim,
+//      one per rotor, node ids 20.., ESC index = rotor index), which send Status/NodeStatus back;
+//   2. applies the thrusts the ESCs' motors produce (first-order lag) through the platform's 6xN
+//      body allocation matrix, plus any disturbance wrench;
+//   3. advances the nonlinear model one RK4 step of 1 ms (pendulum.hpp);
+//   4. publishes the sensor samples due (core/sensors: orientation 500 Hz, velocity 100 Hz by
+//      default, with noise, jitter and dropouts from a seeded generator) in the flight
+//      controller's NED/FRD conventions.
+// With --start-on-arm the model is held at the initial state (sensors still publish) until the
+// first arm command, so a run's time 0 is when the operator arms. Late ticks are caught up (the
+// simulated time never runs ahead of the wall clock); a tick more than 50 ms late slips the
+// schedule and is counted as an overrun. The noise is deterministic for a seed; the closed loop is
+// as deterministic as the processes' timing.
+//
+// At shutdown it writes into --out: summary.json (core/metrics figures of the true state, the
+// controller swaps it saw, CAN end-to-end latency), timeseries.csv (500 Hz) and latency.csv.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pendant/allocation/geometry.hpp"
+#include "pendant/dronecan/decoder.hpp"
+#include "pendant/esc_sim/esc_node.hpp"
+#include "pendant/metrics/run_metrics.hpp"
+#include "pendant/model/pendulum.hpp"
+#include "pendant/msg/all.hpp"
+#include "pendant/sensors/sensor_simulator.hpp"
+#include "pendant/service/service_node.hpp"
+#include "pendant/socketcan/socketcan.hpp"
+
+namespace pendant::plant_sim {
+
+/// A body wrench applied over [start_s, start_s + duration_s) of simulated time.
+struct Disturbance {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  model::Vector6d wrench_b = model::Vector6d::Zero();
+};
+
+/// One 500 Hz row of timeseries.csv.
+struct Row {
+  double t_s;
+  model::Vector10d x;
+  std::array<double, allocation::kMaxRotors> thrust_n;
+  model::Vector6d wrench_b;
+};
+
+class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSink {
+ public:
+  using ServiceNode::ServiceNode;
+  void add_options(CLI::App& app) override;
+  void spin_once(dds::WaitSet& waitset) override;
+
+ protected:
+  void configure_node(const config::ConfigNode& root) override;
+  std::vector<std::string> extra_service_keys() const override { return {"can_interface", "seed"}; }
+  void on_shutdown() override;
+
+ private:
+  void send(const dronecan::CanFrame& frame) noexcept override;  // FrameSink: ESC replies
+  void tick(std::uint64_t now_ns) noexcept;
+  void read_bus(std::uint64_t now_ns) noexcept;
+  void read_topics(std::uint64_t now_ns) noexcept;
+  void publish_sensors(std::uint64_t now_ns) noexcept;
+  model::Vector6d disturbance_at(double t_s) const noexcept;
+  void write_report() const;
+
+  // options
+  std::string platform_cli_;
+  std::string can_cli_;
+  std::string initial_cli_;
+  std::vector<std::string> disturbance_cli_;
+  std::string out_dir_;
+  std::uint64_t seed_ = 1;
+  bool start_on_arm_ = false;
+
+  // simulation
+  model::PlatformKind platform_ = model::PlatformKind::kPlanarThrust;
+  std::optional<model::PendulumModel> model_;
+  std::optional<allocation::PlatformGeometry> geometry_;
+  std::optional<sensors::SensorSimulator> sensors_;
+  std::vector<std::unique_ptr<esc_sim::EscNode>> escs_;
+  std::optional<socketcan::SocketCan> can_;
+  dronecan::Decoder observer_;  ///< plant_sim's own view of the RawCommand transfers (latency)
+  model::Vector10d x_ = model::Vector10d::Zero();
+  model::Vector6d applied_wrench_ = model::Vector6d::Zero();
+  std::vector<Disturbance>
+      disturbances_;  ///< fixed after configure except for topic requests (bounded)
+  static constexpr std::uint64_t kTickNs = 1'000'000;
+  static constexpr double kTickS = 1e-3;
+  std::uint64_t next_tick_ns_ = 0;
+  bool started_ = false;
+  std::uint64_t ticks_since_start_ = 0;
+  std::uint64_t ticks_total_ = 0;  ///< since the first tick (the sensors' clock)
+  double t_s_ = 0.0;               ///< simulated time since the start
+
+  // topics
+  dds::Writer<msg::Attitude> attitude_;
+  dds::Writer<msg::Velocity> velocity_;
+  dds::Reader<msg::ArmCommand> arm_;
+  dds::Reader<msg::DisturbanceCommand> disturbance_;
+  dds::Reader<msg::ActiveController> active_;
+  dds::Reader<msg::MotorThrusts> thrust_report_;
+  std::uint64_t attitude_seq_ = 0;
+  std::uint64_t velocity_seq_ = 0;
+  std::uint64_t last_arm_request_ = 0;
+  std::uint64_t last_disturbance_request_ = 0;
+  bool last_reachable_ = true;
+
+  // latency: publication time of recent attitude samples, indexed by seq % 32 (the transfer id
+  // esc_output gives the command derived from that sample)
+  std::array<std::uint64_t, 32> attitude_publish_ns_{};
+  std::array<std::uint64_t, 32> attitude_seq_at_{};
+  std::vector<std::pair<std::uint64_t, double>> latency_us_;  ///< (sample seq, us), reserved
+
+  // report
+  metrics::RunMetrics metrics_;
+  std::vector<Row> rows_;  ///< reserved for the expected duration; stops recording when full
+  struct Swap {
+    double t_s;
+    std::string from, to;
+  };
+  std::vector<Swap> swaps_;
+  std::string active_controller_;
+  std::string initial_controller_;
+
+  // health counters
+  std::uint64_t overruns_ = 0;
+  std::uint64_t commands_rx_ = 0;
+  std::uint64_t frames_rx_ = 0;
+  std::uint64_t malformed_rx_ = 0;
+  std::uint64_t status_tx_ = 0;
+  std::uint64_t tx_dropped_ = 0;
+  std::uint64_t attitude_published_ = 0;
+  std::uint64_t velocity_published_ = 0;
+  std::uint64_t esc_watchdog_trips_ = 0;
+  std::uint64_t non_finite_state_ = 0;
+};
+
+}  // namespace pendant::plant_sim

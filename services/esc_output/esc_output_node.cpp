@@ -1,0 +1,198 @@
+#include "esc_output_node.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "pendant/actuation/esc_output_config.hpp"
+#include "pendant/allocation/geometry.hpp"
+#include "pendant/dronecan/codec.hpp"
+#include "pendant/rt/clock.hpp"
+#include "pendant/service/message_header.hpp"
+#include "pendant/service/platform_option.hpp"
+
+namespace pendant::esc_output {
+
+using actuation::ZeroReason;
+
+void EscOutputNode::add_options(CLI::App& app) {
+  service::add_platform_option(app, platform_cli_);
+  app.add_option("--can", can_cli_, "CAN interface (overrides services.esc_output.can_interface)");
+}
+
+void EscOutputNode::configure_node(const config::ConfigNode& root) {
+  const auto platform = service::resolve_platform(root, platform_cli_);
+  const auto& svc = service_config();
+  const std::string iface =
+      can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
+  const int node = svc.get<int>("node_id", node_id_);
+  if (node < 1 || node > dronecan::kMaxNodeId)
+    svc.fail_at("node_id", "must be a DroneCAN node id 1..127");
+  node_id_ = static_cast<std::uint8_t>(node);
+  const int prio = svc.get<int>("priority", priority_);
+  if (prio < 0 || prio > dronecan::kPriorityLowest)
+    svc.fail_at("priority", "must be 0 (highest) .. 31");
+  priority_ = static_cast<std::uint8_t>(prio);
+  keepalive_period_ns_ = static_cast<std::uint64_t>(1e9 / svc.get_positive("keepalive_hz", 100.0));
+  telemetry_period_ns_ = static_cast<std::uint64_t>(1e9 / svc.get_positive("telemetry_hz", 10.0));
+
+  logic_.emplace(allocation::make_geometry(platform),
+                 actuation::load_esc_output_params(root.child("esc_output")));
+  socketcan::Options can_options;
+  can_options.receive_buffer_bytes = 1 << 20;
+  can_.emplace(socketcan::SocketCan::open(iface, can_options));  // throws naming the interface
+
+  wrench_ = participant().create_reader<msg::WrenchCommand>("command");
+  arm_ = participant().create_reader<msg::ArmCommand>("state");
+  thrusts_ = participant().create_writer<msg::MotorThrusts>("stream");
+  telemetry_ = participant().create_writer<msg::EscTelemetry>("diagnostics");
+  waitset().attach(wrench_);
+  waitset().attach(arm_);
+  const auto& c = logic_->counters();
+  auto& h = health();
+  h.add_counter("commands", &c.commands);
+  h.add_counter("sent", &commands_sent_);
+  h.add_counter("zero_sent", &zero_commands_sent_);
+  h.add_counter("timeouts", &c.command_timeouts);
+  h.add_counter("stale_source", &c.stale_sources);
+  h.add_counter("non_finite", &c.non_finite_commands);
+  h.add_counter("unreachable", &c.unreachable);
+  h.add_counter("failsafe", &c.failsafe_entries);
+  h.add_counter("tx_dropped", &frames_dropped_);
+  h.add_counter("can_errors", &can_errors_);
+  h.add_counter("esc_status", &status_frames_);
+  h.add_counter("malformed_rx", &malformed_frames_);
+  h.add_counter("bus_off", &bus_off_);
+}
+
+void EscOutputNode::on_deactivate() {
+  // Inactive allows no thrust: leave the bus with a zero command.
+  logic_->disarm();
+  send(logic_->on_tick(rt::monotonic_ns()), rt::monotonic_ns());
+}
+
+void EscOutputNode::spin_once(dds::WaitSet& waitset) {
+  // 2 ms: the watchdog acts within 2 ms of its deadline even when nothing arrives (and the loop
+  // costs little when idle).
+  waitset.wait(std::chrono::milliseconds(2));
+  msg::ArmCommand a;
+  while (arm_.take(a)) on_arm(a, rt::monotonic_ns());
+  msg::WrenchCommand w;
+  while (wrench_.take(w)) {
+    const std::uint64_t now = rt::monotonic_ns();
+    actuation::WrenchCommand cmd;
+    for (int i = 0; i < 6; ++i) cmd.wrench_b(i) = w.wrench_b[static_cast<std::size_t>(i)];
+    cmd.received_ns = now;
+    cmd.source_sample_ns = w.header.source_timestamp_sample;
+    cmd.source_seq = static_cast<std::uint32_t>(w.header.source_seq);
+    if (state() == rt::LifecycleState::kActive) {
+      send(logic_->on_command(cmd, now), now);
+    }
+    health().tick(now);
+  }
+  const std::uint64_t now = rt::monotonic_ns();
+  const actuation::EscOutput out = logic_->on_tick(now);
+  // A zero output goes out at once when it starts (watchdog within 20 ms), then at keepalive rate.
+  if (out.zero_reason != ZeroReason::kNone &&
+      (out.zero_reason != last_reason_ || now - last_send_ns_ >= keepalive_period_ns_)) {
+    send(out, now);
+  }
+  drain_can(now);
+  if (now - last_telemetry_ns_ >= telemetry_period_ns_) publish_telemetry(now);
+}
+
+void EscOutputNode::on_arm(const msg::ArmCommand& a, std::uint64_t now_ns) noexcept {
+  if (a.request_id == last_arm_request_) return;
+  last_arm_request_ = a.request_id;
+  if (a.arm) {
+    logic_->arm();
+  } else {
+    logic_->disarm();
+    send(logic_->on_tick(now_ns), now_ns);  // zero on the bus now, not at the next keepalive
+  }
+}
+
+void EscOutputNode::send(const actuation::EscOutput& out, std::uint64_t now_ns) noexcept {
+  dronecan::RawCommand raw;
+  raw.count = static_cast<std::uint8_t>(out.rotor_count);
+  for (int i = 0; i < out.rotor_count; ++i)
+    raw.cmd[static_cast<std::size_t>(i)] = out.raw_command[static_cast<std::size_t>(i)];
+  // Commands carry their sensor sample's seq in the transfer id; keepalives continue the sequence.
+  const bool following = out.zero_reason == ZeroReason::kNone;
+  const std::uint8_t tid =
+      following ? static_cast<std::uint8_t>(out.source_seq % dronecan::kTransferIdModulo)
+                : static_cast<std::uint8_t>((last_transfer_id_ + 1) % dronecan::kTransferIdModulo);
+  dronecan::FrameBatch batch;
+  if (!dronecan::encode(raw, dronecan::TransferHeader{priority_, node_id_, tid}, batch)) {
+    ++can_errors_;
+    return;
+  }
+  const std::size_t sent = can_->send_transfer(batch.view());
+  if (sent < batch.count) {
+    ++frames_dropped_;
+  } else if (following) {
+    ++commands_sent_;
+  } else {
+    ++zero_commands_sent_;
+  }
+  last_transfer_id_ = tid;
+  last_send_ns_ = now_ns;
+  last_reason_ = out.zero_reason;
+  report(out);
+}
+
+void EscOutputNode::report(const actuation::EscOutput& out) noexcept {
+  msg::MotorThrusts m{};
+  m.header = service::source_header(out.source_sample_ns, seq_++);
+  m.header.source_seq = out.source_seq;
+  m.header.source_timestamp_sample = out.source_sample_ns;
+  m.count = static_cast<std::uint32_t>(out.rotor_count);
+  for (int i = 0; i < out.rotor_count; ++i) m.thrust[static_cast<std::size_t>(i)] = out.thrust_n(i);
+  m.reachable = out.reachable;
+  for (int i = 0; i < 6; ++i)
+    m.achieved_wrench_b[static_cast<std::size_t>(i)] = out.achieved_wrench_b(i);
+  m.arm_state = static_cast<std::uint32_t>(logic_->arm_state());
+  m.zero_reason = static_cast<std::uint32_t>(out.zero_reason);
+  thrusts_.write(m);
+  if (out.zero_reason == ZeroReason::kNone || out.zero_reason == ZeroReason::kDisarmed) {
+    health().set_degraded(false);
+  } else {
+    health().set_error(actuation::to_string(out.zero_reason));
+  }
+}
+
+void EscOutputNode::drain_can(std::uint64_t now_ns) noexcept {
+  socketcan::RxFrame rx;
+  while (can_->receive(rx, 0)) {
+    dronecan::Transfer t;
+    const auto r = decoder_.feed(rx.frame, now_ns, t);
+    if (r.outcome == dronecan::FeedResult::kMalformed) ++malformed_frames_;
+    if (r.outcome != dronecan::FeedResult::kComplete || t.kind != dronecan::MessageKind::kEscStatus)
+      continue;
+    ++status_frames_;
+    const auto& s = t.esc_status;
+    const std::uint32_t index = s.esc_index;
+    if (index >= esc_.esc.size()) continue;
+    auto& e = esc_.esc[index];
+    e.index = index;
+    e.error_count = s.error_count;
+    e.voltage = s.voltage_v;
+    e.current = s.current_a;
+    e.temperature = s.temperature_k;
+    e.rpm = s.rpm;
+    e.power_rating_pct = s.power_rating_pct;
+    e.timestamp_received = now_ns;
+    if (index + 1 > esc_.count) esc_.count = index + 1;
+  }
+  can_errors_ = can_->counters().tx_errors + can_->counters().rx_errors;
+  bus_off_ = can_->counters().bus_off_events;
+}
+
+void EscOutputNode::publish_telemetry(std::uint64_t now_ns) noexcept {
+  last_telemetry_ns_ = now_ns;
+  esc_.header = service::source_header(now_ns, telemetry_seq_++);
+  esc_.watchdog_tripped =
+      last_reason_ == ZeroReason::kCommandTimeout || last_reason_ == ZeroReason::kFailsafe;
+  telemetry_.write(esc_);
+}
+
+}  // namespace pendant::esc_output
