@@ -150,12 +150,24 @@ def ownership(t):
         return fail("reader never saw the weak writer")
     strong = t.start("strong " + a.strong, "own-writer", a.strong, "--strength", "20",
                      "--timeout", "30", env=victim_env)
-    if reader.expect("OWNER 20", 15) is None:
+    line = reader.expect("OWNER 20", 15)
+    if line is None:
         return fail("reader never switched to the stronger writer")
+    missed_before = int(line.split()[4])
     time.sleep(1.0)  # both alive: the reader must see only the stronger
     changes = [l for l in reader.drain() if l.startswith("OWNER")]
     if changes:
-        return fail(f"owner changed while the stronger writer was alive: {changes}")
+        # Only legitimate if the stronger writer really stalled beyond its deadline (a loaded
+        # 2-core machine can stop a process for > 50 ms): the reader then counted a missed deadline or a
+        # lost liveliness.
+        missed_after = max(int(l.split()[4]) for l in changes)
+        if missed_after == missed_before:
+            return fail(f"owner changed while the stronger writer was alive and on time: {changes}")
+        print(f"note: {len(changes)} hand-overs while the stronger writer stalled (deadline missed or "
+              f"liveliness lost {missed_after - missed_before} times); tolerated", flush=True)
+        if not changes[-1].startswith("OWNER 20"):
+            if reader.expect("OWNER 20", 5) is None:
+                return fail("ownership did not return to the stronger writer")
     t_kill = time.monotonic_ns()
     strong.p.send_signal(signal.SIGKILL)
     line = reader.expect("OWNER 10", 10)

@@ -386,6 +386,17 @@ int own_reader(const Common& c, const dds::StopOnSignal& stop) {
   msg::WrenchCommand s{};
   std::uint32_t owner = 0;
   std::uint64_t samples = 0;
+  // Stalls of a writer as the reader sees them: missed deadlines plus liveliness losses. They tell
+  // the orchestrator a legitimate hand-over (the stronger writer stalled beyond its deadline or
+  // lease on a loaded machine) from ownership being ignored.
+  std::int32_t last_not_alive = 0;
+  std::uint32_t liveliness_drops = 0;
+  auto stalls = [&] {
+    const auto st = r.status();
+    if (st.not_alive_writers > last_not_alive) ++liveliness_drops;
+    last_not_alive = st.not_alive_writers;
+    return st.requested_deadline_missed + liveliness_drops;
+  };
   const auto end = Clock::now() + c.timeout();
   while (!stop.requested() && Clock::now() < end) {
     ws.wait(50ms);
@@ -393,9 +404,11 @@ int own_reader(const Common& c, const dds::StopOnSignal& stop) {
       ++samples;
       if (s.controller_instance != owner) {
         owner = s.controller_instance;
-        say("OWNER %u %llu", owner, static_cast<unsigned long long>(dds::now_ns()));
+        say("OWNER %u %llu stalls %u", owner, static_cast<unsigned long long>(dds::now_ns()),
+            stalls());
       }
     }
+    stalls();
   }
   say("samples %llu", static_cast<unsigned long long>(samples));
   return 0;
