@@ -16,7 +16,7 @@ using service::text_of;
 namespace {
 msg::ControllerKind kind_of(std::string_view name) noexcept {
   if (name == "lqr") return msg::ControllerKind::CONTROLLER_LQR;
-  if (name == "pdplus") return msg::ControllerKind::CONTROLLER_TASK_SPACE;
+  if (name == "pdplus") return msg::ControllerKind::CONTROLLER_PDPLUS;
   return msg::ControllerKind::CONTROLLER_NONE;
 }
 msg::PlatformKind wire_platform(model::PlatformKind p) noexcept {

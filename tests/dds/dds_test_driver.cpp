@@ -355,7 +355,7 @@ int own_writer(const Common& c, const dds::StopOnSignal& stop, std::int32_t stre
   msg::WrenchCommand s{};
   s.channel = 0;  // competing writers must write the same instance
   s.controller_instance = static_cast<std::uint32_t>(strength);
-  s.controller = msg::ControllerKind::CONTROLLER_TASK_SPACE;
+  s.controller = msg::ControllerKind::CONTROLLER_PDPLUS;
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate));
   auto next = Clock::now();
   bool announced = false;
