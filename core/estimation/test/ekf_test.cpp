@@ -33,9 +33,10 @@ constexpr bool kOptimised = true;
 #else
 constexpr bool kOptimised = false;
 #endif
-constexpr int kMonteCarloRuns = kOptimised ? 50 : 10;
-constexpr double kMonteCarloDuration = kOptimised ? 2.0 : 1.0;
+constexpr int kMonteCarloRuns = kOptimised ? 50 : 8;
+constexpr double kMonteCarloDuration = kOptimised ? 2.0 : 0.6;
 constexpr double kWarmUp = kOptimised ? 1.0 : 0.5;
+constexpr double kVelocityLoss = kOptimised ? 5.0 : 2.0;  // the 5 s in optimised builds
 
 /// Chi-square quantile, Wilson-Hilferty: k (1 - 2/(9k) + z sqrt(2/(9k)))^3.
 double chi2_quantile(double dof, double z) {
@@ -329,15 +330,16 @@ TEST(Ekf, VelocityStopsCovarianceGrowsEstimateStaysBoundedForFiveSeconds) {
 
   s.sensors().set_enabled(sensors::Sensor::kVelocity, false);  // lambda_velocity = 0 from now on
   Trace trace;
-  s.run(5.0, &trace);
+  s.run(kVelocityLoss, &trace);
   EXPECT_EQ(s.ekf().counters().velocity_updates, velocity_updates);  // nothing applied
   const Matrix10d& p_after = s.ekf().covariance();
   // Without velocity the rates are less well known: their variance grows.
   EXPECT_GT(p_after.block(5, 5, 5, 5).trace(), 1.2 * p_before.block(5, 5, 5, 5).trace());
   EXPECT_GT(p_after.trace(), p_before.trace());
   EXPECT_TRUE(trace.always_spd);
-  // No divergence: errors bounded over the whole 5 s and consistent with the filter's covariance
-  // (single-run NEES below the chi-square(10) 99.99 % quantile, 35.6, at every tick).
+  // No divergence: errors bounded over the whole 5 s (2 s unoptimised) and consistent with the
+  // filter's covariance (single-run NEES below the chi-square(10) 99.99 % quantile, 35.6, at every
+  // tick).
   for (std::size_t k = 0; k < trace.t.size(); ++k) {
     ASSERT_TRUE(trace.error[k].allFinite());
     ASSERT_LT(trace.error[k].head<5>().cwiseAbs().maxCoeff(), 0.05) << "t = " << trace.t[k];

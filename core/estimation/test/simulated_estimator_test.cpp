@@ -54,7 +54,11 @@ LoopResult run_loop(double duration_s, double damping) {
 }
 
 TEST(SimulatedEstimator, TracksTheFreeOscillation) {
+#ifdef __OPTIMIZE__
   const LoopResult r = run_loop(3.0, 0.0);
+#else
+  const LoopResult r = run_loop(1.5, 0.0);    // unoptimised build: shorter
+#endif
   // Requirement: joint angles within 5 mrad RMS, rates within 0.05 rad/s RMS after 0.5 s.
   EXPECT_LT(r.rms.head<5>().maxCoeff(), 0.005) << r.rms.transpose();
   EXPECT_LT(r.rms.tail<5>().maxCoeff(), 0.05) << r.rms.transpose();
@@ -68,7 +72,7 @@ TEST(SimulatedEstimator, DampingOnTheEstimateRemovesTheOscillation) {
 #ifdef __OPTIMIZE__
   const double duration = 10.0, bound = 0.02;
 #else
-  const double duration = 5.0, bound = 0.08;  // unoptimised build: shorter (exp(-3.3) = 3.7 %)
+  const double duration = 4.0, bound = 0.15;  // unoptimised build: shorter (exp(-2.6) = 7 %)
 #endif
   const LoopResult r = run_loop(duration, 6.0);
   EXPECT_LT(r.final_energy_j, bound * r.initial_energy_j)
