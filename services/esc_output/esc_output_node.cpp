@@ -16,7 +16,9 @@ using actuation::ZeroReason;
 
 void EscOutputNode::add_options(CLI::App& app) {
   service::add_platform_option(app, platform_cli_);
-  app.add_option("--can", can_cli_, "CAN interface (overrides services.esc_output.can_interface)");
+  app.add_option("--can", can_cli_,
+                 "CAN interface (overrides services.esc_output.can_interface); 'none': DDS only, "
+                 "no bus (latency measurements on a kernel without CAN)");
 }
 
 void EscOutputNode::configure_node(const config::ConfigNode& root) {
@@ -39,7 +41,9 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
                  actuation::load_esc_output_params(root.child("esc_output")));
   socketcan::Options can_options;
   can_options.receive_buffer_bytes = 1 << 20;
-  can_.emplace(socketcan::SocketCan::open(iface, can_options));  // throws naming the interface
+  if (iface != "none") {  // none: no bus, MotorThrusts only (deploy/latency --dds-only)
+    can_.emplace(socketcan::SocketCan::open(iface, can_options));  // throws naming the interface
+  }
 
   wrench_ = participant().create_reader<msg::WrenchCommand>("command");
   arm_ = participant().create_reader<msg::ArmCommand>("state");
@@ -126,7 +130,7 @@ void EscOutputNode::send(const actuation::EscOutput& out, std::uint64_t now_ns) 
     ++can_errors_;
     return;
   }
-  const std::size_t sent = can_->send_transfer(batch.view());
+  const std::size_t sent = can_ ? can_->send_transfer(batch.view()) : batch.count;
   if (sent < batch.count) {
     ++frames_dropped_;
   } else if (following) {
@@ -161,6 +165,7 @@ void EscOutputNode::report(const actuation::EscOutput& out) noexcept {
 }
 
 void EscOutputNode::drain_can(std::uint64_t now_ns) noexcept {
+  if (!can_) return;
   socketcan::RxFrame rx;
   while (can_->receive(rx, 0)) {
     dronecan::Transfer t;
