@@ -1,5 +1,6 @@
 # Test helpers. Every test carries labels so one kind runs alone: `ctest -L unit`.
-# Labels in use: unit, dds, can, integration, reliability, fuzz, install.
+# Labels in use: unit, dds, can, integration, reliability, fuzz, install; every VCAN test also gets
+# `vcan` (it may run inside user-mode-linux, where sanitizer runtimes do not work: `-LE vcan`).
 set(PENDANT_VCAN_HARNESS ${CMAKE_SOURCE_DIR}/deploy/with-vcan CACHE INTERNAL "")
 
 # pendant_add_gtest(NAME name SOURCES a.cpp ... LINK lib... LABELS l... [TIMEOUT s] [VCAN] [ARGS ...])
@@ -16,6 +17,7 @@ function(pendant_add_gtest)
   set(cmd $<TARGET_FILE:${T_NAME}> ${T_ARGS})
   if(T_VCAN)
     set(cmd ${PENDANT_VCAN_HARNESS} -- ${cmd})
+    list(APPEND T_LABELS vcan)
   endif()
   add_test(NAME ${T_NAME} COMMAND ${cmd})
   if(NOT T_TIMEOUT)
@@ -34,6 +36,7 @@ function(pendant_add_test)
   set(cmd ${T_COMMAND})
   if(T_VCAN)
     set(cmd ${PENDANT_VCAN_HARNESS} -- ${cmd})
+    list(APPEND T_LABELS vcan)
   endif()
   add_test(NAME ${T_NAME} COMMAND ${cmd})
   if(NOT T_TIMEOUT)

@@ -1,9 +1,9 @@
 # pendant::rt: what every process shares at run time: the monotonic clock, the lifecycle state
-# machine, clean SIGINT/SIGTERM shutdown and real-time setup (mlockall, SCHED_FIFO, affinity).
-add_library(pendant_rt src/lifecycle.cpp src/realtime.cpp src/stop_signal.cpp)
+# machine and real-time setup (mlockall, SCHED_FIFO, affinity); SIGINT/SIGTERM shutdown is dds::StopOnSignal.
+add_library(pendant_rt src/lifecycle.cpp src/realtime.cpp)
 add_library(pendant::rt ALIAS pendant_rt)
 target_include_directories(pendant_rt PUBLIC include)
 target_link_libraries(pendant_rt PUBLIC pendant::config Threads::Threads PRIVATE pendant::warnings)
 
-pendant_add_gtest(NAME rt_test SOURCES test/lifecycle_test.cpp test/realtime_test.cpp test/stop_signal_test.cpp
+pendant_add_gtest(NAME rt_test SOURCES test/lifecycle_test.cpp test/realtime_test.cpp
                   LINK pendant::rt LABELS unit)

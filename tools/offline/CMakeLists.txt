@@ -4,7 +4,7 @@ add_library(pendant_offline src/simulation.cpp)
 add_library(pendant::offline ALIAS pendant_offline)
 target_include_directories(pendant_offline PUBLIC include)
 target_link_libraries(pendant_offline PUBLIC pendant::model pendant::allocation pendant::control
-  pendant::estimation_sim PRIVATE pendant::warnings)
+  pendant::estimation_sim pendant::metrics PRIVATE pendant::warnings)
 
 add_executable(pendant-offline src/main.cpp)
 target_link_libraries(pendant-offline PRIVATE pendant::offline pendant::model_config pendant::control_config

@@ -1,6 +1,6 @@
 #include "pendant/offline/simulation.hpp"
 
-#include "pendant/motor/motor_model.hpp"
+#include "pendant/metrics/run_metrics.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -51,9 +51,7 @@ SimulationResult simulate(const model::PendulumModel& model,
   if (estimator != nullptr) estimator->observe(0.0, x);
   controller.reset(estimator != nullptr ? estimator->estimate(0.0) : x, 0.0);
 
-  double energy_hat = 0.0;
-  long unreachable = 0, saturated_rotor_samples = 0;
-  long last_unsettled = -1;
+  metrics::RunMetrics metrics(s.settle_threshold_rad);
   for (long k = 0; k <= control_steps; ++k) {
     const double t = static_cast<double>(k) * s.dt_control_s;
     model::Vector10d x_hat = x;
@@ -71,23 +69,13 @@ SimulationResult simulate(const model::PendulumModel& model,
     const model::Vector6d u_applied = geometry.body * alloc.thrust_n;
     if (estimator != nullptr) estimator->apply_wrench(u_applied);
 
-    // E-hat over the period this thrust is held; pwm = normalised throttle = sqrt(F / F_max).
-    double power_like = 0.0;
-    for (Eigen::Index i = 0; i < alloc.thrust_n.size(); ++i) {
-      const double f = alloc.thrust_n(i);
-      power_like += f * motor::throttle_from_thrust(f, geometry.max_thrust_n);
-    }
-    energy_hat += power_like * s.dt_control_s;
-
-    const model::Vector5d q = x.head<5>();
+    // The thrust is held over the control period: the run's figures (E-hat, IAE, settling, ...)
+    // accumulate it with dt_control, exactly as plant_sim's report does (core/metrics).
+    metrics.add(t, s.dt_control_s, x.head<5>(), alloc.thrust_n, geometry.max_thrust_n,
+                alloc.reachable);
     result.samples.push_back(Sample{t, x, x_hat, u_cmd, u_applied, alloc.thrust_n,
-                                    model.energy(x) - rest_potential, energy_hat, alloc.reachable});
-    result.max_abs_q_rad = result.max_abs_q_rad.cwiseMax(q.cwiseAbs());
-    result.iae_q += q.cwiseAbs() * s.dt_control_s;
-    if ((q.cwiseAbs().array() >= s.settle_threshold_rad).any()) last_unsettled = k;
-    if (!alloc.reachable) ++unreachable;
-    saturated_rotor_samples += alloc.saturated_count;
-    result.peak_thrust_n = std::max(result.peak_thrust_n, alloc.thrust_n.maxCoeff());
+                                    model.energy(x) - rest_potential, metrics.energy_hat(),
+                                    alloc.reachable});
     if (k == control_steps) break;
 
     for (long j = 0; j < substeps; ++j) {
@@ -101,16 +89,16 @@ SimulationResult simulate(const model::PendulumModel& model,
       break;
     }
   }
-  const auto n_samples = static_cast<double>(result.samples.size());
-  result.energy_hat = energy_hat;
   if (estimator != nullptr) result.estimation_rms = estimator->rms_error();
-  result.unreachable_fraction = static_cast<double>(unreachable) / n_samples;
-  result.rotor_saturation_fraction = static_cast<double>(saturated_rotor_samples) /
-                                     (n_samples * static_cast<double>(geometry.body.cols()));
-  const long last = static_cast<long>(result.samples.size()) - 1;
-  if (result.nonfinite_state_count == 0 && last_unsettled < last) {
-    result.settling_time_s = static_cast<double>(last_unsettled + 1) * s.dt_control_s;
-  }
+  const metrics::RunSummary summary = metrics.summary();
+  result.max_abs_q_rad = summary.max_abs_q_rad;
+  result.iae_q = summary.iae_q;
+  result.energy_hat = summary.energy_hat;
+  result.unreachable_fraction = summary.unreachable_fraction;
+  result.rotor_saturation_fraction = summary.rotor_saturation_fraction;
+  result.peak_thrust_n = summary.peak_thrust_n;
+  // A run that blew up (non-finite state) never settled, whatever its last finite samples said.
+  if (result.nonfinite_state_count == 0) result.settling_time_s = summary.settling_time_s;
   return result;
 }
 

@@ -46,6 +46,9 @@ class RunMetrics {
 
   RunSummary summary() const noexcept;
 
+  /// E-hat accumulated so far (the running value of summary().energy_hat).
+  double energy_hat() const noexcept { return s_.energy_hat; }
+
  private:
   double threshold_;
   RunSummary s_{};
