@@ -41,10 +41,17 @@ void ControllerNode::add_options(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--instance", instance_, "instance id reported in the wrench command")
       ->capture_default_str();
+  app.add_option("--channel", channel_,
+                 "command channel written (0: primary; esc_output follows the lowest live one)")
+      ->capture_default_str();
+  app.add_flag("--standby", standby_,
+               "hot standby: write channel 1 (unless --channel says otherwise); esc_output takes "
+               "it over within a few control periods when the primary stops");
 }
 
 void ControllerNode::configure_node(const config::ConfigNode& root) {
   platform_ = service::resolve_platform(root, platform_cli_);
+  if (standby_ && channel_ == 0) channel_ = 1;
   model_.emplace(model::load_pendulum_params(root.child("model")));
   const auto params = control::load_control_params(root.child("control"));
   switcher_.emplace(platform_, *model_, params, initial_controller_);  // throws: unknown controller
@@ -69,6 +76,8 @@ void ControllerNode::configure_node(const config::ConfigNode& root) {
   h.add_counter("non_finite_state", &c.non_finite_states);
   h.add_counter("non_finite_out", &c.non_finite_outputs);
   h.add_counter("diverged_est", &diverged_estimates_);
+  h.add_counter("channel", &channel_counter_);
+  channel_counter_ = channel_;
   publish_active(0, true, "");
 }
 
@@ -102,7 +111,7 @@ void ControllerNode::on_estimate(const msg::JointStateEstimate& e) noexcept {
   const model::Vector6d u = switcher_->step(x, t_s);  // finite by construction (zero otherwise)
   if (switching) publish_active(last_request_id_, last_accepted_, "");
   msg::WrenchCommand cmd{};
-  cmd.channel = 0;
+  cmd.channel = channel_;
   cmd.header = service::derived_header(e.header, seq_++);
   for (int i = 0; i < 6; ++i) cmd.wrench_b[static_cast<std::size_t>(i)] = u(i);
   cmd.actuated_axes = actuated_axes_;

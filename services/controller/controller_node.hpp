@@ -2,10 +2,12 @@
 // time (core/controller_switch).
 //
 // Each estimate is stepped at once with the active law and published as a WrenchCommand on the
-// `command` QoS profile (exclusive ownership: a standby instance with a lower --strength takes over
-// when this one dies). Switch requests (pendantctl controller NAME) are answered on the
-// transient-local active-controller topic; a refused request (unknown name, not valid for the
-// platform) leaves the running law. Nothing non-finite is ever published.
+// `command` QoS profile. Redundancy: a hot standby (`--standby`, the same executable) writes
+// channel 1 and esc_output switches to it on the command streams' sample times within a few control
+// periods (core/actuation); writers of the same channel are arbitrated by DDS exclusive ownership
+// (--strength, the second line: the 50 ms liveliness lease). Switch requests (pendantctl controller
+// NAME) are answered on the transient-local active-controller topic; a refused request (unknown
+// name, not valid for the platform) leaves the running law. Nothing non-finite is ever published.
 #pragma once
 
 #include <optional>
@@ -36,6 +38,9 @@ class ControllerNode final : public service::ServiceNode {
   std::string initial_controller_ = "lqr";
   int strength_ = 100;
   std::uint32_t instance_ = 0;
+  std::uint32_t channel_ = 0;  ///< WrenchCommand key: 0 primary, 1.. standbys
+  bool standby_ = false;
+  std::uint64_t channel_counter_ = 0;  ///< channel_, shown on the health topic
 
   std::optional<model::PendulumModel> model_;
   std::optional<controller_switch::ControllerSwitcher> switcher_;

@@ -66,6 +66,16 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
   h.add_counter("esc_status", &status_frames_);
   h.add_counter("malformed_rx", &malformed_frames_);
   h.add_counter("bus_off", &bus_off_);
+  h.add_counter("failovers", &c.failovers);
+  h.add_counter("not_sent", &not_sent_);
+  h.add_counter("active_channel", &active_channel_);
+}
+
+void EscOutputNode::update_arbitration_counters() noexcept {
+  const auto& c = logic_->counters();
+  not_sent_ = c.superseded + c.out_of_order + c.bad_channel;
+  const int a = logic_->active_channel();
+  active_channel_ = a < 0 ? kNoChannel : static_cast<std::uint64_t>(a);
 }
 
 void EscOutputNode::on_deactivate() {
@@ -88,8 +98,12 @@ void EscOutputNode::spin_once(dds::WaitSet& waitset) {
     cmd.received_ns = now;
     cmd.source_sample_ns = w.header.source_timestamp_sample;
     cmd.source_seq = static_cast<std::uint32_t>(w.header.source_seq);
+    cmd.channel = w.channel;
     if (state() == rt::LifecycleState::kActive) {
-      send(logic_->on_command(cmd, now), now);
+      const actuation::EscOutput out = logic_->on_command(cmd, now);
+      // A standby channel's command (or a duplicate) is not sent: the active one answers it.
+      if (!out.superseded) send(out, now);
+      update_arbitration_counters();
     }
     health().tick(now);
   }

@@ -8,6 +8,11 @@
 // commands keep going out at keepalive_hz, as an ESC expects a live bus. ESC Status frames on the
 // bus are decoded and republished as ESC telemetry. The MotorThrusts topic reports the thrusts,
 // the wrench they achieve (the estimator's input) and why the output is zero.
+//
+// Redundant controllers: a hot standby (`controller --standby`) writes command channel 1 beside the
+// primary's channel 0; EscOutputLogic follows one channel and takes over on the sample times (see
+// esc_output_logic.hpp), so a dead primary is replaced within a few control periods. The health
+// counters failovers / not_sent / active_channel show it.
 #pragma once
 
 #include <optional>
@@ -40,6 +45,7 @@ class EscOutputNode final : public service::ServiceNode {
   void drain_can(std::uint64_t now_ns) noexcept;
   void publish_telemetry(std::uint64_t now_ns) noexcept;
   void report(const actuation::EscOutput& out) noexcept;
+  void update_arbitration_counters() noexcept;
 
   std::string platform_cli_;
   std::string can_cli_;
@@ -70,6 +76,11 @@ class EscOutputNode final : public service::ServiceNode {
   std::uint64_t status_frames_ = 0;
   std::uint64_t malformed_frames_ = 0;
   std::uint64_t bus_off_ = 0;
+  // Redundant controllers: commands not sent (standby channel, duplicate / out of order, foreign
+  // channel) and the channel followed (kNoChannel before the first command after arming).
+  static constexpr std::uint64_t kNoChannel = 255;
+  std::uint64_t not_sent_ = 0;
+  std::uint64_t active_channel_ = kNoChannel;
 };
 
 }  // namespace pendant::esc_output

@@ -10,6 +10,14 @@ namespace pendant::actuation {
 std::string validate(const EscOutputParams& p) {
   if (p.command_timeout_ns == 0) return "command_timeout_ms: 0: must be > 0";
   if (p.max_source_age_ns == 0) return "max_source_age_ms: 0: must be > 0";
+  if (p.failover_window_ns == 0) return "failover_window_ms: 0: must be > 0";
+  // Takeover must beat the watchdog, or a dead controller zeroes the output before the standby
+  // is used.
+  if (p.failover_window_ns >= p.command_timeout_ns) {
+    return "failover_window_ms: " +
+           std::to_string(static_cast<double>(p.failover_window_ns) * 1e-6) +
+           ": must be below command_timeout_ms";
+  }
   return {};
 }
 
@@ -62,6 +70,11 @@ void EscOutputLogic::arm() noexcept {
   // Commands from before arming do not count: wait for a fresh one.
   have_command_ = false;
   timed_out_ = false;
+  was_late_ = false;
+  channels_ = {};
+  faulted_ = {};
+  active_ = -1;
+  last_sent_source_ns_ = 0;
 }
 
 void EscOutputLogic::disarm() noexcept {
@@ -82,10 +95,59 @@ EscOutput EscOutputLogic::zero_output(ZeroReason reason) const noexcept {
   return out;
 }
 
+bool EscOutputLogic::arbitrate(const WrenchCommand& cmd, std::uint64_t now_ns) noexcept {
+  const int c = static_cast<int>(cmd.channel);
+  Channel& ch = channels_[static_cast<std::size_t>(c)];
+  if (!ch.seen || cmd.source_sample_ns > ch.last_source_ns)
+    ch.last_source_ns = cmd.source_sample_ns;
+  ch.last_received_ns = now_ns;
+  ch.seen = true;
+  if (faulted_[static_cast<std::size_t>(c)]) {
+    ++counters_.superseded;
+    return false;
+  }
+  if (active_ < 0) {
+    active_ = c;
+  } else if (c != active_) {
+    const Channel& a = channels_[static_cast<std::size_t>(active_)];
+    const std::uint64_t w = params_.failover_window_ns;
+    // The active channel missed samples this one answered, or went quiet.
+    const bool active_behind =
+        cmd.source_sample_ns > a.last_source_ns + w || now_ns > a.last_received_ns + w;
+    // A preferred (lower) channel that answers the current samples again takes back control.
+    const bool preferred_current = c < active_ && cmd.source_sample_ns + w >= a.last_source_ns;
+    if (!active_behind && !preferred_current) {
+      ++counters_.superseded;
+      return false;
+    }
+    active_ = c;
+    if (state_ == ArmState::kArmed) ++counters_.failovers;
+  }
+  if (have_command_ && cmd.source_sample_ns <= last_sent_source_ns_) {
+    ++counters_.out_of_order;  // duplicate or older sample: the bus already has a newer answer
+    return false;
+  }
+  return true;
+}
+
 EscOutput EscOutputLogic::on_command(const WrenchCommand& cmd, std::uint64_t now_ns) noexcept {
   ++counters_.commands;
+  if (cmd.channel >= static_cast<std::uint32_t>(kMaxChannels)) {
+    ++counters_.bad_channel;
+    EscOutput out = evaluate(now_ns);
+    out.superseded = true;
+    return out;
+  }
   if (!cmd.wrench_b.allFinite()) {
     ++counters_.non_finite_commands;
+    const int c = static_cast<int>(cmd.channel);
+    if (active_ >= 0 && c != active_) {
+      // A broken standby: never take over from it until the next arm(); the active one flies on.
+      faulted_[static_cast<std::size_t>(c)] = true;
+      EscOutput out = evaluate(now_ns);
+      out.superseded = true;
+      return out;
+    }
     if (state_ == ArmState::kArmed) enter_failsafe();
     return zero_output(state_ == ArmState::kDisarmed ? ZeroReason::kDisarmed
                                                      : ZeroReason::kNonFiniteCommand);
@@ -93,9 +155,14 @@ EscOutput EscOutputLogic::on_command(const WrenchCommand& cmd, std::uint64_t now
   if (now_ns > cmd.source_sample_ns && now_ns - cmd.source_sample_ns > params_.max_source_age_ns) {
     ++counters_.stale_sources;
   }
+  if (!arbitrate(cmd, now_ns)) {
+    EscOutput out = evaluate(now_ns);
+    out.superseded = true;
+    return out;
+  }
   last_ = cmd;
   have_command_ = true;
-  timed_out_ = false;
+  last_sent_source_ns_ = cmd.source_sample_ns;
   // Allocate now; ticks reuse the result while the command stays fresh.
   const allocation::WrenchVector w = b_.transpose() * cmd.wrench_b;
   const allocation::AllocationResult r = allocator_.allocate(w);
@@ -129,14 +196,21 @@ EscOutput EscOutputLogic::evaluate(std::uint64_t now_ns) noexcept {
   if (late || stale) {
     if (!timed_out_) {
       timed_out_ = true;
-      if (late) ++counters_.command_timeouts;
+      fault_since_ns_ = now_ns;
     }
-    if (params_.latch_faults) {
+    if (late && !was_late_) ++counters_.command_timeouts;
+    was_late_ = late;
+    // A fault that outlasts latch_after is a dead process upstream, not a late sample: from then
+    // on only an explicit arm() brings the thrust back.
+    if (params_.latch_faults || (params_.latch_after_ns > 0 && now_ns >= fault_since_ns_ &&
+                                 now_ns - fault_since_ns_ >= params_.latch_after_ns)) {
       enter_failsafe();
       return zero_output(ZeroReason::kFailsafe);
     }
     return zero_output(late ? ZeroReason::kCommandTimeout : ZeroReason::kStaleSource);
   }
+  timed_out_ = false;
+  was_late_ = false;
   return last_output_;
 }
 

@@ -1,18 +1,32 @@
-// What esc_output decides, without any I/O: arming, the command watchdog, allocation of the body
-// wrench to rotor thrusts, and the DroneCAN RawCommand values to send.
+// What esc_output decides, without any I/O: arming, the command watchdog, arbitration between
+// redundant controllers, allocation of the body wrench to rotor thrusts, and the DroneCAN
+// RawCommand values to send.
 //
 // Arming states
 //   kDisarmed  - every output is zero. Only arm() leaves it.
 //   kArmed     - outputs follow the commands, but drop to zero whenever the command stream is
-//   unfit:
-//                no command yet, the newest command older than command_timeout (its receipt time),
-//                its source sensor sample older than max_source_age (a stale estimate upstream), or
-//                a non-finite command. The zero is immediate (this step) and lasts while the cause
-//                does. With latch_faults, a watchdog or non-finite fault moves to kFailsafe
-//                instead.
+//                unfit: no command yet, the newest command older than command_timeout (its
+//                receipt time), its source sensor sample older than max_source_age (a stale
+//                estimate upstream), or a non-finite command. The zero is immediate (this step)
+//                and lasts while the cause does; a fault that lasts longer than latch_after (a
+//                dead process, not a late sample) moves to kFailsafe. With latch_faults every
+//                watchdog or staleness fault moves to kFailsafe at once.
 //   kFailsafe  - zero until an explicit arm() (re-arming takes a command, as on a real vehicle).
 //   A non-finite command always latches kFailsafe: it means a broken controller, not a late one.
 // The suspended platform is passively stable, so zero thrust is the safe output everywhere.
+//
+// Redundant controllers (hot standby)
+//   Each controller instance writes its own command channel (the WrenchCommand key; DDS exclusive
+//   ownership arbitrates writers of the same channel, the second line). Every channel answers the
+//   same estimates, so the commands carry the same source sample times. One channel is active and
+//   only its commands are sent; a command from another channel takes over when the active one has
+//   fallen behind by more than failover_window on the source sample time (it has missed samples the
+//   other answered) or has not been heard from for failover_window. A lower channel number is
+//   preferred: it takes back control as soon as it answers the current samples again. So a killed
+//   controller is replaced within failover_window plus one control period, well inside the
+//   command watchdog, while DDS ownership alone would wait for the 50 ms liveliness lease. A
+//   command whose source sample is not newer than the last one sent (duplicate, out of order) is
+//   not sent.
 //
 // Times are CLOCK_MONOTONIC ns passed in. Every method is noexcept and allocation-free; the output
 // is never non-finite and every thrust is within [0, max_thrust].
@@ -30,8 +44,15 @@ namespace pendant::actuation {
 struct EscOutputParams {
   std::uint64_t command_timeout_ns = 20'000'000;  ///< newest command older than this -> zero
   std::uint64_t max_source_age_ns = 20'000'000;   ///< command's sensor sample older -> zero
-  bool latch_faults = false;                      ///< timeouts/staleness latch kFailsafe too
+  bool latch_faults = false;                      ///< timeouts/staleness latch kFailsafe at once
+  /// A timeout/staleness fault lasting longer than this latches kFailsafe (0: never).
+  std::uint64_t latch_after_ns = 500'000'000;
+  /// Another channel takes over when the active one is behind by more than this (sample time).
+  std::uint64_t failover_window_ns = 5'000'000;
 };
+
+/// Command channels esc_output arbitrates (WrenchCommand.channel 0 .. kMaxChannels - 1).
+inline constexpr int kMaxChannels = 4;
 
 /// Returns "" when valid, else "field: value: reason".
 std::string validate(const EscOutputParams& p);
@@ -57,6 +78,7 @@ struct WrenchCommand {
   std::uint64_t received_ns = 0;                       ///< when esc_output received it
   std::uint64_t source_sample_ns = 0;  ///< timestamp_sample of the sensor sample it derives from
   std::uint32_t source_seq = 0;        ///< sequence number of that sensor sample
+  std::uint32_t channel = 0;           ///< command channel (0 = primary controller)
 };
 
 struct EscOutput {
@@ -68,6 +90,9 @@ struct EscOutput {
   model::Vector6d achieved_wrench_b = model::Vector6d::Zero();  ///< body wrench the thrusts produce
   std::uint32_t source_seq = 0;  ///< of the command the output follows (0 if zero)
   std::uint64_t source_sample_ns = 0;
+  /// on_command() only: the command was not used (another channel is active, a duplicate or out of
+  /// order sample, a foreign channel): send nothing for it.
+  bool superseded = false;
 };
 
 struct EscOutputCounters {
@@ -77,6 +102,10 @@ struct EscOutputCounters {
   std::uint64_t stale_sources = 0;     ///< commands whose source sample was too old
   std::uint64_t unreachable = 0;       ///< allocations that could not reproduce the wrench
   std::uint64_t failsafe_entries = 0;
+  std::uint64_t failovers = 0;     ///< the active channel changed while armed
+  std::uint64_t superseded = 0;    ///< commands of a non-active channel, not sent
+  std::uint64_t out_of_order = 0;  ///< active-channel commands not newer than the last sent
+  std::uint64_t bad_channel = 0;   ///< commands on a channel >= kMaxChannels (ignored)
 };
 
 class EscOutputLogic {
@@ -95,11 +124,21 @@ class EscOutputLogic {
 
   const EscOutputCounters& counters() const noexcept { return counters_; }
   const allocation::PlatformGeometry& geometry() const noexcept { return geometry_; }
+  /// The channel whose commands are sent (-1: none yet since arming).
+  int active_channel() const noexcept { return active_; }
 
  private:
   EscOutput evaluate(std::uint64_t now_ns) noexcept;
   EscOutput zero_output(ZeroReason reason) const noexcept;
   void enter_failsafe() noexcept;
+  /// Decides whether a finite command on `c` is the one to send; updates the channel table.
+  bool arbitrate(const WrenchCommand& cmd, std::uint64_t now_ns) noexcept;
+
+  struct Channel {
+    bool seen = false;
+    std::uint64_t last_source_ns = 0;    ///< newest source sample time on this channel
+    std::uint64_t last_received_ns = 0;  ///< receipt of that command
+  };
 
   allocation::PlatformGeometry geometry_;
   allocation::Allocator allocator_;
@@ -108,6 +147,12 @@ class EscOutputLogic {
   ArmState state_ = ArmState::kDisarmed;
   bool have_command_ = false;
   bool timed_out_ = false;
+  bool was_late_ = false;
+  std::uint64_t fault_since_ns_ = 0;  ///< when the current timeout/staleness fault began
+  std::array<Channel, kMaxChannels> channels_{};
+  std::array<bool, kMaxChannels> faulted_{};  ///< sent a non-finite command while standing by
+  int active_ = -1;
+  std::uint64_t last_sent_source_ns_ = 0;  ///< source sample of the last command followed
   WrenchCommand last_{};
   EscOutput last_output_{};  ///< allocation of last_, reused by ticks while it is fresh
   EscOutputCounters counters_{};

@@ -3,7 +3,10 @@
 //   esc_output:
 //     command_timeout_ms: 20   # newest wrench command older than this -> zero thrust
 //     max_source_age_ms: 20    # command derived from a sensor sample older than this -> zero
-//     thrust latch_faults: false      # true: a timeout/stale fault also needs an explicit re-arm
+//                             # thrust
+//     latch_faults: false      # true: a timeout/stale fault also needs an explicit re-arm at once
+//     latch_after_ms: 500      # a timeout/stale fault lasting longer latches failsafe (0: never)
+//     failover_window_ms: 5    # standby channel takes over when the active one is this far behind
 #pragma once
 
 #include "pendant/actuation/esc_output_logic.hpp"
