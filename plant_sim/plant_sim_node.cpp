@@ -76,7 +76,10 @@ nlohmann::json to_json(const model::Vector5d& v) {
 
 void PlantSimNode::add_options(CLI::App& app) {
   service::add_platform_option(app, platform_cli_);
-  app.add_option("--can", can_cli_, "CAN interface (overrides services.plant_sim.can_interface)");
+  app.add_option(
+      "--can", can_cli_,
+      "CAN interface (overrides services.plant_sim.can_interface); 'none': DDS only, the "
+      "thrusts esc_output reports act directly");
   app.add_option("--initial", initial_cli_,
                  "q1,...,q5 in rad (default plant_sim.initial_q, else the paper's)");
   app.add_option(
@@ -95,10 +98,20 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   geometry_ = allocation::make_geometry(platform_);
   const auto& svc = service_config();
   if (seed_ == 1 && svc.has("seed")) seed_ = svc.require<std::uint64_t>("seed");
-  sensors_.emplace(*model_, sensors::load_sensor_params(root.child("sensors")), seed_);
+  const sensors::SensorParams sensor_params = sensors::load_sensor_params(root.child("sensors"));
+  sensors_.emplace(*model_, sensor_params, seed_);
+  // The sensors can only publish on ticks: above 1 kHz the tick shrinks to 1 ms / n so every
+  // sample of a 2 kHz orientation stream gets its own tick (the record stays at 500 Hz).
+  const double fastest_hz =
+      std::max({1000.0, sensor_params.orientation_rate_hz, sensor_params.angular_rate_rate_hz});
+  const auto n = static_cast<std::uint64_t>(std::ceil(fastest_hz / 1000.0 - 1e-9));
+  tick_ns_ = 1'000'000 / n;
+  tick_s_ = static_cast<double>(tick_ns_) * 1e-9;
+  record_every_ = 2 * n;
 
   const auto plant = root.child("plant_sim");
-  plant.check_keys({"initial_q", "max_duration_s"});
+  plant.check_keys({"initial_q", "max_duration_s", "trace"});
+  trace_hops_ = plant.get<bool>("trace", false);
   const std::vector<double> q0 =
       initial_cli_.empty()
           ? plant.get_vector("initial_q", {std::begin(kPaperInitialQ), std::end(kPaperInitialQ)}, 5)
@@ -131,9 +144,11 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
 
   const std::string iface =
       can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
-  socketcan::Options can_options;
-  can_options.receive_buffer_bytes = 1 << 20;
-  can_.emplace(socketcan::SocketCan::open(iface, can_options));
+  if (iface != "none") {
+    socketcan::Options can_options;
+    can_options.receive_buffer_bytes = 1 << 20;
+    can_.emplace(socketcan::SocketCan::open(iface, can_options));
+  }
 
   attitude_ = participant().create_writer<msg::Attitude>("sensor");
   velocity_ = participant().create_writer<msg::Velocity>("sensor");
@@ -141,10 +156,26 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   disturbance_ = participant().create_reader<msg::DisturbanceCommand>("event");
   active_ = participant().create_reader<msg::ActiveController>("state");
   thrust_report_ = participant().create_reader<msg::MotorThrusts>("stream");
+  if (trace_hops_) {  // the same profiles as the services' own readers
+    trace_measurement_reader_ = participant().create_reader<msg::Measurement>("stream");
+    trace_estimate_reader_ = participant().create_reader<msg::JointStateEstimate>("stream");
+    trace_wrench_reader_ = participant().create_reader<msg::WrenchCommand>("command");
+  }
 
   const auto rows = static_cast<std::size_t>(max_duration * 500.0) + 16;
   rows_.reserve(rows);
   latency_us_.reserve(rows);
+  // The trace also covers the time before the start (sensors publish while held): one minute more.
+  const double samples_per_s = sensor_params.orientation_rate_hz + sensor_params.velocity_rate_hz;
+  const auto trace_rows = static_cast<std::size_t>((max_duration + 60.0) * samples_per_s) + 16;
+  trace_attitude_.reserve(trace_rows);
+  trace_thrusts_.reserve(trace_rows + static_cast<std::size_t>((max_duration + 60.0) * 200.0));
+  trace_can_.reserve(trace_thrusts_.capacity());
+  if (trace_hops_) {
+    trace_measurement_.reserve(trace_rows);
+    trace_estimate_.reserve(trace_rows);
+    trace_wrench_.reserve(trace_rows);
+  }
   swaps_.reserve(64);
   started_ = !start_on_arm_;
 
@@ -172,7 +203,7 @@ void PlantSimNode::spin_once(dds::WaitSet& /*waitset*/) {
     next_tick_ns_ = now;
   }
   tick(next_tick_ns_);
-  next_tick_ns_ += kTickNs;
+  next_tick_ns_ += tick_ns_;
   health().tick(now);
 }
 
@@ -190,24 +221,27 @@ void PlantSimNode::tick(std::uint64_t now_ns) noexcept {
   allocation::ThrustVector thrust(static_cast<Eigen::Index>(escs_.size()));
   std::uint64_t trips = 0;
   for (std::size_t i = 0; i < escs_.size(); ++i) {
-    escs_[i]->poll(now_ns, *this);
-    thrust(static_cast<Eigen::Index>(i)) = escs_[i]->thrust_n();
-    trips += escs_[i]->watchdog_trips();
+    if (can_) {
+      escs_[i]->poll(now_ns, *this);
+      thrust(static_cast<Eigen::Index>(i)) = escs_[i]->thrust_n();
+      trips += escs_[i]->watchdog_trips();
+    } else {
+      thrust(static_cast<Eigen::Index>(i)) = reported_thrust_n_[i];  // --can none
+    }
   }
   esc_watchdog_trips_ = trips;
   applied_wrench_ = geometry_->body * thrust + disturbance_at(t_s_);
   if (started_) {
-    const model::Vector10d next = model_->rk4_step(x_, applied_wrench_, kTickS);
+    const model::Vector10d next = model_->rk4_step(x_, applied_wrench_, tick_s_);
     if (next.allFinite()) {
       x_ = next;
     } else {
       ++non_finite_state_;  // keep the last finite state; reported, never published as NaN
     }
     ++ticks_since_start_;
-    t_s_ = static_cast<double>(ticks_since_start_) * kTickS;
-    if (ticks_since_start_ % 2 == 0) {  // 500 Hz record, the controller's rate
-      metrics_.add(t_s_, 2 * kTickS, x_.head<5>(), thrust, geometry_->max_thrust_n,
-                   last_reachable_);
+    t_s_ = static_cast<double>(ticks_since_start_) * tick_s_;
+    if (ticks_since_start_ % record_every_ == 0) {  // 500 Hz record, the controller's rate
+      metrics_.add(t_s_, 0.002, x_.head<5>(), thrust, geometry_->max_thrust_n, last_reachable_);
       if (rows_.size() < rows_.capacity()) {
         Row r{t_s_, x_, {}, applied_wrench_};
         for (Eigen::Index i = 0; i < thrust.size(); ++i)
@@ -258,17 +292,42 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
     active_controller_ = name;
   }
   msg::MotorThrusts m;
-  while (thrust_report_.take(m)) last_reachable_ = m.reachable;
+  while (thrust_report_.take(m)) {
+    last_reachable_ = m.reachable;
+    for (std::size_t i = 0; i < reported_thrust_n_.size(); ++i) {
+      const double f = i < m.count ? m.thrust[i] : 0.0;
+      reported_thrust_n_[i] = std::isfinite(f) ? f : 0.0;
+    }
+    record(trace_thrusts_,
+           TraceRecord{m.header.seq, m.header.source_seq, m.header.source_timestamp_sample,
+                       m.header.timestamp, m.zero_reason});
+  }
+  if (!trace_hops_) return;
+  auto drain = [](auto& reader, auto& sample, std::vector<TraceRecord>& out) noexcept {
+    while (reader.take(sample)) {
+      const auto& h = sample.header;
+      record(out, TraceRecord{h.seq, h.source_seq, h.source_timestamp_sample, h.timestamp, 0});
+    }
+  };
+  msg::Measurement meas;
+  drain(trace_measurement_reader_, meas, trace_measurement_);
+  msg::JointStateEstimate est;
+  drain(trace_estimate_reader_, est, trace_estimate_);
+  msg::WrenchCommand cmd;
+  drain(trace_wrench_reader_, cmd, trace_wrench_);
 }
 
 void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
+  if (!can_) return;
   const std::uint64_t realtime_offset = realtime_minus_monotonic_ns();
   socketcan::RxFrame rx;
   while (can_->receive(rx, 0)) {
     ++frames_rx_;
     for (auto& esc : escs_) esc->on_frame(rx.frame, now_ns);
+    const std::uint64_t rx_mono = rx.timestamp_ns != 0 ? rx.timestamp_ns - realtime_offset : now_ns;
     dronecan::Transfer t;
-    const auto r = observer_.feed(rx.frame, now_ns, t);
+    // Fed with the kernel receive time, so t.timestamp_ns is the first frame's receive time.
+    const auto r = observer_.feed(rx.frame, rx_mono, t);
     if (r.outcome == dronecan::FeedResult::kMalformed) ++malformed_rx_;
     if (r.outcome != dronecan::FeedResult::kComplete ||
         t.kind != dronecan::MessageKind::kRawCommand)
@@ -279,9 +338,9 @@ void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
     // zero commands continue the transfer ids without a sample behind them: skip all-zero ones.
     bool any = false;
     for (std::size_t i = 0; i < t.raw_command.count; ++i) any = any || t.raw_command.cmd[i] != 0;
+    record(trace_can_, CanRecord{t.timestamp_ns, rx_mono, t.transfer_id, any});
     const std::size_t slot = t.transfer_id % 32;
     const std::uint64_t published = attitude_publish_ns_[slot];
-    const std::uint64_t rx_mono = rx.timestamp_ns != 0 ? rx.timestamp_ns - realtime_offset : now_ns;
     if (any && published != 0 && rx_mono > published && rx_mono - published < 100'000'000 &&
         latency_us_.size() < latency_us_.capacity()) {
       latency_us_.emplace_back(attitude_seq_at_[slot],
@@ -294,7 +353,7 @@ void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
 void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
   // The sensors run from the first tick, also while the state is held before the start, so the
   // estimator has converged on the initial state when the run begins.
-  const double t_sensor = static_cast<double>(ticks_total_) * kTickS;
+  const double t_sensor = static_cast<double>(ticks_total_) * tick_s_;
   const sensors::SensorOutput out = sensors_->sample(t_sensor, x_);
   if (out.orientation) {
     msg::Attitude a{};
@@ -307,8 +366,11 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
     const Eigen::Vector3d w_frd =
         ingest::flip_yz(out.angular_rate ? out.angular_rate->w_body_radps : w_b);
     a.angular_rate_frd = {w_frd.x(), w_frd.y(), w_frd.z()};
+    a.header.timestamp = rt::monotonic_ns();  // the publish time, as the services stamp theirs
     if (attitude_.write(a)) {
       ++attitude_published_;
+      record(trace_attitude_, TraceRecord{a.header.seq, a.header.seq, a.header.timestamp_sample,
+                                          a.header.timestamp, 0});
       const std::size_t slot = a.header.seq % 32;
       attitude_publish_ns_[slot] = rt::monotonic_ns();
       attitude_seq_at_[slot] = a.header.seq;
@@ -324,7 +386,45 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
 }
 
 void PlantSimNode::on_shutdown() {
-  if (!out_dir_.empty()) write_report();
+  if (!out_dir_.empty()) {
+    write_report();
+    write_trace();
+  }
+}
+
+void PlantSimNode::write_trace() const {
+  namespace fs = std::filesystem;
+  const fs::path dir(out_dir_);
+  auto write = [&](const char* name, const std::vector<TraceRecord>& v, const char* extra) {
+    std::ofstream f(dir / name);
+    f << "seq,source_seq,source_ts_ns,published_ns" << (extra ? "," : "") << (extra ? extra : "")
+      << "\n";
+    for (const auto& r : v) {
+      f << r.seq << ',' << r.source_seq << ',' << r.source_ts << ',' << r.published;
+      if (extra) f << ',' << r.extra;
+      f << '\n';
+    }
+  };
+  write("trace_attitude.csv", trace_attitude_, nullptr);
+  write("trace_thrusts.csv", trace_thrusts_, "zero_reason");
+  if (trace_hops_) {
+    write("trace_measurement.csv", trace_measurement_, nullptr);
+    write("trace_estimate.csv", trace_estimate_, nullptr);
+    write("trace_wrench.csv", trace_wrench_, nullptr);
+  }
+  std::ofstream c(dir / "trace_can.csv");
+  c << "transfer_id,first_rx_ns,last_rx_ns,nonzero\n";
+  for (const auto& r : trace_can_) {
+    c << static_cast<unsigned>(r.transfer_id) << ',' << r.first_rx_ns << ',' << r.last_rx_ns << ','
+      << (r.nonzero ? 1 : 0) << '\n';
+  }
+  const nlohmann::json info = {{"tick_ns", tick_ns_},
+                               {"can", can_.has_value()},
+                               {"trace_hops", trace_hops_},
+                               {"full", trace_attitude_.size() == trace_attitude_.capacity() ||
+                                            trace_thrusts_.size() == trace_thrusts_.capacity() ||
+                                            trace_can_.size() == trace_can_.capacity()}};
+  std::ofstream(dir / "trace_info.json") << info.dump(2) << "\n";
 }
 
 void PlantSimNode::write_report() const {
@@ -339,7 +439,7 @@ void PlantSimNode::write_report() const {
   j["platform"] = std::string(model::to_string(platform_));
   j["controller"] = initial_controller_;
   j["dt_control_s"] = 0.002;
-  j["dt_physics_s"] = kTickS;
+  j["dt_physics_s"] = tick_s_;
   j["duration_s"] = s.duration_s;
   j["settling_time_s"] =
       s.settling_time_s ? nlohmann::json(*s.settling_time_s) : nlohmann::json(nullptr);

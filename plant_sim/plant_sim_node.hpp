@@ -1,12 +1,13 @@
 // plant_sim: the simulated platform that closes the loop (the stand-in for the real platform, its
 // flight controller and its ESCs).
 //
-// Every 1 ms of CLOCK_MONOTONIC (a fixed-rate loop with clock_nanosleep) it
+// Every tick of CLOCK_MONOTONIC (a fixed-rate loop with clock_nanosleep; 1 ms, or 1 ms / n when the
+// orientation rate in sensors: is above 1 kHz, so --rate 2000 gets 0.5 ms ticks) it
 //   1. reads the CAN bus: RawCommand frames go to the simulated DroneCAN ESC nodes (core/esc_sim,
 //      one per rotor, node ids 20.., ESC index = rotor index), which send Status/NodeStatus back;
 //   2. applies the thrusts the ESCs' motors produce (first-order lag) through the platform's 6xN
 //      body allocation matrix, plus any disturbance wrench;
-//   3. advances the nonlinear model one RK4 step of 1 ms (pendulum.hpp);
+//   3. advances the nonlinear model one RK4 step of one tick (pendulum.hpp);
 //   4. publishes the sensor samples due (core/sensors: orientation 500 Hz, velocity 100 Hz by
 //      default, with noise, jitter and dropouts from a seeded generator) in the flight
 //      controller's NED/FRD conventions.
@@ -17,7 +18,15 @@
 // as deterministic as the processes' timing.
 //
 // At shutdown it writes into --out: summary.json (core/metrics figures of the true state, the
-// controller swaps it saw, CAN end-to-end latency), timeseries.csv (500 Hz) and latency.csv.
+// controller swaps it saw, CAN end-to-end latency), timeseries.csv (500 Hz) and latency.csv, plus
+// the latency trace that tools/latency/analyze.py joins (trace_*.csv): every attitude sample (seq,
+// sample and publish time), every RawCommand transfer seen on the bus (transfer id, kernel receive
+// time of its first and last frame) and every MotorThrusts report; with plant_sim.trace: true also
+// the measurement, estimate and wrench command topics, for the per-hop breakdown (their readers are
+// the tracing overhead that deploy/latency --no-trace measures).
+//
+// --can none: no bus (DDS-only latency runs on a kernel without CAN); the ESC nodes are not
+// simulated and the thrusts esc_output reports on MotorThrusts act on the model directly.
 #pragma once
 
 #include <memory>
@@ -71,6 +80,7 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   void publish_sensors(std::uint64_t now_ns) noexcept;
   model::Vector6d disturbance_at(double t_s) const noexcept;
   void write_report() const;
+  void write_trace() const;
 
   // options
   std::string platform_cli_;
@@ -93,8 +103,9 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   model::Vector6d applied_wrench_ = model::Vector6d::Zero();
   std::vector<Disturbance>
       disturbances_;  ///< fixed after configure except for topic requests (bounded)
-  static constexpr std::uint64_t kTickNs = 1'000'000;
-  static constexpr double kTickS = 1e-3;
+  std::uint64_t tick_ns_ = 1'000'000;  ///< 1 ms / n, n = ceil(orientation rate / 1 kHz)
+  double tick_s_ = 1e-3;
+  std::uint64_t record_every_ = 2;  ///< ticks per 500 Hz record (2 ms)
   std::uint64_t next_tick_ns_ = 0;
   bool started_ = false;
   std::uint64_t ticks_since_start_ = 0;
@@ -113,6 +124,33 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   std::uint64_t last_arm_request_ = 0;
   std::uint64_t last_disturbance_request_ = 0;
   bool last_reachable_ = true;
+  std::array<double, allocation::kMaxRotors> reported_thrust_n_{};  ///< --can none: what acts
+
+  // latency trace (tools/latency): preallocated for max_duration_s, stops recording when full
+  struct TraceRecord {
+    std::uint64_t seq;
+    std::uint64_t source_seq;
+    std::uint64_t source_ts;  ///< source sensor sample's timestamp_sample, ns CLOCK_MONOTONIC
+    std::uint64_t published;  ///< header.timestamp: publish time, ns CLOCK_MONOTONIC
+    std::uint32_t extra;      ///< MotorThrusts: zero_reason; otherwise 0
+  };
+  struct CanRecord {
+    std::uint64_t first_rx_ns;  ///< kernel receive time of the first frame, CLOCK_MONOTONIC
+    std::uint64_t last_rx_ns;   ///< ... of the last frame
+    std::uint8_t transfer_id;
+    bool nonzero;  ///< some ESC commanded above zero (not a keepalive / disarmed zero)
+  };
+  template <class T>
+  static void record(std::vector<T>& v, const T& r) noexcept {
+    if (v.size() < v.capacity()) v.push_back(r);  // never reallocates on the loop
+  }
+  bool trace_hops_ = false;
+  dds::Reader<msg::Measurement> trace_measurement_reader_;
+  dds::Reader<msg::JointStateEstimate> trace_estimate_reader_;
+  dds::Reader<msg::WrenchCommand> trace_wrench_reader_;
+  std::vector<TraceRecord> trace_attitude_, trace_measurement_, trace_estimate_, trace_wrench_,
+      trace_thrusts_;
+  std::vector<CanRecord> trace_can_;
 
   // latency: publication time of recent attitude samples, indexed by seq % 32 (the transfer id
   // esc_output gives the command derived from that sample)

@@ -1,0 +1,211 @@
+#!/usr/bin/python3
+"""Joins plant_sim's latency trace (trace_*.csv in a `deploy/stack run` output folder) into
+per-sample end-to-end and per-hop latencies, and draws the histogram and time-series plots.
+
+  tools/latency/analyze.py DIR [--rate HZ] [--json OUT]     (deploy/latency calls analyze())
+
+How a sample is traced (all times CLOCK_MONOTONIC ns of the one host, no extra clocks):
+  attitude sample k      trace_attitude.csv: seq k, timestamp_sample t_k, publish time
+  measurement/estimate/  trace_<topic>.csv: every message's header (source_seq, source
+  wrench command         timestamp_sample, publish time); a message derives from attitude sample k
+                         when (source_seq, source_ts) == (k, t_k). Velocity samples have their own
+                         seq counter, so the pair (not the seq alone) tells the two chains apart.
+  MotorThrusts           esc_output's report, published right after it sent the CAN transfer (or,
+                         with --can none, right after allocation: the DDS-only end point)
+  CAN transfer           trace_can.csv: transfer id (= source seq % 32), kernel receive time of the
+                         first and last frame at plant_sim's socket
+The CAN transfer of sample k is the last one with transfer id k % 32 received before esc_output
+published the MotorThrusts report for k (esc_output sends, then reports, in one thread), so a
+command derived from a velocity sample that happens to share the transfer id is never taken for it.
+Hops: ingest = measurement publish - attitude publish, estimator = estimate - measurement,
+controller = wrench - estimate, esc_output = first CAN frame (DDS-only: MotorThrusts publish) -
+wrench, can = last CAN frame - first CAN frame; they add up to the end-to-end latency.
+"""
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HOPS = ("ingest", "estimator", "controller", "esc_output", "can")
+END_MARGIN_NS = 200_000_000  # samples this close to plant_sim's stop may be in flight: not counted
+MATCH_WINDOW_NS = 100_000_000  # a command later than this is not the answer to the sample
+REPORT_SLACK_NS = 50_000  # kernel stamps are CLOCK_REALTIME converted to MONOTONIC: allow 50 us
+
+
+def read_rows(path):
+    if not path.exists():
+        return None
+    with open(path) as f:
+        return [[int(v) for v in row] for row in list(csv.reader(f))[1:] if row]
+
+
+def percentiles(values):
+    """The issue's percentile set, in us (NaN-free; None when there is nothing)."""
+    if len(values) == 0:
+        return {k: None for k in ("p50_us", "p90_us", "p99_us", "p999_us", "max_us")}
+    a = np.asarray(values, dtype=float)
+    p = np.percentile(a, [50, 90, 99, 99.9])
+    return {"p50_us": round(float(p[0]), 1), "p90_us": round(float(p[1]), 1),
+            "p99_us": round(float(p[2]), 1), "p999_us": round(float(p[3]), 1),
+            "max_us": round(float(a.max()), 1)}
+
+
+def derived_index(rows, attitude_ts):
+    """(source_seq -> publish ns) of the messages that derive from an attitude sample."""
+    out = {}
+    for seq, source_seq, source_ts, published, *_ in rows or []:
+        if attitude_ts.get(source_seq) == source_ts and source_seq not in out:
+            out[source_seq] = published
+    return out
+
+
+def analyze(run_dir, rate_hz):
+    """Returns (figures dict, per-sample table) for one run folder."""
+    d = Path(run_dir)
+    info = json.loads((d / "trace_info.json").read_text())
+    attitude = read_rows(d / "trace_attitude.csv") or []
+    attitude_ts = {r[0]: r[2] for r in attitude}
+    attitude_pub = {r[0]: r[3] for r in attitude}
+    thrusts = read_rows(d / "trace_thrusts.csv") or []
+    # The following (non-zero-reason) reports that answer an attitude sample: sample -> publish ns.
+    report = {}
+    for seq, source_seq, source_ts, published, zero_reason in thrusts:
+        if zero_reason == 0 and attitude_ts.get(source_seq) == source_ts:
+            report.setdefault(source_seq, published)
+    hop_topics = {name: derived_index(read_rows(d / f"trace_{name}.csv"), attitude_ts)
+                  for name in ("measurement", "estimate", "wrench")}
+    traced_hops = info.get("trace_hops", False)
+
+    can = info.get("can", True)
+    by_tid = {}
+    if can:
+        for tid, first, last, nonzero in read_rows(d / "trace_can.csv") or []:
+            if nonzero:
+                by_tid.setdefault(tid, []).append((last, first))
+        for v in by_tid.values():
+            v.sort()
+
+    # Samples counted: from the first one the armed stack answered to the end of plant_sim's
+    # recording less a margin; before arming no command answers a sample by design.
+    if not report or not attitude:
+        return {"samples": 0, "lost": 0, "error": "no command answered any attitude sample"}, []
+    first = min(report)
+    last_pub = max(attitude_pub.values())
+    window = [k for k in sorted(attitude_pub) if k >= first and
+              attitude_pub[k] <= last_pub - END_MARGIN_NS]
+    period_ns = 1e9 / rate_hz
+    table = []
+    used = set()
+    for k in window:
+        pub = attitude_pub[k]
+        row = {"seq": k, "t_ns": pub, "e2e_us": None}
+        end = first_frame = None
+        if can:
+            cands = [c for c in by_tid.get(k % 32, []) if pub < c[0] <= pub + MATCH_WINDOW_NS]
+            rep = report.get(k)
+            pick = None
+            if rep is not None:
+                before = [c for c in cands if c[0] <= rep + REPORT_SLACK_NS]
+                pick = before[-1] if before else None
+            if pick is None:
+                free = [c for c in cands if c not in used]
+                pick = free[0] if free else None
+            if pick is not None and pick not in used:
+                used.add(pick)
+                end, first_frame = pick
+        else:
+            end = report.get(k)
+        if end is not None:
+            row["e2e_us"] = (end - pub) / 1e3
+            stamps = [pub, hop_topics["measurement"].get(k), hop_topics["estimate"].get(k),
+                      hop_topics["wrench"].get(k), first_frame if can else end]
+            for i, name in enumerate(HOPS[:4]):
+                a, b = stamps[i], stamps[i + 1]
+                row[name] = (b - a) / 1e3 if a is not None and b is not None else None
+            row["can"] = (end - first_frame) / 1e3 if can else None
+        table.append(row)
+
+    e2e = [r["e2e_us"] for r in table if r["e2e_us"] is not None]
+    lost = sum(1 for r in table if r["e2e_us"] is None)
+    misses = lost + sum(1 for v in e2e if v * 1e3 > period_ns)
+    figures = {"samples": len(table), "lost": lost, **percentiles(e2e),
+               "deadline_misses": misses, "deadline_us": round(period_ns / 1e3, 1)}
+    hops = {}
+    for name in HOPS:
+        if name == "can" and not can:
+            continue
+        if name != "can" and not traced_hops:
+            continue
+        vals = [r[name] for r in table if r.get(name) is not None]
+        hops[name] = {"samples": len(vals), **percentiles(vals)}
+    figures["hops"] = hops
+    figures["trace_full"] = info.get("full", False)
+    return figures, table
+
+
+def plot(out_dir, table, figures, title):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    e2e = np.array([r["e2e_us"] for r in table if r["e2e_us"] is not None]) / 1e3
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if len(e2e):
+        bins = np.linspace(0, max(e2e.max(), figures["deadline_us"] / 1e3) * 1.02, 120)
+        ax.hist(e2e, bins=bins, log=True, histtype="stepfilled", alpha=0.35, label="end to end")
+        for name in figures.get("hops", {}):
+            v = np.array([r[name] for r in table if r.get(name) is not None]) / 1e3
+            if len(v):
+                ax.hist(v, bins=bins, log=True, histtype="step", lw=1.1, label=name)
+    ax.axvline(figures["deadline_us"] / 1e3, color="red", ls="--", lw=1, label="one period")
+    ax.set_xlabel("latency [ms]")
+    ax.set_ylabel("samples")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "latency_histogram.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    if table:
+        t0 = table[0]["t_ns"]
+        t = np.array([(r["t_ns"] - t0) / 1e9 for r in table if r["e2e_us"] is not None])
+        ax.plot(t, e2e, ".", ms=1.5, label="end to end")
+        lost_t = [(r["t_ns"] - t0) / 1e9 for r in table if r["e2e_us"] is None]
+        if lost_t:
+            top = e2e.max() if len(e2e) else 1.0
+            ax.plot(lost_t, [top] * len(lost_t), "rx", ms=4, label=f"lost ({len(lost_t)})")
+    ax.axhline(figures["deadline_us"] / 1e3, color="red", ls="--", lw=1, label="one period")
+    ax.set_xlabel("sample publish time since the first counted sample [s]")
+    ax.set_ylabel("latency [ms]")
+    ax.set_yscale("log")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "latency_timeseries.png", dpi=110)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dir")
+    ap.add_argument("--rate", type=float, default=500.0)
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+    figures, table = analyze(args.dir, args.rate)
+    text = json.dumps(figures, indent=2)
+    if args.json:
+        Path(args.json).write_text(text + "\n")
+    print(text)
+    return 0 if figures.get("samples") else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
