@@ -14,14 +14,18 @@ How a sample is traced (all times CLOCK_MONOTONIC ns of the one host, no extra c
                          with --can none, right after allocation: the DDS-only end point)
   CAN transfer           trace_can.csv: transfer id (= source seq % 32), kernel receive time of the
                          first and last frame at plant_sim's socket
-The CAN transfer of sample k is the last one with transfer id k % 32 received before esc_output
-published the MotorThrusts report for k (esc_output sends, then reports, in one thread), so a
-command derived from a velocity sample that happens to share the transfer id is never taken for it.
+Every following MotorThrusts report (either chain) claims the last unclaimed CAN transfer with its
+transfer id received before the report was published (esc_output sends, then reports, in one
+thread), so a command derived from a velocity sample that shares the transfer id of a pending
+attitude sample is never taken for it. A sample whose report is missing takes the first unclaimed
+transfer with its id within 100 ms; none: lost. (Attitude and velocity seq 0 come from the same
+first tick and cannot be told apart; that is long before arming.)
 Hops: ingest = measurement publish - attitude publish, estimator = estimate - measurement,
 controller = wrench - estimate, esc_output = first CAN frame (DDS-only: MotorThrusts publish) -
 wrench, can = last CAN frame - first CAN frame; they add up to the end-to-end latency.
 """
 import argparse
+import bisect
 import csv
 import json
 import sys
@@ -80,13 +84,29 @@ def analyze(run_dir, rate_hz):
     traced_hops = info.get("trace_hops", False)
 
     can = info.get("can", True)
-    by_tid = {}
+    frame_of = {}  # (source_seq, source_ts) of a following report -> (last_rx, first_rx)
+    free = {}  # transfer id -> frames no report claimed, by last_rx
     if can:
-        for tid, first, last, nonzero in read_rows(d / "trace_can.csv") or []:
+        by_tid = {}
+        for tid, first_rx, last_rx, nonzero in read_rows(d / "trace_can.csv") or []:
             if nonzero:
-                by_tid.setdefault(tid, []).append((last, first))
+                by_tid.setdefault(tid, []).append((last_rx, first_rx))
         for v in by_tid.values():
             v.sort()
+        claimed = set()
+        # Every following report (attitude or velocity chain) claims the last frame with its
+        # transfer id received before it was published: esc_output sends, then reports.
+        for seq, source_seq, source_ts, published, zero_reason in sorted(thrusts, key=lambda r: r[3]):
+            if zero_reason != 0:
+                continue
+            frames = by_tid.get(source_seq % 32, [])
+            i = bisect.bisect_right(frames, (published + REPORT_SLACK_NS, 1 << 62)) - 1
+            while i >= 0 and frames[i] in claimed and frames[i][0] > published - MATCH_WINDOW_NS:
+                i -= 1
+            if i >= 0 and frames[i] not in claimed and frames[i][0] > published - MATCH_WINDOW_NS:
+                claimed.add(frames[i])
+                frame_of.setdefault((source_seq, source_ts), frames[i])
+        free = {tid: [f for f in v if f not in claimed] for tid, v in by_tid.items()}
 
     # Samples counted: from the first one the armed stack answered to the end of plant_sim's
     # recording less a margin; before arming no command answers a sample by design.
@@ -98,23 +118,20 @@ def analyze(run_dir, rate_hz):
               attitude_pub[k] <= last_pub - END_MARGIN_NS]
     period_ns = 1e9 / rate_hz
     table = []
-    used = set()
     for k in window:
         pub = attitude_pub[k]
         row = {"seq": k, "t_ns": pub, "e2e_us": None}
         end = first_frame = None
         if can:
-            cands = [c for c in by_tid.get(k % 32, []) if pub < c[0] <= pub + MATCH_WINDOW_NS]
-            rep = report.get(k)
-            pick = None
-            if rep is not None:
-                before = [c for c in cands if c[0] <= rep + REPORT_SLACK_NS]
-                pick = before[-1] if before else None
+            pick = frame_of.get((k, attitude_ts[k]))
             if pick is None:
-                free = [c for c in cands if c not in used]
-                pick = free[0] if free else None
-            if pick is not None and pick not in used:
-                used.add(pick)
+                # Its report was lost (or never came): the first unclaimed frame with its transfer
+                # id within the match window, if any; otherwise the command never came.
+                frames = free.get(k % 32, [])
+                i = bisect.bisect_right(frames, (pub, 1 << 62))
+                if i < len(frames) and frames[i][0] <= pub + MATCH_WINDOW_NS:
+                    pick = frames.pop(i)
+            if pick is not None:
                 end, first_frame = pick
         else:
             end = report.get(k)

@@ -1,0 +1,124 @@
+#!/usr/bin/python3
+"""Unit test of tools/latency/analyze.py on a synthetic trace whose latencies are known by
+construction: every hop has a fixed, chosen duration, some samples lose their command, some are
+slow, and the velocity chain sends commands whose transfer id (velocity seq % 32) collides with a
+pending attitude sample's, as it does in the real stack. The expected figures follow from the chosen
+durations and the definitions (window, deadline = one period), not from running the analysis."""
+import json
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import analyze  # noqa: E402
+
+US = 1000  # ns
+RATE = 500.0
+PERIOD = 2_000 * US
+N = 1000
+# Hop durations of the attitude chain (ns): publish -> measurement -> estimate -> wrench -> first
+# CAN frame -> last CAN frame; the MotorThrusts report follows the last frame by 20 us.
+HOP = {"ingest": 100 * US, "estimator": 200 * US, "controller": 300 * US, "esc_output": 400 * US,
+       "can": 50 * US}
+E2E = sum(HOP.values())  # 1050 us
+SLOW_EXTRA = 1_500 * US  # added to the controller hop of the slow samples: 2550 us > one period
+LOST = {100, 101, 333, 700}
+SLOW = {150, 151, 152, 500}
+T0 = 1_000_000_000
+
+
+def write(path, header, rows):
+    path.write_text(header + "\n" + "".join(",".join(str(v) for v in r) + "\n" for r in rows))
+
+
+def make_trace(d, can=True):
+    att, meas, est, wr, thr, frames = [], [], [], [], [], []
+    for k in range(N):
+        ts = T0 + k * PERIOD
+        pub = ts + 10 * US
+        att.append((k, k, ts, pub))
+        t = pub
+        stamps = []
+        for name in ("ingest", "estimator", "controller", "esc_output", "can"):
+            t += HOP[name] + (SLOW_EXTRA if name == "controller" and k in SLOW else 0)
+            stamps.append(t)
+        meas.append((k, k, ts, stamps[0]))
+        est.append((k, k, ts, stamps[1]))
+        wr.append((k, k, ts, stamps[2]))
+        if k in LOST:
+            continue
+        if can:
+            frames.append((k % 32, stamps[3], stamps[4], 1))
+            thr.append((len(thr), k, ts, stamps[4] + 20 * US, 0))
+        else:
+            thr.append((len(thr), k, ts, stamps[3], 0))
+        if k % 5 == 0 and k > 0:  # (seq 0, t0) is both chains' first sample: before arming
+            # The velocity sample taken at the same instant (same timestamp_sample, own seq j): its
+            # command is fast and goes out first, with transfer id j % 32.
+            j = k // 5
+            vpub = pub
+            meas.append((N + j, j, ts, vpub + 50 * US))
+            est.append((N + j, j, ts, vpub + 100 * US))
+            wr.append((N + j, j, ts, vpub + 250 * US))
+            if can:
+                frames.append((j % 32, vpub + 300 * US, vpub + 350 * US, 1))
+                thr.append((len(thr), j, ts, vpub + 370 * US, 0))
+            else:
+                thr.append((len(thr), j, ts, vpub + 300 * US, 0))
+    frames.sort(key=lambda f: f[2])
+    thr.sort(key=lambda r: r[3])
+    hdr = "seq,source_seq,source_ts_ns,published_ns"
+    write(d / "trace_attitude.csv", hdr, att)
+    write(d / "trace_measurement.csv", hdr, sorted(meas, key=lambda r: r[3]))
+    write(d / "trace_estimate.csv", hdr, sorted(est, key=lambda r: r[3]))
+    write(d / "trace_wrench.csv", hdr, sorted(wr, key=lambda r: r[3]))
+    write(d / "trace_thrusts.csv", hdr + ",zero_reason", thr)
+    write(d / "trace_can.csv", "transfer_id,first_rx_ns,last_rx_ns,nonzero", frames)
+    (d / "trace_info.json").write_text(json.dumps({"can": can, "trace_hops": True, "full": False}))
+
+
+def expected_window():
+    last_pub = T0 + (N - 1) * PERIOD + 10 * US
+    return [k for k in range(N) if T0 + k * PERIOD + 10 * US <= last_pub - analyze.END_MARGIN_NS]
+
+
+class AnalyzeTest(unittest.TestCase):
+    def check(self, can):
+        with tempfile.TemporaryDirectory() as tmp:
+            d = Path(tmp)
+            make_trace(d, can)
+            fig, table = analyze.analyze(d, RATE)
+        window = expected_window()
+        lost = [k for k in window if k in LOST]
+        slow = [k for k in window if k in SLOW]
+        self.assertEqual(fig["samples"], len(window))
+        self.assertEqual(fig["lost"], len(lost))
+        self.assertEqual(fig["deadline_misses"], len(lost) + len(slow))
+        e2e = (E2E if can else E2E - HOP["can"]) / 1e3
+        by_seq = {r["seq"]: r for r in table}
+        for k in window:
+            if k in LOST:
+                self.assertIsNone(by_seq[k]["e2e_us"], k)
+                continue
+            want = e2e + (SLOW_EXTRA / 1e3 if k in SLOW else 0.0)
+            # Exact: a velocity command sharing the transfer id would give ~340 us here.
+            self.assertAlmostEqual(by_seq[k]["e2e_us"], want, places=6, msg=f"sample {k}")
+            self.assertAlmostEqual(by_seq[k]["ingest"], HOP["ingest"] / 1e3, places=6)
+            self.assertAlmostEqual(by_seq[k]["esc_output"], HOP["esc_output"] / 1e3, places=6)
+        self.assertAlmostEqual(fig["p50_us"], e2e, places=1)
+        self.assertAlmostEqual(fig["max_us"], e2e + SLOW_EXTRA / 1e3, places=1)
+        self.assertAlmostEqual(fig["hops"]["estimator"]["p50_us"], HOP["estimator"] / 1e3, places=1)
+        self.assertEqual("can" in fig["hops"], can)
+        if can:
+            self.assertAlmostEqual(fig["hops"]["can"]["max_us"], HOP["can"] / 1e3, places=1)
+
+    def test_can_end_point_with_colliding_transfer_ids(self):
+        self.check(can=True)
+
+    def test_dds_only_end_point(self):
+        self.check(can=False)
+
+
+if __name__ == "__main__":
+    unittest.main()
