@@ -164,7 +164,6 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
 
   const auto rows = static_cast<std::size_t>(max_duration * 500.0) + 16;
   rows_.reserve(rows);
-  latency_us_.reserve(rows);
   // The trace also covers the time before the start (sensors publish while held): one minute more.
   const double samples_per_s = sensor_params.orientation_rate_hz + sensor_params.velocity_rate_hz;
   const auto trace_rows = static_cast<std::size_t>((max_duration + 60.0) * samples_per_s) + 16;
@@ -333,21 +332,57 @@ void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
         t.kind != dronecan::MessageKind::kRawCommand)
       continue;
     ++commands_rx_;
-    // End-to-end latency: the attitude sample whose seq % 32 is this transfer id, published at
-    // attitude_publish_ns_, to the kernel receive time of the transfer's last frame. Keepalive
-    // zero commands continue the transfer ids without a sample behind them: skip all-zero ones.
+    // Keepalive and disarmed zero commands continue the transfer ids without a sample behind
+    // them: flagged, so the latency join skips all-zero ones. The join itself runs at exit.
     bool any = false;
     for (std::size_t i = 0; i < t.raw_command.count; ++i) any = any || t.raw_command.cmd[i] != 0;
     record(trace_can_, CanRecord{t.timestamp_ns, rx_mono, t.transfer_id, any});
-    const std::size_t slot = t.transfer_id % 32;
-    const std::uint64_t published = attitude_publish_ns_[slot];
-    if (any && published != 0 && rx_mono > published && rx_mono - published < 100'000'000 &&
-        latency_us_.size() < latency_us_.capacity()) {
-      latency_us_.emplace_back(attitude_seq_at_[slot],
-                               static_cast<double>(rx_mono - published) * 1e-3);
-      attitude_publish_ns_[slot] = 0;  // one match per sample
+  }
+}
+
+std::vector<std::pair<std::uint64_t, double>> PlantSimNode::can_latency() const {
+  // The join of tools/latency/analyze.py (its docstring says why): every following MotorThrusts
+  // report claims the last unclaimed non-zero transfer with its transfer id received before the
+  // report was published (esc_output sends, then reports); a report that answers an attitude
+  // sample (same seq and sample time) gives that sample's latency: publish -> last frame.
+  constexpr std::uint64_t kWindowNs = 100'000'000;
+  constexpr std::uint64_t kSlackNs = 50'000;  // kernel stamps are REALTIME converted to MONOTONIC
+  std::array<std::vector<std::size_t>, 32> by_tid;  // indices into trace_can_, by receive time
+  for (std::size_t i = 0; i < trace_can_.size(); ++i) {
+    if (trace_can_[i].nonzero) by_tid[trace_can_[i].transfer_id % 32].push_back(i);
+  }
+  for (auto& v : by_tid) {
+    std::sort(v.begin(), v.end(), [&](std::size_t a, std::size_t b) {
+      return trace_can_[a].last_rx_ns < trace_can_[b].last_rx_ns;
+    });
+  }
+  std::vector<bool> claimed(trace_can_.size(), false);
+  std::vector<std::pair<std::uint64_t, double>> out;
+  out.reserve(trace_attitude_.size());
+  for (const auto& r : trace_thrusts_) {  // in receive order = esc_output's publish order
+    if (r.extra != 0) continue;           // zero_reason: not a following command
+    const auto& v = by_tid[r.source_seq % 32];
+    auto it = std::upper_bound(
+        v.begin(), v.end(), r.published + kSlackNs,
+        [&](std::uint64_t t, std::size_t i) { return t < trace_can_[i].last_rx_ns; });
+    while (it != v.begin()) {
+      --it;
+      const auto& c = trace_can_[*it];
+      if (c.last_rx_ns + kWindowNs < r.published) break;
+      if (claimed[*it]) continue;
+      claimed[*it] = true;
+      // trace_attitude_ is sorted by seq (a failed write leaves a gap): binary search.
+      const auto a =
+          std::lower_bound(trace_attitude_.begin(), trace_attitude_.end(), r.source_seq,
+                           [](const TraceRecord& x, std::uint64_t seq) { return x.seq < seq; });
+      if (a != trace_attitude_.end() && a->seq == r.source_seq && a->source_ts == r.source_ts &&
+          c.last_rx_ns > a->published) {
+        out.emplace_back(r.source_seq, static_cast<double>(c.last_rx_ns - a->published) * 1e-3);
+      }
+      break;
     }
   }
+  return out;
 }
 
 void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
@@ -371,9 +406,6 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
       ++attitude_published_;
       record(trace_attitude_, TraceRecord{a.header.seq, a.header.seq, a.header.timestamp_sample,
                                           a.header.timestamp, 0});
-      const std::size_t slot = a.header.seq % 32;
-      attitude_publish_ns_[slot] = rt::monotonic_ns();
-      attitude_seq_at_[slot] = a.header.seq;
     }
   }
   if (out.velocity) {
@@ -432,9 +464,10 @@ void PlantSimNode::write_report() const {
   const fs::path dir(out_dir_);
   fs::create_directories(dir);
   const auto s = metrics_.summary();
+  const auto latency_us = can_latency();
   std::vector<double> lat;
-  lat.reserve(latency_us_.size());
-  for (const auto& l : latency_us_) lat.push_back(l.second);
+  lat.reserve(latency_us.size());
+  for (const auto& l : latency_us) lat.push_back(l.second);
   nlohmann::json j;
   j["platform"] = std::string(model::to_string(platform_));
   j["controller"] = initial_controller_;
@@ -487,7 +520,7 @@ void PlantSimNode::write_report() const {
   }
   std::ofstream lf(dir / "latency.csv");
   lf << "sample_seq,latency_us\n";
-  for (const auto& l : latency_us_) lf << l.first << ',' << l.second << '\n';
+  for (const auto& l : latency_us) lf << l.first << ',' << l.second << '\n';
 }
 
 }  // namespace pendant::plant_sim

@@ -81,6 +81,8 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   model::Vector6d disturbance_at(double t_s) const noexcept;
   void write_report() const;
   void write_trace() const;
+  /// (attitude seq, us) from the trace, joined at exit (summary.json, latency.csv).
+  std::vector<std::pair<std::uint64_t, double>> can_latency() const;
 
   // options
   std::string platform_cli_;
@@ -151,12 +153,6 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   std::vector<TraceRecord> trace_attitude_, trace_measurement_, trace_estimate_, trace_wrench_,
       trace_thrusts_;
   std::vector<CanRecord> trace_can_;
-
-  // latency: publication time of recent attitude samples, indexed by seq % 32 (the transfer id
-  // esc_output gives the command derived from that sample)
-  std::array<std::uint64_t, 32> attitude_publish_ns_{};
-  std::array<std::uint64_t, 32> attitude_seq_at_{};
-  std::vector<std::pair<std::uint64_t, double>> latency_us_;  ///< (sample seq, us), reserved
 
   // report
   metrics::RunMetrics metrics_;

@@ -143,6 +143,13 @@ def analyze(run_dir, rate_hz):
                 a, b = stamps[i], stamps[i + 1]
                 row[name] = (b - a) / 1e3 if a is not None and b is not None else None
             row["can"] = (end - first_frame) / 1e3 if can else None
+        elif traced_hops:
+            # Where it went missing: the first stage whose output for k is not in the trace (the
+            # trace readers can miss a message too, so this is where to look, not proof).
+            chain = [("ingest", "measurement"), ("estimator", "estimate"),
+                     ("controller", "wrench")]
+            row["lost_at"] = next((stage for stage, topic in chain if k not in hop_topics[topic]),
+                                  "esc_output")
         table.append(row)
 
     e2e = [r["e2e_us"] for r in table if r["e2e_us"] is not None]
@@ -159,6 +166,12 @@ def analyze(run_dir, rate_hz):
         vals = [r[name] for r in table if r.get(name) is not None]
         hops[name] = {"samples": len(vals), **percentiles(vals)}
     figures["hops"] = hops
+    if traced_hops:
+        lost_at = {}
+        for r in table:
+            if "lost_at" in r:
+                lost_at[r["lost_at"]] = lost_at.get(r["lost_at"], 0) + 1
+        figures["lost_at"] = lost_at
     figures["trace_full"] = info.get("full", False)
     return figures, table
 
