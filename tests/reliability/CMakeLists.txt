@@ -12,3 +12,25 @@ pendant_add_test(NAME reliability_esc_watchdog
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/esc_watchdog_test.py
           --bin ${_bin} --out ${_out}/esc_watchdog
   LABELS reliability can VCAN TIMEOUT 100)
+
+# Hot-standby failover: SIGKILL the active controller mid-run (closed loop, pt/LQR, whole stack).
+pendant_add_test(NAME reliability_controller_failover
+  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/failover_test.py
+          --bin ${_bin} --out ${_out}/controller_failover
+  LABELS reliability integration VCAN TIMEOUT 160)
+if(TEST reliability_controller_failover)
+  set_tests_properties(reliability_controller_failover PROPERTIES
+    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=150;PENDANT_UML_MEM=1024M")
+endif()
+
+# Bad input at the process boundary, native (DDS on loopback, no CAN): bad YAML files make every
+# service exit 2 naming file, field and value before it is active; an unknown controller from
+# pendantctl is refused and the running law stays.
+pendant_add_test(NAME reliability_bad_config
+  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py config
+          --bin ${_bin} --out ${_out}/bad_config --domain 153
+  LABELS reliability TIMEOUT 60)
+pendant_add_test(NAME reliability_unknown_controller
+  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py controller
+          --bin ${_bin} --out ${_out}/unknown_controller --domain 154
+  LABELS reliability dds TIMEOUT 90)

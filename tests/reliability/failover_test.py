@@ -1,0 +1,136 @@
+#!/usr/bin/python3
+"""Hot-standby controller failover in a closed-loop run, asserted from the CAN frames (run inside
+deploy/with-vcan).
+
+`deploy/stack run --standby` runs the whole stack (pt, LQR) with a second controller process
+(`controller --standby`, command channel 1). KILL_AT s after arming, while the platform is still
+swinging from the paper's initial condition, the active controller is killed with SIGKILL (stack
+--event KILL_AT:kill=controller); the supervisor restarts it after its back-off and it takes control
+back. candump -L records the bus. Asserted:
+  - the longest gap between esc_output's non-zero RawCommands around the kill is within the bound:
+    failover_window (5 ms) + one control period (2 ms) + delivery (~3 ms on UML) = 10 ms, plus the
+    scheduling allowance of the one-CPU guest (README); the strict 10 ms comparison is printed;
+  - no all-zero command around the kill: the takeover beat the 20 ms command watchdog on the bus,
+    and esc_output's own health says failovers >= 1, timeouts == 0;
+  - the platform stays damped: plant_sim's settling time (every |q_i| < 0.01 rad from then to the
+    end) within the bound of the undisturbed run (6 s for pt/LQR, tests/integration's derivation:
+    offline settling with the EKF + 2 s for the stack): the standby runs the same law on the same
+    estimate, so the kill must not cost settling time;
+  - nothing non-finite: plant_sim's non_finite_state == 0 (every command it applied was finite).
+"""
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import canlog  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+MS = 1_000_000
+GAP_NS = 10 * MS  # the issue's aim: a few control periods
+SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--kill-at", type=float, default=2.0)
+    ap.add_argument("--settle-bound", type=float, default=6.0)
+    ap.add_argument("--dds", default="cyclonedds")
+    args = ap.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    env.setdefault("PENDANT_DOMAIN", "152")
+    env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
+
+    dump_path = out / "candump.log"
+    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
+                            stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
+    run_dir = out / "run"
+    t_start = time.monotonic()
+    run = subprocess.run([sys.executable, str(ROOT / "deploy" / "stack"), "run", "--standby",
+                          "--platform", "pt", "--controller", "lqr", "--dds", args.dds,
+                          "--bin", args.bin, "--duration", str(args.duration),
+                          "--event", f"{args.kill_at}:kill=controller", "--out", str(run_dir),
+                          "--run-dir", str(out / "rundir")],
+                         env=env, timeout=150)
+    wall = time.monotonic() - t_start
+    time.sleep(0.2)
+    dump.send_signal(signal.SIGINT)
+    dump.wait(timeout=10)
+
+    failures = []
+
+    def check(ok, what):
+        print(("ok   " if ok else "FAIL ") + what)
+        if not ok:
+            failures.append(what)
+
+    check(run.returncode == 0, f"stack run completed (status {run.returncode})")
+    try:
+        stack = json.loads((run_dir / "stack.json").read_text())
+        summary = json.loads((run_dir / "summary.json").read_text())
+        services = (json.loads((run_dir / "services.json").read_text()) or {}).get("services", {})
+    except (OSError, ValueError, KeyError) as e:
+        check(False, f"run reports readable ({e})")
+        return 1
+    kill = next((e for e in stack.get("events", []) if e["action"] == "kill=controller"), None)
+    check(kill is not None, "the active controller was killed")
+    if kill is None:
+        return 1
+    k = kill["realtime_ns"]
+    transfers, errors = canlog.raw_commands(dump_path, node=10)
+    print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
+    figures = {"wall_s": wall}
+
+    # From half a second before the kill to a second before the run ends (the restarted primary
+    # takes control back in between).
+    end = k + int((args.duration - args.kill_at - 1.0) * 1e9)
+    window = canlog.between(transfers, k - 500 * MS, end)
+    zeros = [t for t in window if t.zero]
+    check(len(window) > 100, f"commands on the bus around the kill: {len(window)}")
+    check(not zeros, f"no all-zero command from 0.5 s before the kill to 1 s before the end: "
+          f"{len(zeros)} found (the standby took over before the 20 ms watchdog)")
+    gap = canlog.longest_gap_ns(transfers, k - 100 * MS, k + 500 * MS, lambda t: not t.zero)
+    base = canlog.longest_gap_ns(transfers, k - 1000 * MS, k, lambda t: not t.zero)
+    figures.update({"failover_gap_ms": gap / MS, "baseline_longest_gap_ms": base / MS})
+    check(gap <= GAP_NS + SLACK_NS,
+          f"longest gap between commands after the kill {gap / MS:.2f} ms (within 10 ms: "
+          f"{'yes' if gap <= GAP_NS else 'NO'}; bound with scheduling allowance "
+          f"{(GAP_NS + SLACK_NS) / MS:.0f} ms); longest in the second before the kill "
+          f"{base / MS:.2f} ms")
+
+    esc = services.get("esc_output", {}).get("counters", {})
+    figures["esc_output_counters"] = esc
+    check(esc.get("failovers", 0) >= 1, f"esc_output failovers = {esc.get('failovers')}")
+    check(esc.get("timeouts", 1) == 0, f"esc_output command timeouts = {esc.get('timeouts')}")
+    check(esc.get("non_finite", 1) == 0, f"esc_output non-finite commands = {esc.get('non_finite')}")
+    figures["restarts"] = stack.get("restarts")
+    check(stack.get("restarts", {}).get("controller", 0) >= 1,
+          f"the supervisor restarted the killed controller ({stack.get('restarts')})")
+
+    settle = summary.get("settling_time_s")
+    figures["settling_time_s"] = settle
+    check(settle is not None and settle <= args.settle_bound,
+          f"damped: settling time {settle} s (bound {args.settle_bound} s)")
+    nf = summary.get("plant_counters", {}).get("non_finite_state", 1)
+    check(nf == 0, f"plant_sim non_finite_state = {nf}")
+    figures["esc_watchdog_trips_plant"] = summary.get("plant_counters", {}).get(
+        "esc_watchdog_trips")
+    (out / "failover.json").write_text(json.dumps({"figures": figures, "failures": failures,
+                                                   "can_mode": os.environ.get("PENDANT_CAN_MODE")},
+                                                  indent=2))
+    print(json.dumps(figures, indent=2))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
