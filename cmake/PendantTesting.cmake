@@ -27,10 +27,11 @@ function(pendant_add_gtest)
 endfunction()
 
 # pendant_add_test(NAME name COMMAND cmd... LABELS l... [TIMEOUT s] [VCAN])
-# Registers a command (script, process pair, ...) as a ctest test with labels.
+# Registers a command (script, process pair, ...) as a ctest test with labels. Tests labelled `fuzz`
+# are registered even with PENDANT_BUILD_TESTS=OFF: the `fuzz` preset builds only the fuzz targets.
 function(pendant_add_test)
   cmake_parse_arguments(T "VCAN" "NAME;TIMEOUT" "COMMAND;LABELS" ${ARGN})
-  if(NOT PENDANT_BUILD_TESTS)
+  if(NOT PENDANT_BUILD_TESTS AND NOT "fuzz" IN_LIST T_LABELS)
     return()
   endif()
   set(cmd ${T_COMMAND})
