@@ -142,7 +142,8 @@ TEST(EscOutputConfig, LoadsAndRejects) {
     load_esc_output_params(bad.child("esc_output"));
     FAIL();
   } catch (const config::ConfigError& e) {
-    EXPECT_STREQ(e.what(), "esc.yaml: esc_output.command_timeout_ms: 0: must be > 0");
+    EXPECT_STREQ(e.what(),
+                 "esc.yaml: esc_output.command_timeout_ms: 0: must be in [0.001, 1e6] ms");
   }
 }
 
@@ -381,9 +382,14 @@ TEST(EscOutputConfig, FailoverWindowMustBeatTheWatchdog) {
     EXPECT_STREQ(e.what(),
                  "esc.yaml: esc_output.failover_window_ms: 25: must be below command_timeout_ms");
   }
-  const auto negative =
-      config::ConfigNode::parse("esc_output:\n  latch_after_ms: -1\n", "esc.yaml");
-  EXPECT_THROW(load_esc_output_params(negative.child("esc_output")), config::ConfigError);
+  // Negative, rounding to 0 ns where 0 is not "off", overflowing the ns count (fuzz finding).
+  for (const char* text :
+       {"esc_output:\n  latch_after_ms: -1\n", "esc_output:\n  latch_after_ms: 1e-9\n",
+        "esc_output:\n  max_source_age_ms: 1e-30\n",
+        "esc_output:\n  failover_window_ms: 1e308\n"}) {
+    const auto node = config::ConfigNode::parse(text, "esc.yaml");
+    EXPECT_THROW(load_esc_output_params(node.child("esc_output")), config::ConfigError) << text;
+  }
 }
 
 }  // namespace

@@ -7,7 +7,11 @@ namespace pendant::ingest {
 namespace {
 std::uint64_t ms_to_ns(const config::ConfigNode& node, std::string_view key,
                        std::uint64_t fallback_ns) {
-  const double ms = node.get_positive(key, static_cast<double>(fallback_ns) * 1e-6);
+  // Bounded so the nanosecond value is neither 0 (a positive value below 0.5 ns rounded away) nor
+  // beyond what llround can represent (found by fuzz/config_loader).
+  const double ms = node.get_checked(
+      key, static_cast<double>(fallback_ns) * 1e-6, [](double v) { return v >= 1e-3 && v <= 1e6; },
+      "must be in [0.001, 1e6] ms");
   return static_cast<std::uint64_t>(std::llround(ms * 1e6));
 }
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <limits>
 
 #include "pendant/ingest/ingest_config.hpp"
@@ -107,6 +109,21 @@ TEST(IngestConfig, LoadsAndRejectsBadValues) {
   }
   const auto unknown = config::ConfigNode::parse("ingest:\n  stale: 3\n", "ingest.yaml");
   EXPECT_THROW(load_ingest_params(unknown.child("ingest")), config::ConfigError);
+}
+
+TEST(IngestConfig, TimesThatRoundToZeroOrOverflowAreRejected) {
+  // Found by fuzz/config_loader: 1e-30 ms is positive but 0 ns; 1e300 ms overflows the ns count.
+  for (const char* v : {"1e-30", "1e300", ".inf", "-0.0"}) {
+    const auto root = config::ConfigNode::parse(
+        std::string("ingest:\n  velocity_stale_ms: ") + v + "\n", "ingest.yaml");
+    try {
+      (void)load_ingest_params(root.child("ingest"));
+      ADD_FAILURE() << v << " accepted";
+    } catch (const config::ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()), std::string("ingest.yaml: ingest.velocity_stale_ms: ") + v +
+                                           ": must be in [0.001, 1e6] ms");
+    }
+  }
 }
 
 }  // namespace

@@ -1,0 +1,5 @@
+---
+platform: od
+...
+---
+platform: pt
