@@ -1,0 +1,163 @@
+#!/usr/bin/python3
+"""Soak benchmark: the closed loop at 500 Hz for 10 minutes (not in CI; never fails on a slow
+machine, it reports).
+
+  bench/soak/soak.py [--duration 600] [--out out/soak] [--dds cyclonedds|fastdds|mixed]
+                     [--bin build/release/bin] [--sample-every 5]
+
+Runs itself inside deploy/with-vcan (user-mode-linux when the kernel has no CAN), starts the stack
+with `deploy/stack up` (pt, LQR, plant_sim), arms, and for --duration seconds samples every
+process' RSS (/proc/PID/status VmRSS) and CPU time (/proc/PID/stat utime + stime). Health
+snapshots (pendantctl snapshot) after a 20 s warm-up and at the end give the per-hop sample counts.
+Writes OUT/soak.json:
+  lost_samples     attitude samples plant_sim published in the window minus RawCommands esc_output
+                   sent that followed a command (target 0), and per hop
+                   (plant_sim -> imu_ingest -> estimator -> controller -> esc_output)
+  deadline_misses  esc_output command timeouts (20 ms without a command), plant_sim 1 kHz loop
+                   overruns, and sample -> CAN latencies above one control period (2 ms) from
+                   plant_sim's latency.csv
+  rss_kib          per process: first / last / max after the warm-up, growth = last - first
+  cpu_percent      per process: CPU time over wall time in the window (100 = one core)
+  restarts         per process (the supervisor's count; target 0)
+"""
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+WARMUP_S = 20.0
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+
+
+def read_proc(pid):
+    """(rss KiB, cpu seconds) of a live process, or None."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+        rss = next(int(line.split()[1]) for line in status.splitlines() if line.startswith("VmRSS:"))
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        cpu = (int(fields[11]) + int(fields[12])) / CLK_TCK  # utime, stime (fields 14, 15)
+        return rss, cpu
+    except (OSError, StopIteration, IndexError, ValueError):
+        return None
+
+
+def snapshot(args, env, path):
+    subprocess.run([str(Path(args.bin) / "pendantctl"), "snapshot", "--out", str(path), "--listen",
+                    "1.5"], env=env, timeout=60, check=False)
+    try:
+        return (json.loads(path.read_text()) or {}).get("services", {})
+    except (OSError, ValueError):
+        return {}
+
+
+def counter(services, svc, name):
+    return services.get(svc, {}).get("counters", {}).get(name, 0)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=600.0)
+    ap.add_argument("--out", default=str(ROOT / "out" / "soak"))
+    ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
+    ap.add_argument("--bin", default=str(ROOT / "build" / "release" / "bin"))
+    ap.add_argument("--sample-every", type=float, default=5.0)
+    args = ap.parse_args()
+    out = Path(args.out).resolve()
+    if out.is_relative_to("/tmp"):
+        sys.exit("soak: --out must not be under /tmp (user-mode-linux has a private /tmp)")
+    if os.environ.get("PENDANT_CAN_MODE") is None:  # not yet inside the vcan harness
+        timeout = int(args.duration + WARMUP_S + 180)
+        env = dict(os.environ)
+        env.setdefault("PENDANT_UML_MEM", "1024M")
+        cmd = [str(ROOT / "deploy" / "with-vcan"), "--timeout", str(timeout), "--",
+               sys.executable, str(Path(__file__).resolve()), *sys.argv[1:]]
+        return subprocess.run(cmd, env=env).returncode
+
+    out.mkdir(parents=True, exist_ok=True)
+    run_dir, plant_out = out / "rundir", out / "plant"
+    env = dict(os.environ)
+    env.setdefault("PENDANT_DOMAIN", "160")
+    env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
+    stack = [sys.executable, str(ROOT / "deploy" / "stack")]
+    pctl = [str(Path(args.bin) / "pendantctl")]
+    names = ["esc_output", "controller", "estimator", "imu_ingest", "plant_sim"]
+    subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds,
+                            "--plant-out", str(plant_out)], env=env, check=True, timeout=120)
+    samples = {}
+    try:
+        subprocess.run(pctl + ["wait", "--ready", ",".join(names), "--timeout", "90"], env=env,
+                       check=True, timeout=120)
+        subprocess.run(pctl + ["arm"], env=env, check=True, timeout=60)
+        t_arm = time.monotonic()
+        time.sleep(WARMUP_S)
+        first = snapshot(args, env, out / "health_start.json")
+        t_first = time.monotonic()
+        end = t_first + args.duration
+        while True:
+            st = json.loads((run_dir / "status.json").read_text())["processes"]
+            now = time.monotonic()
+            for name, s in st.items():
+                r = read_proc(s["pid"]) if s.get("pid") else None
+                if r:
+                    samples.setdefault(name, []).append((now - t_first, s["pid"], r[0], r[1]))
+            if now >= end:
+                break
+            time.sleep(min(args.sample_every, max(0.0, end - now)))
+        last = snapshot(args, env, out / "health_end.json")
+        t_last = time.monotonic()
+        restarts = {n: s.get("restarts") for n, s in
+                    json.loads((run_dir / "status.json").read_text())["processes"].items()}
+    finally:
+        subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=120)
+
+    def d(svc, name):
+        return counter(last, svc, name) - counter(first, svc, name)
+
+    hops = [("plant_sim", "attitude_pub"), ("imu_ingest", "attitude_ok"),
+            ("estimator", "published"), ("controller", "published"), ("esc_output", "sent")]
+    counts = {f"{s}.{c}": d(s, c) for s, c in hops}
+    per_hop = {f"{a[0]} -> {b[0]}": d(*a) - d(*b) for a, b in zip(hops, hops[1:])}
+    lat_path = plant_out / "latency.csv"
+    late, lat_n = None, 0
+    if lat_path.exists():
+        rows = lat_path.read_text().splitlines()[1:]
+        lat = [float(r.split(",")[1]) for r in rows if "," in r]
+        lat_n, late = len(lat), sum(v > 2000.0 for v in lat)
+    try:
+        summary = json.loads((plant_out / "summary.json").read_text())
+    except (OSError, ValueError):
+        summary = {}
+    rss, cpu = {}, {}
+    for name, rows in samples.items():
+        pid0 = rows[0][1]
+        same = [r for r in rows if r[1] == pid0]  # a restarted process starts a new series
+        rss[name] = {"first": same[0][2], "last": same[-1][2], "max": max(r[2] for r in same),
+                     "growth": same[-1][2] - same[0][2], "samples": len(same)}
+        wall = same[-1][0] - same[0][0]
+        cpu[name] = round(100.0 * (same[-1][3] - same[0][3]) / wall, 1) if wall > 0 else None
+    report = {
+        "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cpu(s) visible, "
+                   f"{os.environ.get('PENDANT_CAN_MODE')}",
+        "dds": args.dds, "duration_s": t_last - t_first, "rate_hz": 500,
+        "lost_samples": {"total": d("plant_sim", "attitude_pub") - d("esc_output", "sent"),
+                         "per_hop": per_hop, "counts": counts},
+        "deadline_misses": {"esc_output_command_timeouts": d("esc_output", "timeouts"),
+                            "esc_output_failsafe_entries": d("esc_output", "failsafe"),
+                            "plant_sim_overruns": d("plant_sim", "overruns"),
+                            "latency_over_2ms": late, "latency_samples": lat_n,
+                            "latency_p99_us": summary.get("can_latency", {}).get("p99_us")},
+        "rss_kib": rss, "cpu_percent": cpu, "restarts": restarts,
+        "armed_for_s": time.monotonic() - t_arm,
+    }
+    (out / "soak.json").write_text(json.dumps(report, indent=2))
+    print(json.dumps(report, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
