@@ -34,3 +34,20 @@ pendant_add_test(NAME reliability_unknown_controller
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py controller
           --bin ${_bin} --out ${_out}/unknown_controller --domain 154
   LABELS reliability dds TIMEOUT 90)
+
+# Process faults: SIGKILL each service in turn under `deploy/stack up` supervision.
+pendant_add_test(NAME reliability_process_faults
+  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/process_faults_test.py
+          --bin ${_bin} --out ${_out}/process_faults
+  LABELS reliability integration VCAN TIMEOUT 200)
+if(TEST reliability_process_faults)
+  set_tests_properties(reliability_process_faults PROPERTIES
+    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=190;PENDANT_UML_MEM=1024M")
+endif()
+add_executable(pendant_sensor_injector sensor_injector.cpp)
+target_link_libraries(pendant_sensor_injector PRIVATE pendant::dds CLI11::CLI11
+  nlohmann_json::nlohmann_json pendant::warnings)
+pendant_add_test(NAME reliability_bad_sensors
+  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py sensors
+          --bin ${_bin} --out ${_out}/bad_sensors --domain 156
+  LABELS reliability dds TIMEOUT 90)

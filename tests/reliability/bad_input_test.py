@@ -10,6 +10,12 @@
       A running controller asked by pendantctl for an unknown law refuses it: pendantctl exits 3
       with a clear message naming the request and the law still running, and the active-controller
       topic still says lqr; a valid request (pdplus) is then accepted.
+  bad_input_test.py sensors --bin DIR --out DIR
+      Real imu_ingest and estimator processes fed by pendant_sensor_injector (see
+      sensor_injector.cpp): NaN, Inf, out-of-range, non-unit, duplicate and time-going-backwards
+      samples are rejected and counted by imu_ingest, no estimate is ever non-finite, and when the
+      velocity stream and then every stream stops, imu_ingest and the estimator say so on the health
+      topic (degraded, with the reason) and recover when the streams resume.
 """
 import argparse
 import json
@@ -143,9 +149,69 @@ def cmd_controller(args, binp, out, env):
     check(code == 0, f"controller stopped cleanly (status {code})")
 
 
+def cmd_sensors(args, binp, out, env):
+    procs = []
+    for svc in ("imu_ingest", "estimator"):
+        log = open(out / f"{svc}.log", "w")
+        procs.append(subprocess.Popen([str(binp / svc), "--config", str(BASE_CONFIG)], env=env,
+                                      stdout=log, stderr=subprocess.STDOUT,
+                                      stdin=subprocess.DEVNULL))
+    try:
+        result_path = out / "sensors.json"
+        r = subprocess.run([str(binp / "pendant_sensor_injector"), "--out", str(result_path)],
+                           env=env, timeout=90)
+        check(r.returncode == 0, f"sensor injector ran (status {r.returncode})")
+        if r.returncode != 0:
+            return
+        res = json.loads(result_path.read_text())
+    finally:
+        for p in procs:
+            p.send_signal(signal.SIGTERM)
+        codes = []
+        for p in procs:
+            try:
+                codes.append(p.wait(timeout=20))
+            except subprocess.TimeoutExpired:
+                p.kill()
+                codes.append(p.wait())
+    check(codes == [0, 0], f"imu_ingest and estimator ran through it and stopped cleanly {codes}")
+    check(res["estimates"] > 500 and res["non_finite_estimates"] == 0,
+          f"{res['estimates']} estimates, {res['non_finite_estimates']} with a non-finite number")
+    sent, c = res["bad_sent"], res["counters"].get("imu_ingest", {})
+    print(f"bad samples sent: {sent}")
+    print(f"imu_ingest counters: {c}")
+    # The sensor topics keep only the newest sample (KEEP_LAST 1), so a bad sample written right
+    # after a good one may replace it unseen: each kind must be rejected at least once and never
+    # more often than sent.
+    for counter, kinds in (("non_finite", ["attitude_non_finite", "velocity_non_finite"]),
+                           ("out_of_range", ["attitude_out_of_range", "velocity_out_of_range"]),
+                           ("not_unit_quat", ["attitude_not_unit"]),
+                           ("duplicate", ["attitude_duplicate", "velocity_duplicate"]),
+                           ("time_backwards", ["attitude_backwards", "velocity_backwards"])):
+        n, limit = c.get(counter, 0), sum(sent.get(k, 0) for k in kinds)
+        check(1 <= n <= limit, f"imu_ingest rejected and counted {counter}: {n} (sent {limit})")
+    ph = {p["name"]: p["health"] for p in res["phases"]}
+
+    def health(phase, svc):
+        h = ph.get(phase, {}).get(svc, {})
+        return h.get("degraded"), h.get("last_error", "")
+
+    for phase in ("good", "resumed"):
+        for svc in ("imu_ingest", "estimator"):
+            d, e = health(phase, svc)
+            check(d is False, f"{phase}: {svc} healthy (degraded {d})")
+    expect = {("velocity_stopped", "imu_ingest"): "velocity unavailable",
+              ("velocity_stopped", "estimator"): "velocity missing",
+              ("all_stopped", "imu_ingest"): "attitude and velocity unavailable",
+              ("all_stopped", "estimator"): "no measurement"}
+    for (phase, svc), words in expect.items():
+        d, e = health(phase, svc)
+        check(d is True and words in e, f"{phase}: {svc} degraded: '{e}'")
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("scenario", choices=["config", "controller"])
+    ap.add_argument("scenario", choices=["config", "controller", "sensors"])
     ap.add_argument("--bin", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--domain", default="153")
@@ -156,8 +222,8 @@ def main():
     env["PENDANT_DOMAIN"] = args.domain
     env.pop("PENDANT_CONFIG", None)
     t0 = time.monotonic()
-    {"config": cmd_config, "controller": cmd_controller}[args.scenario](args, Path(args.bin), out,
-                                                                         env)
+    scenarios = {"config": cmd_config, "controller": cmd_controller, "sensors": cmd_sensors}
+    scenarios[args.scenario](args, Path(args.bin), out, env)
     print(f"{len(failures)} failure(s), {time.monotonic() - t0:.1f} s")
     return 1 if failures else 0
 

@@ -1,0 +1,166 @@
+#!/usr/bin/python3
+"""Process faults under `deploy/stack up` supervision (Restart=on-failure), asserted from the CAN
+frames (run inside deploy/with-vcan).
+
+The stack (pt, LQR, plant_sim) is started with `stack up`, armed, and then each service is killed in
+turn with SIGKILL (controller, estimator, imu_ingest, esc_output), GAP s apart. The supervisor
+restarts it after its 0.5 s back-off; once the restarted service reports active the operator arms
+again (`pendantctl arm`: a fault that lasted longer than latch_after (0.5 s) latched esc_output's
+failsafe; a restarted esc_output follows the operator's last, transient-local arm by itself).
+candump -L records the bus. Asserted for each kill at time k:
+  - zero thrust follows: an all-zero RawCommand within 20 ms (+ the scheduling allowance, README)
+    of k, except for esc_output itself, whose death silences the bus (the ESCs' own 50 ms
+    timeout is the second line: plant_sim counts it);
+  - nothing stale or non-finite meanwhile: no non-zero RawCommand from k + that bound until the
+    killed service reports active again (the commands in between could only come from stale
+    estimates or a dead controller's last word);
+  - the loop resumes: non-zero commands again after the re-arm; the recovery time (kill -> first
+    non-zero command, which includes the back-off, the restart, DDS discovery and the re-arm) is
+    reported per service;
+  - plant_sim applied nothing non-finite (summary.json non_finite_state == 0).
+"""
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import canlog  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+MS = 1_000_000
+WATCHDOG_NS = 20 * MS
+SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
+ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
+ALL = ["esc_output", "controller", "estimator", "imu_ingest", "plant_sim"]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--gap", type=float, default=1.5, help="s of running loop before each kill")
+    ap.add_argument("--dds", default="cyclonedds")
+    args = ap.parse_args()
+    out = Path(args.out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    run_dir = out / "rundir"
+    plant_out = out / "plant"
+    env = dict(os.environ)
+    env.setdefault("PENDANT_DOMAIN", "155")
+    env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
+    stack = [sys.executable, str(ROOT / "deploy" / "stack")]
+    pctl = [str(Path(args.bin) / "pendantctl")]
+
+    def ctl(*words, timeout=60):
+        return subprocess.run(pctl + list(words), env=env, capture_output=True, text=True,
+                              timeout=timeout)
+
+    def status():
+        try:
+            return json.loads((run_dir / "status.json").read_text())["processes"]
+        except (OSError, ValueError, KeyError):
+            return {}
+
+    failures = []
+
+    def check(ok, what):
+        print(("ok   " if ok else "FAIL ") + what, flush=True)
+        if not ok:
+            failures.append(what)
+
+    dump_path = out / "candump.log"
+    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
+                            stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
+    t0 = time.monotonic()
+    up = subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds",
+                                 args.dds, "--plant-out", str(plant_out)], env=env, timeout=60)
+    kills = []
+    try:
+        check(up.returncode == 0, f"stack up (status {up.returncode})")
+        r = ctl("wait", "--ready", ",".join(ALL), "--timeout", "60", timeout=90)
+        check(r.returncode == 0, f"every process active ({r.stderr.strip()})")
+        r = ctl("arm")
+        check(r.returncode == 0, "armed")
+        for name in ORDER:
+            time.sleep(args.gap)
+            before = status().get(name, {})
+            pid, restarts = before.get("pid"), before.get("restarts", 0)
+            if not pid:
+                check(False, f"{name}: pid from status.json")
+                continue
+            rec = {"name": name, "pid": pid, "kill_ns": time.time_ns()}
+            os.kill(pid, signal.SIGKILL)  # a process of this test's own stack, by its id
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline:
+                s = status().get(name, {})
+                if s.get("restarts", 0) > restarts and s.get("running"):
+                    break
+                time.sleep(0.05)
+            rec["restarted_ns"] = time.time_ns()
+            r = ctl("wait", "--ready", name, "--timeout", "30")
+            rec["ready_ns"] = time.time_ns()
+            check(r.returncode == 0, f"{name}: restarted by the supervisor and active again")
+            rec["arm_ns"] = time.time_ns()
+            r = ctl("arm")
+            check(r.returncode == 0, f"{name}: re-armed")
+            kills.append(rec)
+        time.sleep(args.gap)
+    finally:
+        subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=60)
+        time.sleep(0.3)
+        dump.send_signal(signal.SIGINT)
+        dump.wait(timeout=10)
+    wall = time.monotonic() - t0
+
+    transfers, errors = canlog.raw_commands(dump_path, node=10)
+    print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
+    results = []
+    for i, rec in enumerate(kills):
+        name, k = rec["name"], rec["kill_ns"]
+        nxt = kills[i + 1]["kill_ns"] if i + 1 < len(kills) else 1 << 62
+        res = {"service": name}
+        if name != "esc_output":
+            z = canlog.first(transfers, k, lambda t: t.zero)
+            dz = (z.t_ns - k) if z else None
+            res["zero_after_kill_ms"] = dz / MS if dz is not None else None
+            check(dz is not None and dz <= WATCHDOG_NS + SLACK_NS,
+                  f"{name}: zero thrust {dz / MS if dz is not None else float('nan'):.1f} ms after "
+                  f"the kill (within 20 ms: {'yes' if dz is not None and dz <= WATCHDOG_NS else 'NO'};"
+                  f" bound with allowance {(WATCHDOG_NS + SLACK_NS) / MS:.0f} ms)")
+        # A restarted esc_output arms itself from the operator's transient-local arm and may send
+        # fresh commands before pendantctl sees it active: its window ends at the restart.
+        until = rec["restarted_ns"] if name == "esc_output" else rec["ready_ns"]
+        stale = [t for t in canlog.between(transfers, k + WATCHDOG_NS + SLACK_NS, until)
+                 if not t.zero]
+        check(not stale, f"{name}: no non-zero command while it was down "
+              f"({(until - k) / 1e9:.2f} s): {len(stale)} found")
+        back = canlog.first(transfers, k + WATCHDOG_NS + SLACK_NS, lambda t: not t.zero)
+        ok = back is not None and back.t_ns < nxt
+        res["recovery_s"] = (back.t_ns - k) / 1e9 if ok else None
+        res["down_until_active_s"] = (rec["ready_ns"] - k) / 1e9
+        check(ok, f"{name}: the loop resumed" +
+              (f" {(back.t_ns - k) / 1e9:.2f} s after the kill" if ok else ""))
+        results.append(res)
+
+    try:
+        summary = json.loads((plant_out / "summary.json").read_text())
+        nf = summary.get("plant_counters", {}).get("non_finite_state", 1)
+        trips = summary.get("plant_counters", {}).get("esc_watchdog_trips")
+    except (OSError, ValueError):
+        nf, trips = None, None
+    check(nf == 0, f"plant_sim applied nothing non-finite (non_finite_state = {nf}); "
+          f"ESC watchdog trips {trips}")
+    report = {"wall_s": wall, "kills": results, "esc_watchdog_trips": trips,
+              "can_mode": os.environ.get("PENDANT_CAN_MODE"), "failures": failures}
+    (out / "process_faults.json").write_text(json.dumps(report, indent=2))
+    print(json.dumps(report, indent=2))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
