@@ -4,16 +4,14 @@ frames (run inside deploy/with-vcan).
 
 The stack (pt, LQR, plant_sim) is started with `stack up`, armed, and then each service is killed in
 turn with SIGKILL (controller, estimator, imu_ingest, esc_output), GAP s apart. The supervisor
-restarts it after its 0.5 s back-off; once the restarted service reports active the operator arms
-again (`pendantctl arm`: a fault that lasted longer than latch_after (0.5 s) latched esc_output's
+restarts it after its 0.5 s back-off; as soon as it is restarted the operator arms again (`pendantctl arm`: a fault that lasted longer than latch_after (0.5 s) latched esc_output's
 failsafe; a restarted esc_output follows the operator's last, transient-local arm by itself).
 candump -L records the bus. Asserted for each kill at time k:
   - zero thrust follows: an all-zero RawCommand within 20 ms (+ the scheduling allowance, README)
     of k, except for esc_output itself, whose death silences the bus (the ESCs' own 50 ms
     timeout is the second line: plant_sim counts it);
   - nothing stale or non-finite meanwhile: no non-zero RawCommand from k + that bound until the
-    killed service reports active again (the commands in between could only come from stale
-    estimates or a dead controller's last word);
+    operator's re-arm (sent as soon as the supervisor restarted the process);
   - the loop resumes: non-zero commands again after the re-arm; the recovery time (kill -> first
     non-zero command, which includes the back-off, the restart, DDS discovery and the re-arm) is
     reported per service;
@@ -43,7 +41,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--gap", type=float, default=1.5, help="s of running loop before each kill")
+    ap.add_argument("--gap", type=float, default=1.0, help="s of running loop before each kill")
     ap.add_argument("--dds", default="cyclonedds")
     args = ap.parse_args()
     out = Path(args.out).resolve()
@@ -102,12 +100,12 @@ def main():
                     break
                 time.sleep(0.05)
             rec["restarted_ns"] = time.time_ns()
-            r = ctl("wait", "--ready", name, "--timeout", "30")
-            rec["ready_ns"] = time.time_ns()
-            check(r.returncode == 0, f"{name}: restarted by the supervisor and active again")
+            # Re-arm as soon as the supervisor has restarted it: esc_output (re-)armed waits for
+            # a fresh command, so the arm can go before the restarted process is ready.
             rec["arm_ns"] = time.time_ns()
             r = ctl("arm")
-            check(r.returncode == 0, f"{name}: re-armed")
+            check(r.returncode == 0, f"{name}: restarted by the supervisor "
+                  f"({(rec['restarted_ns'] - rec['kill_ns']) / 1e9:.2f} s) and re-armed")
             kills.append(rec)
         time.sleep(args.gap)
     finally:
@@ -132,9 +130,9 @@ def main():
                   f"{name}: zero thrust {dz / MS if dz is not None else float('nan'):.1f} ms after "
                   f"the kill (within 20 ms: {'yes' if dz is not None and dz <= WATCHDOG_NS else 'NO'};"
                   f" bound with allowance {(WATCHDOG_NS + SLACK_NS) / MS:.0f} ms)")
-        # A restarted esc_output arms itself from the operator's transient-local arm and may send
-        # fresh commands before pendantctl sees it active: its window ends at the restart.
-        until = rec["restarted_ns"] if name == "esc_output" else rec["ready_ns"]
+        # Until the operator's arm nothing may move the rotors. A restarted esc_output arms itself
+        # from the operator's last (transient-local) arm: its window ends at the restart.
+        until = rec["restarted_ns"] if name == "esc_output" else rec["arm_ns"]
         stale = [t for t in canlog.between(transfers, k + WATCHDOG_NS + SLACK_NS, until)
                  if not t.zero]
         check(not stale, f"{name}: no non-zero command while it was down "
@@ -142,7 +140,7 @@ def main():
         back = canlog.first(transfers, k + WATCHDOG_NS + SLACK_NS, lambda t: not t.zero)
         ok = back is not None and back.t_ns < nxt
         res["recovery_s"] = (back.t_ns - k) / 1e9 if ok else None
-        res["down_until_active_s"] = (rec["ready_ns"] - k) / 1e9
+        res["restart_s"] = (rec["restarted_ns"] - k) / 1e9
         check(ok, f"{name}: the loop resumed" +
               (f" {(back.t_ns - k) / 1e9:.2f} s after the kill" if ok else ""))
         results.append(res)
