@@ -20,7 +20,8 @@
 //   Z^T; mu = T^-T (C T^-1 + M d/dt(T^-1)), mu_xn its upper-right 3x2 block; [u_p; F_n] = [J^T B,
 //   -N^T]^-1 J_u^T F_x, u = B u_p.
 // Everything is fixed-size; step() does not allocate. Far from the origin J_a (or the Euler map at
-// theta = +-pi/2) can become singular; step() then returns a zero wrench rather than a non-finite one.
+// theta = +-pi/2) can become singular; step() then returns a zero wrench rather than a non-finite
+// one.
 #pragma once
 
 #include "pendant/control/controller.hpp"
