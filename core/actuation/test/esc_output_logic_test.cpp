@@ -149,8 +149,15 @@ TEST(EscOutputConfig, LoadsAndRejects) {
 
 // --- Watchdog latch: a short fault recovers on its own, a long one needs an explicit arm. ---
 
-TEST_F(EscOutputLogicTest, FaultOutlastingLatchAfterNeedsAnExplicitArm) {
-  // Default latch_after 500 ms: commands stop at 100 ms; zero from 120 ms on, failsafe from 620 ms.
+EscOutputParams latching() {
+  EscOutputParams p;
+  p.latch_after_ns = 500 * kMs;
+  return p;
+}
+
+TEST(EscOutputLogic, FaultOutlastingLatchAfterNeedsAnExplicitArm) {
+  // latch_after 500 ms: commands stop at 100 ms; zero from 120 ms on, failsafe from 620 ms.
+  EscOutputLogic logic{allocation::make_geometry(PlatformKind::kPlanarThrust), latching()};
   logic.arm();
   logic.on_command(command(3.0, 0.0, 0.0, 100 * kMs), 100 * kMs);
   EXPECT_EQ(logic.on_tick(121 * kMs).zero_reason, ZeroReason::kCommandTimeout);
@@ -169,9 +176,10 @@ TEST_F(EscOutputLogicTest, FaultOutlastingLatchAfterNeedsAnExplicitArm) {
   EXPECT_EQ(logic.counters().failsafe_entries, 1u);
 }
 
-TEST_F(EscOutputLogicTest, StaleEstimateStreamLatchesEvenThoughCommandsKeepComing) {
+TEST(EscOutputLogic, StaleEstimateStreamLatchesEvenThoughCommandsKeepComing) {
   // The estimator lost its sensors and keeps predicting: commands arrive every 2 ms but all derive
   // from the sample at 100 ms. Zero once that sample is 20 ms old, failsafe 500 ms later.
+  EscOutputLogic logic{allocation::make_geometry(PlatformKind::kPlanarThrust), latching()};
   logic.arm();
   std::uint64_t t = 100 * kMs;
   auto c = command(3.0, 0.0, 0.0, t);
@@ -193,10 +201,8 @@ TEST_F(EscOutputLogicTest, StaleEstimateStreamLatchesEvenThoughCommandsKeepComin
   EXPECT_GT(logic.counters().stale_sources, 250u);
 }
 
-TEST(EscOutputLogic, LatchAfterZeroNeverLatches) {
-  EscOutputParams p;
-  p.latch_after_ns = 0;
-  EscOutputLogic logic{allocation::make_geometry(PlatformKind::kPlanarThrust), p};
+TEST(EscOutputLogic, ByDefaultATimeoutNeverLatches) {
+  EscOutputLogic logic{allocation::make_geometry(PlatformKind::kPlanarThrust), EscOutputParams{}};
   logic.arm();
   logic.on_command(command(1.0, 0.0, 0.0, 100 * kMs), 100 * kMs);
   EXPECT_EQ(logic.on_tick(10'000 * kMs).zero_reason, ZeroReason::kCommandTimeout);
