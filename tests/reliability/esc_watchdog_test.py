@@ -17,6 +17,7 @@ Prints the measured delays and writes them to OUT/esc_watchdog.json.
 """
 import argparse
 import json
+import re
 import os
 import signal
 import subprocess
@@ -39,18 +40,30 @@ WATCHDOG_BOUND_NS = WATCHDOG_NS + SLACK_NS
 REARM_BOUND_NS = 300 * MS    # an arm command is acted on at the next command (2 ms) + DDS delivery
 
 
+def vehicle_config(out):
+    """The stack's config with the vehicle setting latch_after_ms: 500 (a watchdog or staleness
+    fault lasting longer latches failsafe until an explicit arm; off in the CI default)."""
+    text = (ROOT / "deploy" / "config" / "pendant.yaml").read_text()
+    text, n = re.subn(r"^(  latch_faults: .*)$", r"\1\n  latch_after_ms: 500", text, count=1,
+                      flags=re.M)
+    assert n == 1, "esc_output.latch_faults not found in deploy/config/pendant.yaml"
+    p = Path(out) / "vehicle.yaml"
+    p.write_text(text)
+    return p
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--config", default=str(ROOT / "deploy" / "config" / "pendant.yaml"))
+    ap.add_argument("--config", default=None, help="default: the stack's with latch_after_ms 500")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     binp = Path(args.bin)
     env = dict(os.environ)
     env.setdefault("PENDANT_DOMAIN", "151")
-    env["PENDANT_CONFIG"] = args.config
+    env["PENDANT_CONFIG"] = str(args.config or vehicle_config(out))
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
 
     dump_path = out / "candump.log"

@@ -19,6 +19,7 @@ candump -L records the bus. Asserted for each kill at time k:
 """
 import argparse
 import json
+import re
 import os
 import signal
 import subprocess
@@ -35,6 +36,18 @@ WATCHDOG_NS = 20 * MS
 SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
 ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
 ALL = ["esc_output", "controller", "estimator", "imu_ingest", "plant_sim"]
+
+
+def vehicle_config(out):
+    """The stack's config with the vehicle setting latch_after_ms: 500 (a watchdog or staleness
+    fault lasting longer latches failsafe until an explicit arm; off in the CI default)."""
+    text = (ROOT / "deploy" / "config" / "pendant.yaml").read_text()
+    text, n = re.subn(r"^(  latch_faults: .*)$", r"\1\n  latch_after_ms: 500", text, count=1,
+                      flags=re.M)
+    assert n == 1, "esc_output.latch_faults not found in deploy/config/pendant.yaml"
+    p = Path(out) / "vehicle.yaml"
+    p.write_text(text)
+    return p
 
 
 def main():
@@ -76,7 +89,8 @@ def main():
                             stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
     t0 = time.monotonic()
     up = subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds",
-                                 args.dds, "--plant-out", str(plant_out)], env=env, timeout=60)
+                                 args.dds, "--plant-out", str(plant_out),
+                                 "--config", str(vehicle_config(out))], env=env, timeout=60)
     kills = []
     try:
         check(up.returncode == 0, f"stack up (status {up.returncode})")
