@@ -1,0 +1,59 @@
+# Closed-loop stack tests (label `integration`), issue 6 section 5. Each test is one short
+# `deploy/stack run` of the whole stack (imu_ingest, estimator, controller, esc_output, plant_sim)
+# inside its own deploy/with-vcan guest (own network and vcan0, so ctest -j is safe), driven and
+# judged by stack_test.py. The bounds and how they were derived: README.md.
+if(NOT PENDANT_BUILD_TESTS)
+  return()
+endif()
+
+# Passive DDS listener: wrench commands, estimates (+ what each law asks there), arm commands.
+add_executable(pendant_stack_recorder stack_recorder.cpp)
+target_link_libraries(pendant_stack_recorder PRIVATE pendant::dds pendant::control
+  pendant::control_config pendant::model_config pendant::config CLI11::CLI11 pendant::warnings)
+
+# The system interpreter, not a PATH shim (pyenv & co.): inside user-mode-linux every fork and page
+# fault is expensive, and a shim's extra processes cost seconds per start.
+find_program(PENDANT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
+if(NOT PENDANT_SYSTEM_PYTHON)
+  find_program(PENDANT_SYSTEM_PYTHON NAMES python3 REQUIRED)
+endif()
+set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.py)
+set(_bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
+
+# Settling bounds (s after arming, every |q_i| < 0.01 rad from then on): the offline simulator's
+# settling time with the EKF in the loop, plus 2 s for the stack (README.md, "Bounds").
+set(_settle_pt_lqr 6.0)
+set(_settle_ma_lqr 6.0)
+
+# pendant_stack_test(<name> <scenario> args...): one guest (VCAN), one stack run. The guest gets
+# 1 GiB (six DDS processes, the recorder and candump); the harness timeout sits below ctest's.
+function(pendant_stack_test name scenario)
+  pendant_add_test(NAME ${name}
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} ${scenario} --root ${CMAKE_SOURCE_DIR} --bin ${_bin}
+            --recorder $<TARGET_FILE:pendant_stack_recorder> --out ${_out}/${name} ${ARGN}
+    LABELS integration TIMEOUT 180 VCAN)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M")
+  endif()
+endfunction()
+
+pendant_stack_test(stack_damping_pt_lqr_cyclonedds damping --platform pt --controller lqr
+  --dds cyclonedds --duration 12 --settle-bound ${_settle_pt_lqr})
+pendant_stack_test(stack_damping_ma_lqr_cyclonedds damping --platform ma --controller lqr
+  --dds cyclonedds --duration 12 --settle-bound ${_settle_ma_lqr})
+pendant_stack_test(stack_damping_pt_lqr_fastdds damping --platform pt --controller lqr
+  --dds fastdds --duration 12 --settle-bound ${_settle_pt_lqr})
+# Mixed vendors (estimator and esc_output on Fast DDS, the rest on Cyclone DDS).
+pendant_stack_test(stack_damping_pt_lqr_mixed damping --platform pt --controller lqr
+  --dds mixed --duration 12 --settle-bound ${_settle_pt_lqr})
+# LQR -> PD+ in the middle of the transient; the wrench at the swap and the damping after it.
+pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr --dds cyclonedds
+  --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound 9.0)
+# Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L).
+pendant_stack_test(stack_watchdog_disarm_pt safety --platform pt --controller lqr --dds cyclonedds
+  --duration 5 --stop-at 1.5 --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20)
+# Start order: plant_sim first, then the services upstream to downstream, 1.5 s apart.
+pendant_stack_test(stack_start_order_pt damping --platform pt --controller lqr
+  --dds cyclonedds --duration 12 --settle-bound ${_settle_pt_lqr}
+  --start-order plant_sim,imu_ingest,estimator,controller,esc_output --start-delay 1.5)

@@ -1,0 +1,490 @@
+#!/usr/bin/env python3
+"""Closed-loop stack tests (issue 6, section 5): one `deploy/stack run` of the whole stack, judged
+from what plant_sim saw (the true state), what the stack said on DDS (pendant_stack_recorder) and
+what went out on the CAN bus (candump -L, decoded with pendant-can).
+
+  stack_test.py damping --platform pt --controller lqr --dds cyclonedds --settle-bound 6 ...
+      the loop damps the platform from the paper's initial condition: every |q_i| < 0.01 rad from
+      some t <= --settle-bound on, no restarts, nothing non-finite. --start-order/--start-delay
+      start the processes in another order (the loop must close once all are up).
+  stack_test.py swap --swap-at 1.5 --swap-to pdplus --settle-bound 9 ...
+      a controller swap mid-transient: still damped, and the commanded wrench at the swap jumps
+      no further than the new law asks at that state (see README.md, "Bounds").
+  stack_test.py safety --stop-at 1.5 --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20 ...
+      the command watchdog (controller SIGSTOPped) and disarm put an all-zero RawCommand on the bus
+      within the bound, timed from the kernel timestamps of the CAN frames.
+
+Runs inside a deploy/with-vcan guest (ctest does that: VCAN). Writes everything under --out (never
+/tmp: user-mode-linux has a private one), including result.json with the measured figures.
+Exit status 0 pass, 1 fail. python3, stdlib only.
+"""
+import argparse
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+# DroneCAN / esc_output facts the checks rely on.
+ESC_OUTPUT_NODE = 10  # esc_output's default DroneCAN node id (services.esc_output.node_id)
+CONTROLLER_LQR, CONTROLLER_PDPLUS = 1, 2  # idl/control.idl ControllerKind
+AXES = ["fx", "fy", "fz", "mx", "my", "mz"]
+ACTUATED = {"od": AXES, "pt": ["fx", "fy", "mz"], "ma": ["fx", "fy", "mz"]}
+
+
+class Checks:
+    """Collects named pass/fail checks with their measured value and bound."""
+
+    def __init__(self):
+        self.items = []
+
+    def check(self, name, ok, detail):
+        self.items.append({"check": name, "ok": bool(ok), "detail": detail})
+        print(f"[stack_test] {'PASS' if ok else 'FAIL'} {name}: {detail}", flush=True)
+        return ok
+
+    @property
+    def ok(self):
+        return all(i["ok"] for i in self.items) and bool(self.items)
+
+
+def log(msg):
+    print(f"[stack_test] {msg}", flush=True)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+# ---------------------------------------------------------------------------------------------
+# Running the stack
+
+
+class Aux:
+    """An auxiliary process (candump, recorder) stopped with SIGTERM after the run."""
+
+    def __init__(self, name, argv, out_path, env=None):
+        self.name = name
+        self.file = open(out_path, "wb")
+        self.popen = subprocess.Popen(argv, stdout=self.file, stderr=subprocess.STDOUT,
+                                      stdin=subprocess.DEVNULL, env=env, start_new_session=True)
+
+    def stop(self, timeout=20.0):
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGTERM)
+            try:
+                self.popen.wait(timeout)
+            except subprocess.TimeoutExpired:
+                log(f"{self.name} did not stop within {timeout} s; killing it")
+                self.popen.kill()
+                self.popen.wait()
+        self.file.close()
+        return self.popen.returncode
+
+
+def recorder_vendor(dds):
+    return "cyclonedds" if dds == "mixed" else dds
+
+
+def run_stack(args, out, extra, capture_can, record=()):
+    """Starts candump/recorder as asked, runs `deploy/stack run`, stops them. Returns (rc, wall s)."""
+    root = Path(args.root)
+    config = Path(args.config or root / "deploy" / "config" / "pendant.yaml").resolve()
+    env = dict(os.environ)
+    env["PENDANT_CONFIG"] = str(config)
+    aux = []
+    if capture_can:
+        # -L: "(sec.usec) iface ID#DATA" with the kernel's receive timestamp (CLOCK_REALTIME).
+        aux.append(Aux("candump", ["candump", "-L", args.can], out / "candump.log"))
+    if record:
+        renv = dict(env)
+        renv["PENDANT_DDS"] = recorder_vendor(args.dds)
+        aux.append(Aux("recorder", [args.recorder, "--out", str(out / "recorder"), "--config",
+                                    str(config), "--platform", args.platform,
+                                    "--topics", ",".join(record)],
+                       out / "recorder.log", env=renv))
+    argv = [sys.executable, str(root / "deploy" / "stack"), "run", "--bin", args.bin,
+            "--platform", args.platform, "--controller", args.controller, "--dds", args.dds,
+            "--can", args.can, "--config", str(config), "--duration", str(args.duration),
+            "--out", str(out / "run")] + extra
+    log("running: " + " ".join(argv))
+    t0 = time.monotonic()
+    try:
+        rc = subprocess.run(argv, env=env, timeout=args.duration + 90).returncode
+    except subprocess.TimeoutExpired:
+        log("deploy/stack run did not finish in time")
+        rc = 124
+    wall = time.monotonic() - t0
+    for a in aux:
+        code = a.stop()
+        if code not in (0, -signal.SIGTERM):
+            log(f"{a.name} exited with {code} (see {a.file.name})")
+    return rc, wall
+
+
+def load_run(out):
+    run = out / "run"
+    summary = json.loads((run / "summary.json").read_text())
+    stack = json.loads((run / "stack.json").read_text())
+    services = {}
+    if (run / "services.json").exists():
+        services = (json.loads((run / "services.json").read_text()) or {}).get("services", {})
+    return summary, stack, services
+
+
+def counter(services, svc, name):
+    return services.get(svc, {}).get("counters", {}).get(name)
+
+
+def check_run_health(c, summary, stack, services, duration):
+    """What every run must show: completed, plant_sim ran from the arm to the end (it starts on the
+    first arm command), no restarts, nothing non-finite anywhere."""
+    c.check("stack run completed", stack.get("ok"), f"stack.json ok = {stack.get('ok')}")
+    ran = summary.get("duration_s", 0.0)
+    c.check("plant_sim ran from the arm to the end", ran >= 0.8 * duration,
+            f"{ran:.2f} s simulated of {duration:.1f} s (0: it never saw the arm command); "
+            f"{summary.get('plant_counters', {}).get('overruns')} ticks more than 50 ms late")
+    restarts = stack.get("restarts", {})
+    c.check("no process restarted", all(v == 0 for v in restarts.values()), f"restarts {restarts}")
+    for svc in ("imu_ingest", "estimator", "controller", "esc_output"):
+        c.check(f"{svc} reported its health", svc in services,
+                f"state {services.get(svc, {}).get('state', 'missing')}")
+    nonfinite = {
+        "plant_sim non_finite_state": summary.get("plant_counters", {}).get("non_finite_state"),
+        "controller non_finite_out": counter(services, "controller", "non_finite_out"),
+        "controller non_finite_state": counter(services, "controller", "non_finite_state"),
+        "esc_output non_finite": counter(services, "esc_output", "non_finite"),
+    }
+    c.check("nothing non-finite", all(v in (0, None) for v in nonfinite.values())
+            and nonfinite["esc_output non_finite"] == 0, str(nonfinite))
+
+
+def check_damped(c, summary, bound, label="damped"):
+    settle = summary.get("settling_time_s")
+    final = summary.get("final_q_rad", [])
+    ok = settle is not None and settle <= bound
+    c.check(label, ok, f"settling time {settle if settle is None else round(settle, 3)} s "
+            f"(bound {bound} s; every |q_i| < 0.01 rad from then to the end), "
+            f"final |q|max {max(abs(v) for v in final):.4f} rad, "
+            f"max |q_i| {[round(v, 3) for v in summary.get('max_abs_q_rad', [])]}")
+    return settle
+
+
+# ---------------------------------------------------------------------------------------------
+# The CAN capture
+
+
+def decode_can(args, out):
+    """Decodes candump.log with the project's codec. Returns the RawCommand transfers of esc_output:
+    [(t_realtime_ns, [cmd...], line_no)], time = kernel timestamp of the transfer's last frame.
+
+    pendant-can decode prints transfers without times. To tie each transfer to the frame that
+    completed it, a line that cannot be parsed follows every frame in the input: the decoder
+    answers it with "line N: unparsed", so the transfers printed before that marker completed on
+    frame N // 2 + 1."""
+    lines = (out / "candump.log").read_text().splitlines()
+    frames = []  # (t_ns, line)
+    pat = re.compile(r"^\((\d+)\.(\d+)\)\s+\S+\s+\S+#\S*$")
+    for line in lines:
+        m = pat.match(line.strip())
+        if m:
+            frac = m.group(2).ljust(9, "0")[:9]
+            frames.append((int(m.group(1)) * 1_000_000_000 + int(frac), line.strip()))
+    feed = "".join(f"{line}\nmarker\n" for _, line in frames)
+    res = subprocess.run([str(Path(args.bin) / "pendant-can"), "decode"], input=feed,
+                         capture_output=True, text=True, timeout=120)
+    (out / "candump.decoded.txt").write_text(res.stdout + res.stderr)
+    transfers = []
+    pending = []
+    raw = re.compile(r"^node (\d+) prio \d+ tid (\d+) frames \d+ uavcan\.equipment\.esc\.RawCommand "
+                     r"cmd=\[([-0-9,]*)\]$")
+    marker = re.compile(r"^line (\d+): unparsed")
+    for text in res.stdout.splitlines():
+        m = marker.match(text)
+        if m and int(m.group(1)) % 2 == 0:  # a marker (odd lines are frames the codec rejected)
+            frame_index = (int(m.group(1)) - 2) // 2  # marker of frame i is line 2 i + 2
+            for node, cmds in pending:
+                if node == ESC_OUTPUT_NODE:
+                    transfers.append((frames[frame_index][0], cmds, frame_index + 1))
+            pending = []
+            continue
+        m = raw.match(text)
+        if m:
+            cmds = [int(v) for v in m.group(3).split(",") if v != ""]
+            pending.append((int(m.group(1)), cmds))
+    return transfers, len(frames), res.stderr.strip()
+
+
+def clock_offset(out):
+    """CLOCK_REALTIME - CLOCK_MONOTONIC in the guest (the recorder measured it at start and end)."""
+    j = json.loads((out / "recorder" / "clock.json").read_text())
+    return j["realtime_minus_monotonic_ns_start"], j["realtime_minus_monotonic_ns_end"]
+
+
+# ---------------------------------------------------------------------------------------------
+# Scenarios
+
+
+def scenario_damping(args, out, c):
+    extra = []
+    if args.start_order:
+        extra += ["--start-order", args.start_order, "--start-delay", str(args.start_delay)]
+    if args.start_seed is not None:
+        extra += ["--start-seed", str(args.start_seed)]
+    rc, wall = run_stack(args, out, extra, capture_can=False)
+    c.check("deploy/stack run exit status", rc == 0, f"{rc} after {wall:.1f} s wall")
+    summary, stack, services = load_run(out)
+    check_run_health(c, summary, stack, services, args.duration)
+    settle = check_damped(c, summary, args.settle_bound)
+    timeouts = counter(services, "esc_output", "timeouts")
+    log(f"esc_output watchdog timeouts during the run: {timeouts} (informational)")
+    return {"settling_time_s": settle, "settle_bound_s": args.settle_bound, "wall_s": wall,
+            "max_abs_q_rad": summary.get("max_abs_q_rad"), "esc_output_timeouts": timeouts,
+            "can_latency": summary.get("can_latency"), "start_order": args.start_order,
+            "start_delay_s": args.start_delay}
+
+
+def scenario_swap(args, out, c):
+    extra = ["--swap-at", str(args.swap_at), "--swap-to", args.swap_to]
+    rc, wall = run_stack(args, out, extra, capture_can=False, record=("commands", "estimates"))
+    c.check("deploy/stack run exit status", rc == 0, f"{rc} after {wall:.1f} s wall")
+    summary, stack, services = load_run(out)
+    check_run_health(c, summary, stack, services, args.duration)
+    settle = check_damped(c, summary, args.settle_bound, "damped after the swap")
+    swaps = summary.get("controller_swaps", [])
+    c.check("plant_sim saw exactly one swap", len(swaps) == 1
+            and swaps[0].get("to") == args.swap_to, f"controller_swaps {swaps}")
+
+    rec = out / "recorder"
+    commands = read_csv(rec / "commands.csv")
+    estimates = {(r["t_sample_ns"], r["source_seq"]): r for r in read_csv(rec / "estimates.csv")}
+    to_kind = {"lqr": CONTROLLER_LQR, "pdplus": CONTROLLER_PDPLUS}[args.swap_to]
+    from_kind = {"lqr": CONTROLLER_LQR, "pdplus": CONTROLLER_PDPLUS}[args.controller]
+    kinds = [int(r["controller"]) for r in commands]
+    changes = [i for i in range(1, len(kinds)) if kinds[i] != kinds[i - 1]]
+    c.check("one change of law in the command stream", len(changes) == 1
+            and kinds[changes[0] - 1] == from_kind and kinds[changes[0]] == to_kind,
+            f"{len(commands)} commands recorded, law changes at indices {changes[:5]}")
+    result = {"settling_time_s": settle, "settle_bound_s": args.settle_bound, "wall_s": wall,
+              "commands_recorded": len(commands)}
+    if len(changes) != 1:
+        return result
+    k = changes[0]
+
+    # 1. Every command is what its law asks at the estimate it was computed from (matched by the
+    #    sensor sample it derives from). The recorder evaluates both laws from the same config.
+    law_of = {CONTROLLER_LQR: "lqr", CONTROLLER_PDPLUS: "pdplus"}
+    axes = ACTUATED[args.platform]
+    worst, matched = 0.0, 0
+    for r in commands:
+        e = estimates.get((r["t_sample_ns"], r["source_seq"]))
+        if e is None:
+            continue
+        matched += 1
+        law = law_of[int(r["controller"])]
+        for a in AXES:
+            worst = max(worst, abs(float(r[a]) - float(e[f"{law}_{a}"])))
+    c.check("every command equals its law at its estimate", matched >= 0.9 * len(commands)
+            and worst <= 1e-6, f"{matched} of {len(commands)} commands matched to an estimate, "
+            f"max |u_published - u_law(x)| = {worst:.2e} (bound 1e-6 N, N m)")
+
+    # 2. The jump at the swap. The new law answers at the swap's state x_k; the jump from the last
+    #    old-law command u_old(x_{k-1}) is bounded by |u_new(x_k) - u_old(x_k)| (what the new law
+    #    asks at that state) + |u_old(x_k) - u_old(x_{k-1})| (the old law's own change over one
+    #    step), by the triangle inequality.
+    before, at = commands[k - 1], commands[k]
+    e_k = estimates.get((at["t_sample_ns"], at["source_seq"]))
+    e_prev = estimates.get((before["t_sample_ns"], before["source_seq"]))
+    ok = e_k is not None and e_prev is not None
+    c.check("the estimates around the swap were recorded", ok,
+            f"x_k {'found' if e_k else 'missing'}, x_k-1 {'found' if e_prev else 'missing'}")
+    if not ok:
+        return result
+    old, new = law_of[from_kind], law_of[to_kind]
+    rows = []
+    jump_ok = True
+    for a in axes:
+        jump = abs(float(at[a]) - float(before[a]))
+        law_gap = abs(float(e_k[f"{new}_{a}"]) - float(e_k[f"{old}_{a}"]))
+        old_step = abs(float(e_k[f"{old}_{a}"]) - float(e_prev[f"{old}_{a}"]))
+        bound = law_gap + old_step + 1e-6
+        jump_ok = jump_ok and jump <= bound
+        rows.append({"axis": a, "jump": jump, "new_minus_old_at_x_k": law_gap,
+                     "old_law_step": old_step, "bound": bound})
+    # Context: how much the old law's command moves from one step to the next around the swap.
+    window = [commands[i] for i in range(max(1, k - 250), k)]
+    typical = {a: max(abs(float(window[i][a]) - float(window[i - 1][a]))
+                      for i in range(1, len(window))) for a in axes} if len(window) > 1 else {}
+    t_swap = (int(at["t_sample_ns"]) - int(commands[0]["t_sample_ns"])) * 1e-9
+    c.check("wrench continuous at the swap", jump_ok,
+            "; ".join(f"{r['axis']}: jump {r['jump']:.4f} <= {r['bound']:.4f} "
+                      f"(law gap {r['new_minus_old_at_x_k']:.4f} + old-law step "
+                      f"{r['old_law_step']:.4f})" for r in rows)
+            + f"; largest step of the old law over the 0.5 s before: "
+            + ", ".join(f"{a} {v:.4f}" for a, v in typical.items()))
+    result.update({"swap_command_index": k, "swap_t_from_first_command_s": t_swap,
+                   "swap_state_q": [float(e_k[f"q{i}"]) for i in range(1, 6)],
+                   "jump": rows, "old_law_max_step_before": typical,
+                   "commands_matched": matched, "max_law_mismatch": worst})
+    return result
+
+
+def scenario_safety(args, out, c):
+    extra = ["--event", f"{args.stop_at}:stop=controller", "--event",
+             f"{args.cont_at}:cont=controller", "--event", f"{args.disarm_at}:disarm"]
+    rc, wall = run_stack(args, out, extra, capture_can=True, record=("arm",))
+    c.check("deploy/stack run exit status", rc == 0, f"{rc} after {wall:.1f} s wall")
+    summary, stack, services = load_run(out)
+    check_run_health(c, summary, stack, services, args.duration)
+    transfers, nframes, decoder_summary = decode_can(args, out)
+    log(f"CAN capture: {nframes} frames, {len(transfers)} RawCommand transfers from node "
+        f"{ESC_OUTPUT_NODE}; decoder: {decoder_summary}")
+    c.check("RawCommands captured", len(transfers) > 500, f"{len(transfers)} transfers")
+    off_start, off_end = clock_offset(out)
+    c.check("guest clocks steady", abs(off_end - off_start) < 1_000_000,
+            f"realtime - monotonic drifted {(off_end - off_start) / 1e3:.1f} us over the run")
+    events = {e["action"]: e for e in stack.get("events", [])}
+    bound_ns = args.zero_bound_ms * 1e6
+    zero = [all(v == 0 for v in cmds) for _, cmds, _ in transfers]
+    times = [t for t, _, _ in transfers]
+    result = {"wall_s": wall, "frames": nframes, "raw_commands": len(transfers),
+              "zero_bound_ms": args.zero_bound_ms}
+
+    # Live commands: the gaps between consecutive non-zero RawCommands before the stop tell how
+    # regular the command stream is on this machine (what a watchdog timeout must tolerate).
+    stop = events.get("stop=controller")
+    cont = events.get("cont=controller")
+    c.check("controller stopped and continued", stop is not None and cont is not None,
+            f"events {list(events)}")
+    if stop is None or cont is None:
+        return result
+    t_stop, t_cont = stop["realtime_ns"], cont["realtime_ns"]
+    live = [t for t, z in zip(times, zero) if not z and t < t_stop]
+    gaps = sorted(b - a for a, b in zip(live, live[1:]))
+    if gaps:
+        result["live_gap_ms"] = {"p50": gaps[len(gaps) // 2] / 1e6,
+                                 "p99": gaps[int(len(gaps) * 0.99)] / 1e6, "max": gaps[-1] / 1e6,
+                                 "count": len(gaps)}
+        log(f"gaps between live RawCommands before the stop: {result['live_gap_ms']}")
+
+    # Watchdog: the first all-zero RawCommand after SIGSTOP, and the last live one before it.
+    iz = next((i for i, t in enumerate(times) if t >= t_stop and zero[i]), None)
+    ok = iz is not None and iz > 0 and not zero[iz - 1] and times[iz] < t_cont
+    c.check("watchdog zero after the controller stopped", ok,
+            "first all-zero RawCommand found before SIGCONT" if ok else "none (or no live one before)")
+    if ok:
+        delay = times[iz] - times[iz - 1]
+        result["watchdog_ms"] = delay / 1e6
+        result["watchdog_from_sigstop_ms"] = (times[iz] - t_stop) / 1e6
+        c.check(f"watchdog zero within {args.zero_bound_ms} ms of the last live command",
+                delay <= bound_ns, f"{delay / 1e6:.2f} ms from the last live RawCommand to the first "
+                f"all-zero one (frame lines {transfers[iz - 1][2]} -> {transfers[iz][2]}); "
+                f"{(times[iz] - t_stop) / 1e6:.2f} ms after SIGSTOP was sent")
+        held = [i for i in range(iz, len(times)) if times[i] < t_cont]
+        c.check("thrust stays zero while the controller is stopped",
+                all(zero[i] for i in held), f"{len(held)} RawCommands until SIGCONT, "
+                f"{sum(1 for i in held if not zero[i])} non-zero")
+        zgaps = [times[i] - times[i - 1] for i in held[1:]]
+        if zgaps:
+            result["zero_keepalive_max_gap_ms"] = max(zgaps) / 1e6
+
+    # Resumed: live commands again between SIGCONT and the disarm.
+    disarm = events.get("disarm")
+    c.check("disarm sent", disarm is not None, f"events {list(events)}")
+    if disarm is None:
+        return result
+    arms = [r for r in read_csv(out / "recorder" / "arm.csv") if r["arm"] == "0"]
+    c.check("the recorder saw the disarm command", len(arms) == 1, f"{len(arms)} disarm samples")
+    if len(arms) != 1:
+        return result
+    # The operator's write time (pendantctl stamps header.timestamp when it writes, after its DDS
+    # discovery), moved to the CAN timestamps' clock.
+    t_disarm = int(arms[0]["write_ns"]) + (off_start + off_end) // 2
+    resumed = [i for i, t in enumerate(times) if t_cont < t < t_disarm and not zero[i]]
+    c.check("commands resumed after SIGCONT", len(resumed) > 50,
+            f"{len(resumed)} live RawCommands between SIGCONT and the disarm")
+    idis = next((i for i, t in enumerate(times) if t >= t_disarm and zero[i]), None)
+    ok = idis is not None and idis > 0 and not zero[idis - 1]
+    c.check("live commands right up to the disarm, then zero", ok,
+            "the RawCommand before the disarm was non-zero" if ok else
+            "no zero after the disarm, or the bus was already at zero")
+    if ok:
+        delay = times[idis] - t_disarm
+        result["disarm_ms"] = delay / 1e6
+        result["disarm_from_pendantctl_start_ms"] = (times[idis] - disarm["realtime_ns"]) / 1e6
+        c.check(f"disarm zero within {args.zero_bound_ms} ms", 0 <= delay <= bound_ns,
+                f"{delay / 1e6:.2f} ms from pendantctl writing the disarm to the first all-zero "
+                f"RawCommand (pendantctl itself started {result['disarm_from_pendantctl_start_ms']:.0f}"
+                f" ms before that frame, DDS discovery included)")
+        after = [i for i in range(idis, len(times))]
+        c.check("thrust stays zero after the disarm", all(zero[i] for i in after),
+                f"{len(after)} RawCommands after, {sum(1 for i in after if not zero[i])} non-zero")
+
+    # Cross-check with esc_output's own account: its watchdog counters saw the stop.
+    wd = {n: counter(services, "esc_output", n) for n in ("timeouts", "stale_source", "failsafe")}
+    c.check("esc_output counted the watchdog trip", (wd["timeouts"] or 0) + (wd["stale_source"] or 0)
+            >= 1 and not wd["failsafe"], f"esc_output counters {wd} (a stop shorter than "
+            f"esc_output.latch_after_ms must not latch failsafe)")
+    result["esc_output_watchdog_counters"] = wd
+    return result
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenario", choices=["damping", "swap", "safety"])
+    ap.add_argument("--root", required=True, help="source tree (deploy/stack, deploy/config)")
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--recorder", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--config", default=None, help="default: ROOT/deploy/config/pendant.yaml")
+    ap.add_argument("--platform", default="pt", choices=["od", "pt", "ma"])
+    ap.add_argument("--controller", default="lqr", choices=["lqr", "pdplus"])
+    ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
+    ap.add_argument("--can", default="vcan0")
+    ap.add_argument("--duration", type=float, default=12.0)
+    ap.add_argument("--settle-bound", type=float, default=None)
+    ap.add_argument("--start-order", default=None)
+    ap.add_argument("--start-delay", type=float, default=0.0)
+    ap.add_argument("--start-seed", type=int, default=None)
+    ap.add_argument("--swap-at", type=float, default=1.5)
+    ap.add_argument("--swap-to", default="pdplus", choices=["lqr", "pdplus"])
+    ap.add_argument("--stop-at", type=float, default=1.5)
+    ap.add_argument("--cont-at", type=float, default=1.75)
+    ap.add_argument("--disarm-at", type=float, default=3.5)
+    ap.add_argument("--zero-bound-ms", type=float, default=20.0)
+    args = ap.parse_args()
+    if args.scenario in ("damping", "swap") and args.settle_bound is None:
+        ap.error("--settle-bound is required for " + args.scenario)
+    out = Path(args.out).resolve()
+    if out.is_relative_to("/tmp"):
+        ap.error("--out must not be under /tmp (user-mode-linux has a private /tmp)")
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    log(f"{args.scenario}: {args.platform}/{args.controller} on {args.dds}, "
+        f"CAN {os.environ.get('PENDANT_CAN_MODE', '?')}, out {out}")
+    c = Checks()
+    t0 = time.monotonic()
+    try:
+        result = {"damping": scenario_damping, "swap": scenario_swap,
+                  "safety": scenario_safety}[args.scenario](args, out, c)
+    except (OSError, ValueError, KeyError, IndexError) as e:
+        c.check("run produced its files", False, f"{type(e).__name__}: {e}")
+        result = {}
+    result.update({"scenario": args.scenario, "platform": args.platform,
+                   "controller": args.controller, "dds": args.dds,
+                   "can": os.environ.get("PENDANT_CAN_MODE", "unknown"),
+                   "test_wall_s": time.monotonic() - t0, "checks": c.items, "ok": c.ok})
+    (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
+    log(f"{'PASSED' if c.ok else 'FAILED'}; figures in {out / 'result.json'}, logs in {out / 'run'}")
+    return 0 if c.ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
