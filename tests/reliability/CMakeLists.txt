@@ -39,10 +39,10 @@ pendant_add_test(NAME reliability_unknown_controller
 pendant_add_test(NAME reliability_process_faults
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/process_faults_test.py
           --bin ${_bin} --out ${_out}/process_faults
-  LABELS reliability integration VCAN TIMEOUT 200)
+  LABELS reliability integration VCAN TIMEOUT 240)
 if(TEST reliability_process_faults)
   set_tests_properties(reliability_process_faults PROPERTIES
-    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=190;PENDANT_UML_MEM=1024M")
+    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=230;PENDANT_UML_MEM=1024M")
 endif()
 add_executable(pendant_sensor_injector sensor_injector.cpp)
 target_link_libraries(pendant_sensor_injector PRIVATE pendant::dds CLI11::CLI11

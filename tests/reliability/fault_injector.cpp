@@ -16,6 +16,12 @@
 //   good commands (stay zero) end                    disarm (request 4)
 // Every event is written with its CLOCK_MONOTONIC and CLOCK_REALTIME time (ns) so the test can
 // place it among candump's kernel timestamps (CLOCK_REALTIME).
+//
+//   pendant_fault_injector --arm-server
+// A long-lived operator instead: reads "arm" / "disarm" lines on stdin, publishes an ArmCommand
+// for each (new request id; the transient-local writer stays, so a restarted esc_output gets the
+// last word) and answers "done <CLOCK_REALTIME ns>". One DDS discovery for a whole test instead of
+// one per pendantctl call (seconds each in a loaded user-mode-linux guest).
 #include <CLI/CLI.hpp>
 
 #include <time.h>
@@ -24,6 +30,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <string>
 #include <thread>
@@ -185,12 +192,38 @@ int main(int argc, char** argv) {
   std::string out;
   double rate_hz = 500.0;
   double fx = 3.0;
-  app.add_option("--out", out, "events JSON")->required();
+  bool arm_server = false;
+  app.add_option("--out", out, "events JSON");
+  app.add_flag("--arm-server", arm_server, "arm/disarm lines on stdin -> ArmCommands");
   app.add_option("--rate", rate_hz, "command rate, Hz")->capture_default_str();
   app.add_option("--fx", fx, "commanded Fx, N (reachable for pt and ma)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   pendant::dds::Participant participant(opts);
+  if (arm_server) {
+    auto writer = participant.create_writer<msg::ArmCommand>("state");
+    std::uint64_t id = clock_ns(CLOCK_REALTIME);  // unique across restarts of this server
+    std::string line;
+    while (std::getline(std::cin, line)) {
+      if (line != "arm" && line != "disarm") continue;
+      const auto end = std::chrono::steady_clock::now() + 30s;
+      while (writer.status().matched_readers == 0 && std::chrono::steady_clock::now() < end)
+        std::this_thread::sleep_for(5ms);
+      msg::ArmCommand a{};
+      a.header.timestamp_sample = clock_ns(CLOCK_MONOTONIC);
+      a.header.timestamp = a.header.timestamp_sample;
+      a.request_id = ++id;
+      a.arm = line == "arm";
+      const std::uint64_t t = clock_ns(CLOCK_REALTIME);
+      const bool ok = writer.write(a);
+      std::cout << (ok ? "done " : "failed ") << t << std::endl;
+    }
+    return 0;
+  }
+  if (out.empty()) {
+    std::fprintf(stderr, "fault_injector: --out is required\n");
+    return 2;
+  }
   Injector inj(participant, rate_hz, fx);
   if (!inj.wait_matched(20s)) {
     std::fprintf(stderr, "fault_injector: esc_output did not match within 20 s\n");

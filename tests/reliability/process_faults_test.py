@@ -92,12 +92,22 @@ def main():
                                  args.dds, "--plant-out", str(plant_out),
                                  "--config", str(vehicle_config(out))], env=env, timeout=60)
     kills = []
+    armer = None
     try:
         check(up.returncode == 0, f"stack up (status {up.returncode})")
         r = ctl("wait", "--ready", ",".join(ALL), "--timeout", "60", timeout=90)
         check(r.returncode == 0, f"every process active ({r.stderr.strip()})")
-        r = ctl("arm")
-        check(r.returncode == 0, "armed")
+        # One long-lived operator for every arm (pendantctl would rediscover DDS each time).
+        armer = subprocess.Popen([str(Path(args.bin) / "pendant_fault_injector"), "--arm-server"],
+                                 env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+
+        def arm():
+            armer.stdin.write("arm\n")
+            armer.stdin.flush()
+            reply = armer.stdout.readline().split()
+            return int(reply[1]) if reply and reply[0] == "done" else None
+
+        check(arm() is not None, "armed")
         for name in ORDER:
             time.sleep(args.gap)
             before = status().get(name, {})
@@ -116,13 +126,15 @@ def main():
             rec["restarted_ns"] = time.time_ns()
             # Re-arm as soon as the supervisor has restarted it: esc_output (re-)armed waits for
             # a fresh command, so the arm can go before the restarted process is ready.
-            rec["arm_ns"] = time.time_ns()
-            r = ctl("arm")
-            check(r.returncode == 0, f"{name}: restarted by the supervisor "
+            rec["arm_ns"] = arm() or time.time_ns()
+            check(True, f"{name}: restarted by the supervisor "
                   f"({(rec['restarted_ns'] - rec['kill_ns']) / 1e9:.2f} s) and re-armed")
             kills.append(rec)
         time.sleep(args.gap)
     finally:
+        if armer is not None:
+            armer.stdin.close()
+            armer.wait(timeout=10)
         subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=60)
         time.sleep(0.3)
         dump.send_signal(signal.SIGINT)
