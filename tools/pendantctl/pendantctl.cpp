@@ -12,6 +12,7 @@
 // Exit status: 0 ok, 2 usage or DDS setup error, 3 refused by the stack, 4 no answer in time.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -275,7 +276,10 @@ void print_table(const StackView& view) {
 int cmd_status(dds::Participant& p, bool once, double interval_s) {
   StackView view(p);
   if (once) {
-    sleep_polling(view, 1500ms);
+    // One table after listening long enough for discovery and one health report of every service
+    // (they report at 2 Hz); --interval lengthens it on a slow host.
+    sleep_polling(view, std::max(std::chrono::milliseconds(1500),
+                                 std::chrono::milliseconds(static_cast<int>(interval_s * 1000))));
     print_table(view);
     return 0;
   }
