@@ -34,7 +34,10 @@ function(pendant_stack_test name scenario)
             --recorder $<TARGET_FILE:pendant_stack_recorder> --out ${_out}/${name} ${ARGN}
     LABELS integration TIMEOUT 180 VCAN)
   if(TEST ${name})
-    set_tests_properties(${name} PROPERTIES ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M")
+    # One whole-stack guest at a time: each needs about one host core of its own (README, "CPU");
+    # ctest -j still runs other tests beside it.
+    set_tests_properties(${name} PROPERTIES
+      ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_uml_stack)
   endif()
 endfunction()
 

@@ -27,6 +27,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -69,9 +70,18 @@ def read_csv(path):
 class Aux:
     """An auxiliary process (candump, recorder) stopped with SIGTERM after the run."""
 
-    def __init__(self, name, argv, out_path, env=None):
+    def __init__(self, name, argv, out_path, env=None, spool=False):
+        """spool: write into a private temp file first and move it to out_path at stop(). candump
+        writes a line per frame (thousands a second); inside user-mode-linux each write to the
+        host file system is costly, a write to the guest's tmpfs is not."""
         self.name = name
-        self.file = open(out_path, "wb")
+        self.out_path = Path(out_path)
+        self.spool_path = None
+        if spool:
+            fd, path = tempfile.mkstemp(prefix=f"{name}.", dir="/tmp")
+            os.close(fd)
+            self.spool_path = Path(path)
+        self.file = open(self.spool_path or self.out_path, "wb")
         self.popen = subprocess.Popen(argv, stdout=self.file, stderr=subprocess.STDOUT,
                                       stdin=subprocess.DEVNULL, env=env, start_new_session=True)
 
@@ -85,6 +95,8 @@ class Aux:
                 self.popen.kill()
                 self.popen.wait()
         self.file.close()
+        if self.spool_path is not None:
+            shutil.move(str(self.spool_path), str(self.out_path))
         return self.popen.returncode
 
 
@@ -101,7 +113,7 @@ def run_stack(args, out, extra, capture_can, record=()):
     aux = []
     if capture_can:
         # -L: "(sec.usec) iface ID#DATA" with the kernel's receive timestamp (CLOCK_REALTIME).
-        aux.append(Aux("candump", ["candump", "-L", args.can], out / "candump.log"))
+        aux.append(Aux("candump", ["candump", "-L", args.can], out / "candump.log", spool=True))
     if record:
         renv = dict(env)
         renv["PENDANT_DDS"] = recorder_vendor(args.dds)
@@ -147,9 +159,17 @@ def check_run_health(c, summary, stack, services, duration):
     first arm command), no restarts, nothing non-finite anywhere."""
     c.check("stack run completed", stack.get("ok"), f"stack.json ok = {stack.get('ok')}")
     ran = summary.get("duration_s", 0.0)
+    overruns = summary.get("plant_counters", {}).get("overruns") or 0
     c.check("plant_sim ran from the arm to the end", ran >= 0.8 * duration,
             f"{ran:.2f} s simulated of {duration:.1f} s (0: it never saw the arm command); "
-            f"{summary.get('plant_counters', {}).get('overruns')} ticks more than 50 ms late")
+            f"{overruns} ticks more than 50 ms late")
+    if overruns > 20:
+        # Not a verdict on the stack: the guest did not get the CPU a 1 kHz plant and four 500 Hz
+        # services need (user-mode-linux is one emulated CPU; on a host busy with other work it
+        # gets a fraction of one core). The figures of such a run mean little.
+        log(f"WARNING: plant_sim was more than 50 ms late {overruns} times: the guest was starved "
+            f"of CPU (guest load average {os.getloadavg()[0]:.1f}); see README.md, "
+            f"'CPU'")
     restarts = stack.get("restarts", {})
     c.check("no process restarted", all(v == 0 for v in restarts.values()), f"restarts {restarts}")
     for svc in ("imu_ingest", "estimator", "controller", "esc_output"):
