@@ -51,3 +51,10 @@ pendant_add_test(NAME reliability_bad_sensors
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py sensors
           --bin ${_bin} --out ${_out}/bad_sensors --domain 156
   LABELS reliability dds TIMEOUT 90)
+
+# Hot-standby arbitration with stand-in controllers (esc_output + 2 injectors): the light twin of
+# the closed-loop failover test.
+pendant_add_test(NAME reliability_standby_failover
+  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/standby_test.py
+          --bin ${_bin} --out ${_out}/standby_failover
+  LABELS reliability can VCAN TIMEOUT 100)

@@ -17,6 +17,11 @@
 // Every event is written with its CLOCK_MONOTONIC and CLOCK_REALTIME time (ns) so the test can
 // place it among candump's kernel timestamps (CLOCK_REALTIME).
 //
+//   pendant_fault_injector --steady --channel C --duration S
+// A controller stand-in: good commands on channel C for S seconds. Source samples sit on a common
+// 500 Hz grid of CLOCK_MONOTONIC (time and seq), so two of these processes answer the same samples,
+// as a primary and a hot-standby controller fed by one estimator do.
+//
 //   pendant_fault_injector --arm-server
 // A long-lived operator instead: reads "arm" / "disarm" lines on stdin, publishes an ArmCommand
 // for each (new request id; the transient-local writer stays, so a restarted esc_output gets the
@@ -193,8 +198,14 @@ int main(int argc, char** argv) {
   double rate_hz = 500.0;
   double fx = 3.0;
   bool arm_server = false;
+  bool steady = false;
+  std::uint32_t channel = 0;
+  double duration_s = 5.0;
   app.add_option("--out", out, "events JSON");
   app.add_flag("--arm-server", arm_server, "arm/disarm lines on stdin -> ArmCommands");
+  app.add_flag("--steady", steady, "good commands on --channel for --duration s");
+  app.add_option("--channel", channel, "command channel (--steady)")->capture_default_str();
+  app.add_option("--duration", duration_s, "s (--steady)")->capture_default_str();
   app.add_option("--rate", rate_hz, "command rate, Hz")->capture_default_str();
   app.add_option("--fx", fx, "commanded Fx, N (reachable for pt and ma)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -217,6 +228,44 @@ int main(int argc, char** argv) {
       const std::uint64_t t = clock_ns(CLOCK_REALTIME);
       const bool ok = writer.write(a);
       std::cout << (ok ? "done " : "failed ") << t << std::endl;
+    }
+    return 0;
+  }
+  if (steady) {
+    auto writer = participant.create_writer<msg::WrenchCommand>("command");
+    const auto match_end = std::chrono::steady_clock::now() + 30s;
+    while (writer.status().matched_readers == 0 && std::chrono::steady_clock::now() < match_end)
+      std::this_thread::sleep_for(5ms);
+    constexpr std::uint64_t kPeriod = 2'000'000;
+    const std::uint64_t end =
+        clock_ns(CLOCK_MONOTONIC) + static_cast<std::uint64_t>(duration_s * 1e9);
+    std::uint64_t last_grid = 0, seq = 0;
+    while (!stop.requested() && clock_ns(CLOCK_MONOTONIC) < end) {
+      const std::uint64_t now = clock_ns(CLOCK_MONOTONIC);
+      const std::uint64_t grid = (now - 1'000'000) / kPeriod * kPeriod;  // the sample answered
+      if (grid != last_grid) {
+        last_grid = grid;
+        msg::WrenchCommand c{};
+        c.channel = channel;
+        c.header.timestamp_sample = grid;
+        c.header.timestamp = now;
+        c.header.seq = seq++;
+        c.header.source_seq = grid / kPeriod;
+        c.header.source_timestamp_sample = grid;
+        c.wrench_b[0] = fx;
+        c.actuated_axes = {true, true, false, false, false, true};
+        c.controller = msg::ControllerKind::CONTROLLER_LQR;
+        c.platform = msg::PlatformKind::PLATFORM_PT;
+        c.controller_instance = channel;
+        writer.write(c);
+      }
+      // Wake at the next grid point + 1 ms (500 wake-ups per second, not a spin: the guest has one
+      // CPU).
+      const std::uint64_t wake = grid + kPeriod + 1'000'000 + 50'000;
+      timespec ts{};
+      ts.tv_sec = static_cast<time_t>(wake / 1'000'000'000ull);
+      ts.tv_nsec = static_cast<long>(wake % 1'000'000'000ull);
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
     }
     return 0;
   }

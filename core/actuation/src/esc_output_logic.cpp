@@ -121,7 +121,7 @@ bool EscOutputLogic::arbitrate(const WrenchCommand& cmd, std::uint64_t now_ns) n
       return false;
     }
     active_ = c;
-    if (state_ == ArmState::kArmed) ++counters_.failovers;
+    ++counters_.failovers;  // armed or not: the health topic shows every switch
   }
   if (have_command_ && cmd.source_sample_ns <= last_sent_source_ns_) {
     ++counters_.out_of_order;  // duplicate or older sample: the bus already has a newer answer

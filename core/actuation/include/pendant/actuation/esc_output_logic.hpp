@@ -104,7 +104,7 @@ struct EscOutputCounters {
   std::uint64_t stale_sources = 0;     ///< commands whose source sample was too old
   std::uint64_t unreachable = 0;       ///< allocations that could not reproduce the wrench
   std::uint64_t failsafe_entries = 0;
-  std::uint64_t failovers = 0;     ///< the active channel changed while armed
+  std::uint64_t failovers = 0;     ///< the active channel changed (armed or not)
   std::uint64_t superseded = 0;    ///< commands of a non-active channel, not sent
   std::uint64_t out_of_order = 0;  ///< active-channel commands not newer than the last sent
   std::uint64_t bad_channel = 0;   ///< commands on a channel >= kMaxChannels (ignored)

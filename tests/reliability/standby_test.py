@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""esc_output's hot-standby arbitration with stand-in controllers, asserted from the CAN frames
+(run inside deploy/with-vcan). The light twin of failover_test.py (the closed loop): three small
+processes instead of seven, so the figure means something on a loaded machine too.
+
+A real esc_output (pt) gets commands from two `pendant_fault_injector --steady` processes, channel
+0 (primary) and channel 1 (hot standby), which answer the same 500 Hz source samples. KILL_AT s
+after arming the primary is killed with SIGKILL. Asserted:
+  - the longest gap between non-zero RawCommands around the kill is within failover_window
+    (5 ms) + one period (2 ms) + delivery, 10 ms (+ the scheduling allowance, README; the strict
+    comparison is printed);
+  - no all-zero command from arming to the end: the standby took over before the 20 ms watchdog;
+  - esc_output's health: failovers >= 1, timeouts 0, active_channel 1 at the end.
+"""
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import canlog  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+MS = 1_000_000
+GAP_NS = 10 * MS
+SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--kill-at", type=float, default=2.0)
+    ap.add_argument("--duration", type=float, default=4.0)
+    args = ap.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    binp = Path(args.bin)
+    env = dict(os.environ)
+    env.setdefault("PENDANT_DOMAIN", "157")
+    env["PENDANT_CONFIG"] = str(ROOT / "deploy" / "config" / "pendant.yaml")
+    env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
+    failures = []
+
+    def check(ok, what):
+        print(("ok   " if ok else "FAIL ") + what, flush=True)
+        if not ok:
+            failures.append(what)
+
+    dump_path = out / "candump.log"
+    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
+                            stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
+    esc = subprocess.Popen([str(binp / "esc_output"), "--platform", "pt", "--can", "vcan0"],
+                           env=env, stdout=open(out / "esc_output.log", "w"),
+                           stderr=subprocess.STDOUT)
+    inj = str(binp / "pendant_fault_injector")
+    total = args.duration + 15.0  # discovery on a slow guest comes first
+    ctl = [subprocess.Popen([inj, "--steady", "--channel", str(c), "--duration", str(total)],
+                            env=env) for c in (0, 1)]
+    armer = subprocess.Popen([inj, "--arm-server"], env=env, stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    armer.stdin.write("arm\n")
+    armer.stdin.flush()
+    reply = armer.stdout.readline().split()
+    t_arm = int(reply[1]) if reply and reply[0] == "done" else time.time_ns()
+    # Wait until commands reach the bus (discovery is slow on a loaded guest), then run KILL_AT s.
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        tr, _ = canlog.raw_commands(dump_path, node=10)
+        if any(not t.zero for t in tr):
+            break
+        time.sleep(0.2)
+    time.sleep(args.kill_at)
+    t_kill = time.time_ns()
+    ctl[0].send_signal(signal.SIGKILL)  # the primary, this test's own child, by its id
+    ctl[0].wait()
+    time.sleep(args.duration - args.kill_at)
+    t_end = time.time_ns()
+    snap = out / "services.json"
+    subprocess.run([str(binp / "pendantctl"), "snapshot", "--out", str(snap), "--listen", "1.0"],
+                   env=env, timeout=60, check=False)
+    for p in (ctl[1], esc):
+        p.send_signal(signal.SIGTERM)
+    armer.stdin.close()
+    for p in (ctl[1], esc, armer):
+        try:
+            p.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            p.kill()
+    time.sleep(0.2)
+    dump.send_signal(signal.SIGINT)
+    dump.wait(timeout=10)
+
+    transfers, errors = canlog.raw_commands(dump_path, node=10)
+    print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
+    live_from = canlog.first(transfers, t_arm, lambda t: not t.zero)
+    check(live_from is not None and live_from.t_ns < t_kill, "commands follow the primary after arming")
+    figures = {}
+    if live_from:
+        window = canlog.between(transfers, live_from.t_ns, t_end)
+        zeros = [t for t in window if t.zero]
+        check(not zeros, f"no all-zero command from the first live command to the end: "
+              f"{len(zeros)} of {len(window)} (the standby beat the 20 ms watchdog)")
+        gap = canlog.longest_gap_ns(transfers, t_kill - 100 * MS, t_kill + 500 * MS,
+                                    lambda t: not t.zero)
+        base = canlog.longest_gap_ns(transfers, max(live_from.t_ns, t_kill - 1000 * MS),
+                                     t_kill - 100 * MS, lambda t: not t.zero)
+        figures.update({"failover_gap_ms": gap / MS, "baseline_longest_gap_ms": base / MS})
+        check(gap <= GAP_NS + SLACK_NS,
+              f"longest gap between commands around the kill {gap / MS:.2f} ms (within 10 ms: "
+              f"{'yes' if gap <= GAP_NS else 'NO'}; bound with allowance "
+              f"{(GAP_NS + SLACK_NS) / MS:.0f} ms); longest in the second before {base / MS:.2f} ms")
+    try:
+        c = (json.loads(snap.read_text()) or {})["services"]["esc_output"]["counters"]
+    except (OSError, ValueError, KeyError, TypeError):
+        c = {}
+    figures["esc_output_counters"] = c
+    check(c.get("failovers", 0) >= 1, f"esc_output failovers = {c.get('failovers')}")
+    check(c.get("timeouts", 1) == 0, f"esc_output timeouts = {c.get('timeouts')}")
+    check(c.get("active_channel") == 1, f"esc_output active_channel = {c.get('active_channel')}")
+    (out / "standby.json").write_text(json.dumps({"figures": figures, "failures": failures,
+                                                  "can_mode": os.environ.get("PENDANT_CAN_MODE")},
+                                                 indent=2))
+    print(json.dumps(figures, indent=2))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
