@@ -3,8 +3,7 @@
 //   pendantctl status [--once]                  live table (like top): services, active controller,
 //                                               ESC telemetry, per-hop latency, counters
 //   pendantctl controller lqr|pdplus            swap the controller (answered on active_controller)
-//   pendantctl arm | disarm                     operator arming (kept transient-local: a restarted
-//                                               esc_output follows the operator's last word)
+//   pendantctl arm | disarm                     operator arming; waits until esc_output reports it
 //   pendantctl disturb --wrench Fx,Fy,Fz,Mx,My,Mz [--duration S] [--step]
 //   pendantctl wait --ready svc,svc,... [--timeout S]   exit 0 once each reports active
 //   pendantctl snapshot --out FILE [--listen S] newest health of every service as JSON
@@ -127,7 +126,13 @@ int cmd_controller(dds::Participant& p, const std::string& name, double timeout_
 
 int cmd_arm(dds::Participant& p, bool arm, double timeout_s) {
   auto writer = p.create_writer<msg::ArmCommand>("state");
-  if (!wait_matched(writer, std::chrono::milliseconds(static_cast<int>(timeout_s * 1000)))) {
+  // esc_output answers on MotorThrusts.arm_state (it publishes at least at its keepalive rate).
+  // Waiting for that answer, not for a matched reader, matters: plant_sim reads the arm topic too,
+  // and a slower-discovering esc_output (Fast DDS) would miss a command written as soon as the
+  // first reader matched.
+  auto thrusts = p.create_reader<msg::MotorThrusts>("stream");
+  const auto timeout = std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+  if (!wait_matched(writer, timeout)) {
     std::fprintf(stderr, "pendantctl: nobody (esc_output) is listening for arm commands\n");
     return kExitNoAnswer;
   }
@@ -135,12 +140,26 @@ int cmd_arm(dds::Participant& p, bool arm, double timeout_s) {
   cmd.header = header_now(0);
   cmd.request_id = new_request_id();
   cmd.arm = arm;
-  writer.write(cmd);
-  // Linger briefly: transient-local keeps it for late joiners only while this writer exists, and a
-  // reliable write must be acknowledged before the participant goes away.
-  std::this_thread::sleep_for(300ms);
-  std::printf("%s\n", arm ? "armed" : "disarmed");
-  return 0;
+  const std::uint32_t wanted = arm ? 1u : 0u;  // MotorThrusts.arm_state: 0 disarmed, 1 armed
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  auto next_write = std::chrono::steady_clock::now();
+  msg::MotorThrusts t;
+  while (std::chrono::steady_clock::now() < end) {
+    if (std::chrono::steady_clock::now() >= next_write) {
+      writer.write(cmd);  // repeated until answered: a reader that matched late still gets it
+      next_write += 200ms;
+    }
+    while (thrusts.take(t)) {
+      if (t.arm_state == wanted) {
+        std::printf("%s\n", arm ? "armed" : "disarmed");
+        return 0;
+      }
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  std::fprintf(stderr, "pendantctl: esc_output did not report %s within %.1f s\n",
+               arm ? "armed" : "disarmed", timeout_s);
+  return kExitNoAnswer;
 }
 
 int cmd_disturb(dds::Participant& p, const std::string& wrench_text, double duration_s, bool step,
