@@ -111,9 +111,9 @@ bool EscOutputLogic::arbitrate(const WrenchCommand& cmd, std::uint64_t now_ns) n
   } else if (c != active_) {
     const Channel& a = channels_[static_cast<std::size_t>(active_)];
     const std::uint64_t w = params_.failover_window_ns;
-    // The active channel missed samples this one answered, or went quiet.
-    const bool active_behind =
-        cmd.source_sample_ns > a.last_source_ns + w || now_ns > a.last_received_ns + w;
+    // The active channel missed samples this one answered (on the sample times only: receipt
+    // times jitter with scheduling and would make the channels flap).
+    const bool active_behind = cmd.source_sample_ns > a.last_source_ns + w;
     // A preferred (lower) channel that answers the current samples again takes back control.
     const bool preferred_current = c < active_ && cmd.source_sample_ns + w >= a.last_source_ns;
     if (!active_behind && !preferred_current) {

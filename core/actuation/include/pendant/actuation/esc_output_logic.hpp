@@ -21,7 +21,7 @@
 //   same estimates, so the commands carry the same source sample times. One channel is active and
 //   only its commands are sent; a command from another channel takes over when the active one has
 //   fallen behind by more than failover_window on the source sample time (it has missed samples the
-//   other answered) or has not been heard from for failover_window. A lower channel number is
+//   other answered). A lower channel number is
 //   preferred: it takes back control as soon as it answers the current samples again. So a killed
 //   controller is replaced within failover_window plus one control period, well inside the
 //   command watchdog, while DDS ownership alone would wait for the 50 ms liveliness lease. A
