@@ -96,7 +96,11 @@ def main():
     end = k + int((args.duration - args.kill_at - 1.0) * 1e9)
     window = canlog.between(transfers, k - 500 * MS, end)
     zeros = [t for t in window if t.zero]
-    check(len(window) > 100, f"commands on the bus around the kill: {len(window)}")
+    live = sum(not t.zero for t in canlog.between(transfers, k - 1000 * MS, k))
+    figures["live_commands_in_the_second_before_kill"] = live
+    # 500 expected at 500 Hz; without a running loop the rest says nothing.
+    check(live >= 250, f"the loop ran before the kill: {live} non-zero commands in the second "
+          "before it (500 at 500 Hz; fewer than 250: the machine is too starved to judge)")
     z_before = sum(t.zero for t in canlog.between(transfers, k - 500 * MS, k))
     z_after = sum(t.zero for t in canlog.between(transfers, k, k + 500 * MS))
     figures.update({"zeros_before_kill": z_before, "zeros_after_kill": z_after})

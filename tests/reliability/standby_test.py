@@ -105,6 +105,10 @@ def main():
     live_from = canlog.first(transfers, t_arm, lambda t: not t.zero)
     check(live_from is not None and live_from.t_ns < t_kill, "commands follow the primary after arming")
     figures = {}
+    live = sum(not t.zero for t in canlog.between(transfers, t_kill - 1000 * MS, t_kill))
+    figures["live_commands_in_the_second_before_kill"] = live
+    check(live >= 250, f"the primary drove the bus before the kill: {live} non-zero commands in "
+          "the second before it (500 at 500 Hz; fewer than 250: too starved to judge)")
     if live_from:
         window = canlog.between(transfers, live_from.t_ns, t_end)
         zeros = [t for t in window if t.zero]
