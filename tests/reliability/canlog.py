@@ -101,3 +101,31 @@ def longest_gap_ns(transfers, lo_ns, hi_ns, pred=lambda t: True):
     """Longest time between consecutive transfers satisfying pred in [lo, hi) (with the bounds)."""
     times = [lo_ns] + [t.t_ns for t in transfers if lo_ns <= t.t_ns < hi_ns and pred(t)] + [hi_ns]
     return max(b - a for a, b in zip(times, times[1:]))
+
+
+class Capture:
+    """candump -L vcan0 into `path`. Inside a user-mode-linux guest it spools to the guest's tmpfs
+    (/tmp there is private and cheap; every write through hostfs costs the one emulated CPU) and
+    copies the file to `path` when stopped."""
+
+    def __init__(self, path):
+        import os
+        import subprocess
+        import tempfile
+        self.path = path
+        self.spool = None
+        target = path
+        if os.environ.get("PENDANT_IN_UML") == "1":
+            fd, self.spool = tempfile.mkstemp(prefix="candump.", dir="/tmp")
+            os.close(fd)
+            target = self.spool
+        self.proc = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
+                                     stdout=open(target, "w"), stderr=subprocess.DEVNULL)
+
+    def stop(self):
+        import shutil
+        import signal
+        self.proc.send_signal(signal.SIGINT)
+        self.proc.wait(timeout=10)
+        if self.spool:
+            shutil.copyfile(self.spool, self.path)

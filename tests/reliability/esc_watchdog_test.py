@@ -67,9 +67,7 @@ def main():
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
 
     dump_path = out / "candump.log"
-    # A large socket buffer: on the one-CPU guest candump may be scheduled late.
-    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"], stdout=open(dump_path, "w"),
-                            stderr=subprocess.DEVNULL)
+    dump = canlog.Capture(dump_path)
     esc_log = open(out / "esc_output.log", "w")
     esc = subprocess.Popen([str(binp / "esc_output"), "--platform", "pt", "--can", "vcan0"],
                            env=env, stdout=esc_log, stderr=subprocess.STDOUT)
@@ -94,8 +92,7 @@ def main():
     except ProcessLookupError:
         pass
     time.sleep(0.1)
-    dump.send_signal(signal.SIGINT)
-    dump.wait(timeout=10)
+    dump.stop()
 
     failures = []
 

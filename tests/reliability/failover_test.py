@@ -52,8 +52,7 @@ def main():
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
 
     dump_path = out / "candump.log"
-    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
-                            stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
+    dump = canlog.Capture(dump_path)
     run_dir = out / "run"
     t_start = time.monotonic()
     run = subprocess.run([sys.executable, str(ROOT / "deploy" / "stack"), "run", "--standby",
@@ -64,8 +63,7 @@ def main():
                          env=env, timeout=150)
     wall = time.monotonic() - t_start
     time.sleep(0.2)
-    dump.send_signal(signal.SIGINT)
-    dump.wait(timeout=10)
+    dump.stop()
 
     failures = []
 

@@ -85,8 +85,7 @@ def main():
             failures.append(what)
 
     dump_path = out / "candump.log"
-    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
-                            stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
+    dump = canlog.Capture(dump_path)
     t0 = time.monotonic()
     up = subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds",
                                  args.dds, "--plant-out", str(plant_out),
@@ -137,8 +136,7 @@ def main():
             armer.wait(timeout=10)
         subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=60)
         time.sleep(0.3)
-        dump.send_signal(signal.SIGINT)
-        dump.wait(timeout=10)
+        dump.stop()
     wall = time.monotonic() - t0
 
     transfers, errors = canlog.raw_commands(dump_path, node=10)

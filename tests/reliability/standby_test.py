@@ -56,8 +56,7 @@ def main():
             failures.append(what)
 
     dump_path = out / "candump.log"
-    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
-                            stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
+    dump = canlog.Capture(dump_path)
     esc = subprocess.Popen([str(binp / "esc_output"), "--platform", "pt", "--can", "vcan0"],
                            env=env, stdout=open(out / "esc_output.log", "w"),
                            stderr=subprocess.STDOUT)
@@ -75,7 +74,7 @@ def main():
     # Wait until commands reach the bus (discovery is slow on a loaded guest), then run KILL_AT s.
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
-        tr, _ = canlog.raw_commands(dump_path, node=10)
+        tr, _ = canlog.raw_commands(dump.spool or dump_path, node=10)
         if any(not t.zero for t in tr):
             break
         time.sleep(0.2)
@@ -97,8 +96,7 @@ def main():
         except subprocess.TimeoutExpired:
             p.kill()
     time.sleep(0.2)
-    dump.send_signal(signal.SIGINT)
-    dump.wait(timeout=10)
+    dump.stop()
 
     transfers, errors = canlog.raw_commands(dump_path, node=10)
     print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
