@@ -285,9 +285,10 @@ void print_table(const StackView& view) {
     }
   }
   if (!view.hop_latency().empty()) {
-    std::printf("latency per hop (stage: last / max us):");
+    // Age of the sensor sample when each stage published (the hop is the step between stages).
+    std::printf("latency from the sensor sample (stage: mean / max us):");
     for (const auto& [stage, h] : view.hop_latency())
-      std::printf("  %s: %.0f / %.0f", stage.c_str(), h.last_us, h.max_us);
+      std::printf("  %s %.0f / %.0f", stage.c_str() + 2, h.mean_us(), h.max_us);
     std::printf("\n");
   }
 }

@@ -1,5 +1,7 @@
 #include "stack_view.hpp"
 
+#include <algorithm>
+
 #include "pendant/rt/clock.hpp"
 #include "pendant/service/health_reporter.hpp"
 
@@ -12,7 +14,18 @@ StackView::StackView(dds::Participant& participant)
       active_reader_(participant.create_reader<msg::ActiveController>("state")),
       esc_reader_(participant.create_reader<msg::EscTelemetry>("diagnostics")),
       thrust_reader_(participant.create_reader<msg::MotorThrusts>("stream")),
-      latency_reader_(participant.create_reader<msg::LatencyTrace>("diagnostics")) {}
+      measurement_reader_(participant.create_reader<msg::Measurement>("stream")),
+      estimate_reader_(participant.create_reader<msg::JointStateEstimate>("stream")),
+      wrench_reader_(participant.create_reader<msg::WrenchCommand>("command")) {}
+
+void StackView::add_age(const char* stage, const msg::SampleHeader& h) {
+  if (h.source_timestamp_sample == 0 || h.timestamp < h.source_timestamp_sample) return;
+  auto& s = hops_[stage];
+  s.last_us = static_cast<double>(h.timestamp - h.source_timestamp_sample) * 1e-3;
+  s.max_us = std::max(s.max_us, s.last_us);
+  s.sum_us += s.last_us;
+  ++s.count;
+}
 
 bool StackView::poll() {
   bool any = false;
@@ -37,22 +50,22 @@ bool StackView::poll() {
   msg::MotorThrusts m;
   while (thrust_reader_.take(m)) {
     thrusts_ = m;
+    if (m.zero_reason == 0) add_age("4 esc_output", m.header);  // keepalive zeros have no sample
     any = true;
   }
-  msg::LatencyTrace trace;
-  while (latency_reader_.take(trace)) {
-    // hop i: from the previous stage's publication (the sensor sample for the first) to this one's.
-    std::uint64_t prev = trace.header.source_timestamp_sample;
-    for (std::uint32_t i = 0; i < trace.hop_count && i < trace.hops.size(); ++i) {
-      const auto& hop = trace.hops[i];
-      if (hop.published >= prev && prev != 0) {
-        auto& s = hops_[std::to_string(hop.stage)];
-        s.last_us = static_cast<double>(hop.published - prev) * 1e-3;
-        if (s.last_us > s.max_us) s.max_us = s.last_us;
-        ++s.count;
-      }
-      prev = hop.published;
-    }
+  msg::Measurement meas;
+  while (measurement_reader_.take(meas)) {
+    add_age("1 ingest", meas.header);
+    any = true;
+  }
+  msg::JointStateEstimate est;
+  while (estimate_reader_.take(est)) {
+    add_age("2 estimator", est.header);
+    any = true;
+  }
+  msg::WrenchCommand w;
+  while (wrench_reader_.take(w)) {
+    add_age("3 controller", w.header);
     any = true;
   }
   return any;
