@@ -46,13 +46,19 @@ def read_proc(pid):
         return None
 
 
-def snapshot(args, env, path):
-    subprocess.run([str(Path(args.bin) / "pendantctl"), "snapshot", "--out", str(path), "--listen",
-                    "1.5"], env=env, timeout=60, check=False)
-    try:
-        return (json.loads(path.read_text()) or {}).get("services", {})
-    except (OSError, ValueError):
-        return {}
+def snapshot(args, env, path, names):
+    """Health of every service; pendantctl listens longer on a slow guest (DDS discovery)."""
+    services = {}
+    for listen in (3.0, 6.0, 12.0):
+        subprocess.run([str(Path(args.bin) / "pendantctl"), "snapshot", "--out", str(path),
+                        "--listen", str(listen)], env=env, timeout=90, check=False)
+        try:
+            services = (json.loads(path.read_text()) or {}).get("services", {}) or {}
+        except (OSError, ValueError):
+            services = {}
+        if all(n in services for n in names):
+            break
+    return services
 
 
 def counter(services, svc, name):
@@ -95,7 +101,7 @@ def main():
         subprocess.run(pctl + ["arm"], env=env, check=True, timeout=60)
         t_arm = time.monotonic()
         time.sleep(WARMUP_S)
-        first = snapshot(args, env, out / "health_start.json")
+        first = snapshot(args, env, out / "health_start.json", names)
         t_first = time.monotonic()
         end = t_first + args.duration
         while True:
@@ -108,7 +114,7 @@ def main():
             if now >= end:
                 break
             time.sleep(min(args.sample_every, max(0.0, end - now)))
-        last = snapshot(args, env, out / "health_end.json")
+        last = snapshot(args, env, out / "health_end.json", names)
         t_last = time.monotonic()
         restarts = {n: s.get("restarts") for n, s in
                     json.loads((run_dir / "status.json").read_text())["processes"].items()}
@@ -116,12 +122,17 @@ def main():
         subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=120)
 
     def d(svc, name):
+        if svc not in first or svc not in last:
+            return None  # no health report from it: unknown, not zero
         return counter(last, svc, name) - counter(first, svc, name)
+
+    def diff(a, b):
+        return None if a is None or b is None else a - b
 
     hops = [("plant_sim", "attitude_pub"), ("imu_ingest", "attitude_ok"),
             ("estimator", "published"), ("controller", "published"), ("esc_output", "sent")]
     counts = {f"{s}.{c}": d(s, c) for s, c in hops}
-    per_hop = {f"{a[0]} -> {b[0]}": d(*a) - d(*b) for a, b in zip(hops, hops[1:])}
+    per_hop = {f"{a[0]} -> {b[0]}": diff(d(*a), d(*b)) for a, b in zip(hops, hops[1:])}
     lat_path = plant_out / "latency.csv"
     late, lat_n = None, 0
     if lat_path.exists():
@@ -144,7 +155,7 @@ def main():
         "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cpu(s) visible, "
                    f"{os.environ.get('PENDANT_CAN_MODE')}",
         "dds": args.dds, "duration_s": t_last - t_first, "rate_hz": 500,
-        "lost_samples": {"total": d("plant_sim", "attitude_pub") - d("esc_output", "sent"),
+        "lost_samples": {"total": diff(d("plant_sim", "attitude_pub"), d("esc_output", "sent")),
                          "per_hop": per_hop, "counts": counts},
         "deadline_misses": {"esc_output_command_timeouts": d("esc_output", "timeouts"),
                             "esc_output_failsafe_entries": d("esc_output", "failsafe"),
