@@ -75,6 +75,7 @@ void EscOutputLogic::arm() noexcept {
   faulted_ = {};
   active_ = -1;
   last_sent_source_ns_ = 0;
+  last_sent_source_seq_ = 0;
 }
 
 void EscOutputLogic::disarm() noexcept {
@@ -123,8 +124,15 @@ bool EscOutputLogic::arbitrate(const WrenchCommand& cmd, std::uint64_t now_ns) n
     active_ = c;
     ++counters_.failovers;  // armed or not: the health topic shows every switch
   }
-  if (have_command_ && cmd.source_sample_ns <= last_sent_source_ns_) {
-    ++counters_.out_of_order;  // duplicate or older sample: the bus already has a newer answer
+  // Older sample, or the same sample again: the bus already has that or a newer answer. Two
+  // sensors sampled at the same instant (attitude and velocity on one flight-controller tick) give
+  // two commands with one sample time and different sensor seqs: the second, computed with both
+  // updates, is sent too.
+  const bool older = cmd.source_sample_ns < last_sent_source_ns_;
+  const bool same_sample =
+      cmd.source_sample_ns == last_sent_source_ns_ && cmd.source_seq == last_sent_source_seq_;
+  if (have_command_ && (older || same_sample)) {
+    ++counters_.out_of_order;
     return false;
   }
   return true;
@@ -163,6 +171,7 @@ EscOutput EscOutputLogic::on_command(const WrenchCommand& cmd, std::uint64_t now
   last_ = cmd;
   have_command_ = true;
   last_sent_source_ns_ = cmd.source_sample_ns;
+  last_sent_source_seq_ = cmd.source_seq;
   // Allocate now; ticks reuse the result while the command stays fresh.
   const allocation::WrenchVector w = b_.transpose() * cmd.wrench_b;
   const allocation::AllocationResult r = allocator_.allocate(w);

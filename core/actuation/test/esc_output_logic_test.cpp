@@ -250,6 +250,21 @@ TEST_F(EscOutputLogicTest, DuplicateAndOlderCommandsAreNotSent) {
   EXPECT_NEAR(out.achieved_wrench_b(0), 3.0, 1e-6);
 }
 
+TEST_F(EscOutputLogicTest, TwoSensorsSampledAtOneInstantAreBothFollowed) {
+  // Attitude and velocity taken on the same flight-controller tick: two commands with one sample
+  // time and different sensor seqs. The second (computed with both updates) is sent, not dropped.
+  logic.arm();
+  auto from_attitude = command(3.0, 0.0, 0.0, 100 * kMs);
+  from_attitude.source_seq = 500;
+  EXPECT_FALSE(logic.on_command(from_attitude, 100 * kMs).superseded);
+  auto from_velocity = command(4.0, 0.0, 0.0, 100 * kMs);
+  from_velocity.source_seq = 100;  // the velocity stream counts its own samples
+  from_velocity.received_ns = 100 * kMs + 200'000;
+  EXPECT_FALSE(logic.on_command(from_velocity, from_velocity.received_ns).superseded);
+  EXPECT_EQ(logic.counters().out_of_order, 0u);
+  EXPECT_NEAR(logic.on_tick(101 * kMs).achieved_wrench_b(0), 4.0, 1e-6);
+}
+
 // --- Hot standby: arbitration on the command streams' sample times. ---
 
 WrenchCommand on_channel(std::uint32_t channel, double fx, std::uint64_t sample_ns,
