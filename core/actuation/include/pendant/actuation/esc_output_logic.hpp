@@ -154,7 +154,7 @@ class EscOutputLogic {
   std::array<Channel, kMaxChannels> channels_{};
   std::array<bool, kMaxChannels> faulted_{};  ///< sent a non-finite command while standing by
   int active_ = -1;
-  std::uint64_t last_sent_source_ns_ = 0;  ///< source sample of the last command followed
+  std::uint64_t last_sent_source_ns_ = 0;   ///< source sample of the last command followed
   std::uint32_t last_sent_source_seq_ = 0;  ///< and its sensor sample's seq
   WrenchCommand last_{};
   EscOutput last_output_{};  ///< allocation of last_, reused by ticks while it is fresh
