@@ -47,16 +47,16 @@ pendant_stack_test(stack_damping_ma_lqr_cyclonedds damping --platform ma --contr
   --dds cyclonedds --duration 12 --settle-bound ${_settle_ma_lqr})
 pendant_stack_test(stack_damping_pt_lqr_fastdds damping --platform pt --controller lqr
   --dds fastdds --duration 12 --settle-bound ${_settle_pt_lqr})
-# Mixed vendors (estimator and esc_output on Fast DDS, the rest on Cyclone DDS).
-pendant_stack_test(stack_damping_pt_lqr_mixed damping --platform pt --controller lqr
-  --dds mixed --duration 12 --settle-bound ${_settle_pt_lqr})
+# Mixed vendors (estimator and esc_output on Fast DDS, the rest on Cyclone DDS), and the start
+# order: plant_sim first, then the services upstream to downstream, 1 s apart (the default order of
+# the other runs is the reverse: esc_output first, plant_sim last, no delay). The loop must close
+# once all are up and damp within the same bound.
+pendant_stack_test(stack_damping_pt_lqr_mixed_start_order damping --platform pt --controller lqr
+  --dds mixed --duration 12 --settle-bound ${_settle_pt_lqr}
+  --start-order plant_sim,imu_ingest,estimator,controller,esc_output --start-delay 1.0)
 # LQR -> PD+ in the middle of the transient; the wrench at the swap and the damping after it.
 pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr --dds cyclonedds
-  --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound 9.0)
+  --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound 7.5)
 # Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L).
 pendant_stack_test(stack_watchdog_disarm_pt safety --platform pt --controller lqr --dds cyclonedds
   --duration 5 --stop-at 1.5 --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20)
-# Start order: plant_sim first, then the services upstream to downstream, 1.5 s apart.
-pendant_stack_test(stack_start_order_pt damping --platform pt --controller lqr
-  --dds cyclonedds --duration 12 --settle-bound ${_settle_pt_lqr}
-  --start-order plant_sim,imu_ingest,estimator,controller,esc_output --start-delay 1.5)
