@@ -419,8 +419,11 @@ def scenario_safety(args, out, c):
     c.check("disarm sent", disarm is not None, f"events {list(events)}")
     if disarm is None:
         return result
-    arms = [r for r in read_csv(out / "recorder" / "arm.csv") if r["arm"] == "0"]
-    c.check("the recorder saw the disarm command", len(arms) == 1, f"{len(arms)} disarm samples")
+    # One disarm request; a reader may see its sample more than once (transient-local history is
+    # replayed to a late match): one request id.
+    arms = list({r["request_id"]: r for r in read_csv(out / "recorder" / "arm.csv")
+                 if r["arm"] == "0"}.values())
+    c.check("the recorder saw the disarm command", len(arms) == 1, f"{len(arms)} disarm requests")
     if len(arms) != 1:
         return result
     # The operator's write time (pendantctl stamps header.timestamp when it writes, after its DDS
