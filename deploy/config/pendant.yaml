@@ -39,6 +39,10 @@ esc_output:                  # watchdog: zero thrust when commands stop or their
   command_timeout_ms: 20
   max_source_age_ms: 20
   latch_faults: false
+  # A timeout or stale fault lasting longer than this latches failsafe until an explicit arm
+  # (0 = never). On a vehicle set 500; the simulated stack under user-mode-linux can stall for more
+  # than 0.5 s on a loaded host, which would end the run at zero thrust.
+  latch_after_ms: 0
 
 esc_sim: {}                  # the simulated DroneCAN ESCs hosted by plant_sim
 
