@@ -60,3 +60,10 @@ pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr 
 # Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L).
 pendant_stack_test(stack_watchdog_disarm_pt safety --platform pt --controller lqr --dds cyclonedds
   --duration 5 --stop-at 1.5 --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20)
+
+# The driver's CAN timing analysis on a synthetic capture with known answers (native, about 1 s):
+# a 17 ms watchdog and 9 ms disarm must be measured as such and pass, 23 ms must fail.
+pendant_add_test(NAME stack_test_selfcheck
+  COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} selfcheck --root ${CMAKE_SOURCE_DIR} --bin ${_bin}
+          --out ${_out}/stack_test_selfcheck
+  LABELS unit TIMEOUT 60)

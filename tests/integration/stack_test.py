@@ -360,6 +360,12 @@ def scenario_safety(args, out, c):
              f"{args.cont_at}:cont=controller", "--event", f"{args.disarm_at}:disarm"]
     rc, wall = run_stack(args, out, extra, capture_can=True, record=("arm",))
     c.check("deploy/stack run exit status", rc == 0, f"{rc} after {wall:.1f} s wall")
+    return analyze_safety(args, out, c, wall)
+
+
+def analyze_safety(args, out, c, wall):
+    """The safety checks on a finished run's files (also run on a synthetic capture by
+    `stack_test.py selfcheck`)."""
     summary, stack, services = load_run(out)
     check_run_health(c, summary, stack, services, args.duration)
     transfers, nframes, decoder_summary = decode_can(args, out)
@@ -458,12 +464,100 @@ def scenario_safety(args, out, c):
     return result
 
 
+def scenario_selfcheck(args, out, c):
+    """The safety analysis on a synthetic run with known answers (no stack, no bus): RawCommand
+    frames encoded with pendant-can at chosen kernel times. Live commands every 2 ms; the
+    controller stops at 1.5 s and the first zero comes 17 ms after the last live command; commands
+    resume after 1.75 s; pendantctl writes the disarm at 3.5 s and the first zero follows 9 ms
+    later. The analysis must report 17 ms and 9 ms and pass; a second variant with 23 ms must fail."""
+    def build(case_dir, watchdog_ms):
+        run = case_dir / "run"
+        (case_dir / "recorder").mkdir(parents=True)
+        run.mkdir(parents=True)
+        offset = 1_700_000_000 * 10**9  # realtime - monotonic of the synthetic guest
+        mono0 = 100 * 10**9             # arm time, monotonic
+        ms = 10**6
+        t_stop, t_cont, t_disarm = mono0 + 1500 * ms, mono0 + 1750 * ms, mono0 + 3500 * ms
+        sched = []  # (monotonic ns, live?)
+        t = mono0
+        last_live = None
+        while t < mono0 + 5000 * ms:
+            if t < t_stop or (t_cont < t < t_disarm):
+                sched.append((t, True))
+                last_live = t
+            t += 2 * ms
+        # watchdog: zeros from last live before t_stop + watchdog_ms, every 10 ms until SIGCONT
+        last_before_stop = max(x for x, live in sched if live and x < t_stop)
+        z = last_before_stop + watchdog_ms * ms
+        while z < t_cont:
+            sched.append((z, False))
+            z += 10 * ms
+        z = t_disarm + 9 * ms
+        while z < mono0 + 5000 * ms:
+            sched.append((z, False))
+            z += 10 * ms
+        sched.sort()
+        lines = []
+        for i, (t, live) in enumerate(sched):
+            values = "500,0,700,0,600,0" if live else "0,0,0,0,0,0"
+            key = (values, i % 32)
+            if key not in encoded:  # the frames depend only on the values and the transfer id
+                encoded[key] = subprocess.run(
+                    [str(Path(args.bin) / "pendant-can"), "encode", "rawcommand", "--node",
+                     str(ESC_OUTPUT_NODE), "--transfer-id", str(i % 32), values],
+                    capture_output=True, text=True, check=True).stdout
+            enc = encoded[key]
+            rt = t + offset
+            for frame in enc.split():
+                lines.append(f"({rt // 10**9}.{(rt % 10**9) // 1000:06d}) vcan0 {frame}")
+        (case_dir / "candump.log").write_text("\n".join(lines) + "\n")
+        (case_dir / "recorder" / "clock.json").write_text(json.dumps(
+            {"realtime_minus_monotonic_ns_start": offset, "realtime_minus_monotonic_ns_end": offset}))
+        (case_dir / "recorder" / "arm.csv").write_text(
+            f"recv_ns,write_ns,request_id,arm\n{mono0},{mono0 - ms},1,1\n"
+            f"{t_disarm + ms},{t_disarm},2,0\n{t_disarm + 2 * ms},{t_disarm},2,0\n")
+        events = [{"t_s": 1.5, "action": "stop=controller", "monotonic_ns": t_stop,
+                   "realtime_ns": t_stop + offset},
+                  {"t_s": 1.75, "action": "cont=controller", "monotonic_ns": t_cont,
+                   "realtime_ns": t_cont + offset},
+                  {"t_s": 3.5, "action": "disarm", "monotonic_ns": t_disarm - 500 * ms,
+                   "realtime_ns": t_disarm - 500 * ms + offset}]
+        (run / "stack.json").write_text(json.dumps({"ok": True, "restarts": {"esc_output": 0},
+                                                    "events": events}))
+        (run / "summary.json").write_text(json.dumps({"duration_s": 5.0, "plant_counters": {
+            "overruns": 0, "non_finite_state": 0}, "final_q_rad": [0] * 5}))
+        counters = {"non_finite": 0, "timeouts": 0, "stale_source": 1, "failsafe": 0,
+                    "non_finite_out": 0, "non_finite_state": 0}
+        (run / "services.json").write_text(json.dumps({"services": {
+            s: {"state": "active", "counters": counters}
+            for s in ("imu_ingest", "estimator", "controller", "esc_output")}}))
+
+    args.duration, args.zero_bound_ms = 5.0, 20.0
+    encoded = {}
+    results = {}
+    for name, wd_ms, expect_pass in (("pass", 17, True), ("late", 23, False)):
+        case = out / name
+        build(case, wd_ms)
+        inner = Checks()
+        r = analyze_safety(args, case, inner, 0.0)
+        got_ok = (abs(r.get("watchdog_ms", -1) - wd_ms) < 0.01
+                  and abs(r.get("disarm_ms", -1) - 9.0) < 0.01)
+        c.check(f"synthetic {name}: figures", got_ok,
+                f"watchdog {r.get('watchdog_ms')} ms (expected {wd_ms}), disarm "
+                f"{r.get('disarm_ms')} ms (expected 9)")
+        c.check(f"synthetic {name}: verdict", inner.ok == expect_pass,
+                f"analysis {'passed' if inner.ok else 'failed'} (expected "
+                f"{'pass' if expect_pass else 'fail'})")
+        results[name] = r
+    return {"selfcheck": results}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scenario", choices=["damping", "swap", "safety"])
+    ap.add_argument("scenario", choices=["damping", "swap", "safety", "selfcheck"])
     ap.add_argument("--root", required=True, help="source tree (deploy/stack, deploy/config)")
     ap.add_argument("--bin", required=True)
-    ap.add_argument("--recorder", required=True)
+    ap.add_argument("--recorder", default=None)
     ap.add_argument("--out", required=True)
     ap.add_argument("--config", default=None, help="default: ROOT/deploy/config/pendant.yaml")
     ap.add_argument("--platform", default="pt", choices=["od", "pt", "ma"])
@@ -495,8 +589,8 @@ def main():
     c = Checks()
     t0 = time.monotonic()
     try:
-        result = {"damping": scenario_damping, "swap": scenario_swap,
-                  "safety": scenario_safety}[args.scenario](args, out, c)
+        result = {"damping": scenario_damping, "swap": scenario_swap, "safety": scenario_safety,
+                  "selfcheck": scenario_selfcheck}[args.scenario](args, out, c)
     except (OSError, ValueError, KeyError, IndexError) as e:
         c.check("run produced its files", False, f"{type(e).__name__}: {e}")
         result = {}
