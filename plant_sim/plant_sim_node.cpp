@@ -89,7 +89,7 @@ void PlantSimNode::add_options(CLI::App& app) {
   app.add_option("--out", out_dir_,
                  "write summary.json, timeseries.csv and latency.csv here at exit");
   app.add_flag("--start-on-arm", start_on_arm_,
-               "hold the initial state until the first arm command");
+               "hold the initial state until armed (an arm command, or esc_output reporting armed)");
 }
 
 void PlantSimNode::configure_node(const config::ConfigNode& root) {
@@ -292,6 +292,9 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
   }
   msg::MotorThrusts m;
   while (thrust_report_.take(m)) {
+    // esc_output saying "armed" starts the run too: the operator's arm command is written once and
+    // may be gone before this reader matched its writer.
+    if (m.arm_state == 1 && !started_) started_ = true;
     last_reachable_ = m.reachable;
     for (std::size_t i = 0; i < reported_thrust_n_.size(); ++i) {
       const double f = i < m.count ? m.thrust[i] : 0.0;

@@ -563,7 +563,9 @@ def main():
     ap.add_argument("--platform", default="pt", choices=["od", "pt", "ma"])
     ap.add_argument("--controller", default="lqr", choices=["lqr", "pdplus"])
     ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
-    ap.add_argument("--can", default="vcan0")
+    ap.add_argument("--can", default="vcan0",
+                    help="vcan0 | none (DDS only: plant_sim takes esc_output's thrust reports) | "
+                         "auto: vcan0 where the kernel has CAN, none otherwise")
     ap.add_argument("--duration", type=float, default=12.0)
     ap.add_argument("--settle-bound", type=float, default=None)
     ap.add_argument("--start-order", default=None)
@@ -576,6 +578,18 @@ def main():
     ap.add_argument("--disarm-at", type=float, default=3.5)
     ap.add_argument("--zero-bound-ms", type=float, default=20.0)
     args = ap.parse_args()
+    if args.can == "auto":
+        # The whole stack needs about two CPUs' worth of user-mode-linux (every syscall traps), so on
+        # a kernel without CAN the closed loop runs natively, DDS only, and the CAN leg is covered by
+        # the tests that need it alone (tests/can, tests/reliability, the safety scenario here).
+        with_vcan = Path(args.root) / "deploy" / "with-vcan"
+        mode = subprocess.run([str(with_vcan), "--mode"], capture_output=True, text=True).stdout.strip()
+        if mode == "native-vcan":
+            argv = [a for a in sys.argv if a != "auto"]
+            argv[argv.index("--can") + 1:argv.index("--can") + 1] = ["vcan0"]
+            os.execv(str(with_vcan), [str(with_vcan), "--", sys.executable] + argv)
+        args.can = "none"
+        os.environ["PENDANT_CAN_MODE"] = "none (DDS only: this kernel has no CAN)"
     if args.scenario in ("damping", "swap") and args.settle_bound is None:
         ap.error("--settle-bound is required for " + args.scenario)
     out = Path(args.out).resolve()
