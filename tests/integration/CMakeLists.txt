@@ -26,18 +26,31 @@ set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
 set(_settle_pt_lqr 6.0)
 set(_settle_ma_lqr 6.0)
 
-# pendant_stack_test(<name> <scenario> args...): one guest (VCAN), one stack run. The guest gets
-# 1 GiB (six DDS processes, the recorder and candump); the harness timeout sits below ctest's.
+# Whole-stack runs need about two CPUs' worth of user-mode-linux (every syscall traps there; measured
+# in README.md, "CPU"), which this project's 2-core development VM cannot give one guest. So:
+#  - the closed-loop runs (damping, vendors, start order, swap) use `--can auto`: through vcan0 where
+#    the kernel has CAN, natively DDS-only otherwise (plant_sim takes esc_output's thrust reports);
+#  - the safety run (watchdog and disarm timed from CAN frames) needs the bus: it is registered where
+#    the kernel has vcan, or with -DPENDANT_UML_STACK_TESTS=ON to try it inside user-mode-linux.
+#    The CAN-frame timing of esc_output's watchdogs runs everywhere in tests/reliability
+#    (esc_output alone in the guest).
+execute_process(COMMAND ${CMAKE_SOURCE_DIR}/deploy/with-vcan --mode OUTPUT_VARIABLE _can_mode
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+option(PENDANT_UML_STACK_TESTS "Register the whole-stack CAN tests inside user-mode-linux" OFF)
+set(_domain 170)
+
+# pendant_stack_test(<name> <scenario> args...): one stack run on its own DDS domain; stack runs are
+# serialised (RESOURCE_LOCK) so each has the CPU its 500 Hz loop needs; ctest -j runs others beside.
 function(pendant_stack_test name scenario)
+  math(EXPR _domain "${_domain} + 1")
+  set(_domain ${_domain} PARENT_SCOPE)
   pendant_add_test(NAME ${name}
     COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} ${scenario} --root ${CMAKE_SOURCE_DIR} --bin ${_bin}
-            --recorder $<TARGET_FILE:pendant_stack_recorder> --out ${_out}/${name} ${ARGN}
-    LABELS integration TIMEOUT 180 VCAN)
+            --recorder $<TARGET_FILE:pendant_stack_recorder> --out ${_out}/${name} --can auto ${ARGN}
+    LABELS integration TIMEOUT 180)
   if(TEST ${name})
-    # One whole-stack guest at a time: each needs about one host core of its own (README, "CPU");
-    # ctest -j still runs other tests beside it.
-    set_tests_properties(${name} PROPERTIES
-      ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_uml_stack)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=${_domain}"
+      RESOURCE_LOCK pendant_stack)
   endif()
 endfunction()
 
@@ -57,10 +70,20 @@ pendant_stack_test(stack_damping_pt_lqr_mixed_start_order damping --platform pt 
 # LQR -> PD+ in the middle of the transient; the wrench at the swap and the damping after it.
 pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr --dds cyclonedds
   --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound 7.5)
-# Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L).
-pendant_stack_test(stack_watchdog_disarm_pt safety --platform pt --controller lqr --dds cyclonedds
-  --duration 5 --stop-at 1.5 --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20)
 
+# Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L).
+if(_can_mode STREQUAL "native-vcan" OR PENDANT_UML_STACK_TESTS)
+  pendant_add_test(NAME stack_watchdog_disarm_pt
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} safety --root ${CMAKE_SOURCE_DIR} --bin ${_bin}
+            --recorder $<TARGET_FILE:pendant_stack_recorder> --out ${_out}/stack_watchdog_disarm_pt
+            --platform pt --controller lqr --dds cyclonedds --duration 5 --stop-at 1.5
+            --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20
+    LABELS integration TIMEOUT 180 VCAN)
+  if(TEST stack_watchdog_disarm_pt)
+    set_tests_properties(stack_watchdog_disarm_pt PROPERTIES
+      ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_stack)
+  endif()
+endif()
 # The driver's CAN timing analysis on a synthetic capture with known answers (native, about 1 s):
 # a 17 ms watchdog and 9 ms disarm must be measured as such and pass, 23 ms must fail.
 pendant_add_test(NAME stack_test_selfcheck

@@ -13,10 +13,21 @@ pendant_add_test(NAME reliability_esc_watchdog
           --bin ${_bin} --out ${_out}/esc_watchdog
   LABELS reliability can VCAN TIMEOUT 100)
 if(TEST reliability_standby_failover)
-  set_tests_properties(reliability_standby_failover PROPERTIES RESOURCE_LOCK pendant_uml_stack)
+  set_tests_properties(reliability_standby_failover PROPERTIES RESOURCE_LOCK pendant_stack)
+endif()
+
+# Whole-stack guests (failover, process faults) need more CPU than one user-mode-linux guest gets
+# on this 2-core VM (tests/integration/CMakeLists.txt says why): registered where the kernel has
+# vcan, or with -DPENDANT_UML_STACK_TESTS=ON.
+execute_process(COMMAND ${CMAKE_SOURCE_DIR}/deploy/with-vcan --mode OUTPUT_VARIABLE _can_mode
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+option(PENDANT_UML_STACK_TESTS "Register the whole-stack CAN tests inside user-mode-linux" OFF)
+if(_can_mode STREQUAL "native-vcan" OR PENDANT_UML_STACK_TESTS)
+  set(_whole_stack_can ON)
 endif()
 
 # Hot-standby failover: SIGKILL the active controller mid-run (closed loop, pt/LQR, whole stack).
+if(_whole_stack_can)
 pendant_add_test(NAME reliability_controller_failover
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/failover_test.py
           --bin ${_bin} --out ${_out}/controller_failover
@@ -24,7 +35,8 @@ pendant_add_test(NAME reliability_controller_failover
 if(TEST reliability_controller_failover)
   # One whole-stack guest at a time (the lock tests/integration uses): parallel guests starve.
   set_tests_properties(reliability_controller_failover PROPERTIES
-    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=150;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_uml_stack)
+    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=150;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_stack)
+endif()
 endif()
 
 # Bad input at the process boundary, native (DDS on loopback, no CAN): bad YAML files make every
@@ -40,13 +52,15 @@ pendant_add_test(NAME reliability_unknown_controller
   LABELS reliability dds TIMEOUT 90)
 
 # Process faults: SIGKILL each service in turn under `deploy/stack up` supervision.
+if(_whole_stack_can)
 pendant_add_test(NAME reliability_process_faults
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/process_faults_test.py
           --bin ${_bin} --out ${_out}/process_faults
   LABELS reliability integration VCAN TIMEOUT 240)
 if(TEST reliability_process_faults)
   set_tests_properties(reliability_process_faults PROPERTIES
-    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=230;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_uml_stack)
+    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=230;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_stack)
+endif()
 endif()
 add_executable(pendant_sensor_injector sensor_injector.cpp)
 target_link_libraries(pendant_sensor_injector PRIVATE pendant::dds CLI11::CLI11
