@@ -88,8 +88,9 @@ void PlantSimNode::add_options(CLI::App& app) {
   app.add_option("--seed", seed_, "sensor noise seed (overrides services.plant_sim.seed)");
   app.add_option("--out", out_dir_,
                  "write summary.json, timeseries.csv and latency.csv here at exit");
-  app.add_flag("--start-on-arm", start_on_arm_,
-               "hold the initial state until armed (an arm command, or esc_output reporting armed)");
+  app.add_flag(
+      "--start-on-arm", start_on_arm_,
+      "hold the initial state until armed (an arm command, or esc_output reporting armed)");
 }
 
 void PlantSimNode::configure_node(const config::ConfigNode& root) {
