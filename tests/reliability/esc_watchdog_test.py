@@ -17,7 +17,6 @@ Prints the measured delays and writes them to OUT/esc_watchdog.json.
 """
 import argparse
 import json
-import re
 import os
 import signal
 import subprocess
@@ -27,6 +26,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
+from fault_common import vehicle_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 MS = 1_000_000
@@ -38,18 +38,6 @@ WATCHDOG_NS = 20 * MS  # the issue: zero thrust within 20 ms
 SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
 WATCHDOG_BOUND_NS = WATCHDOG_NS + SLACK_NS
 REARM_BOUND_NS = 300 * MS    # an arm command is acted on at the next command (2 ms) + DDS delivery
-
-
-def vehicle_config(out):
-    """The stack's config with the vehicle setting latch_after_ms: 500 (a watchdog or staleness
-    fault lasting longer latches failsafe until an explicit arm; off in the CI default)."""
-    text = (ROOT / "deploy" / "config" / "pendant.yaml").read_text()
-    text, n = re.subn(r"^(  latch_faults: .*)$", r"\1\n  latch_after_ms: 500", text, count=1,
-                      flags=re.M)
-    assert n == 1, "esc_output.latch_faults not found in deploy/config/pendant.yaml"
-    p = Path(out) / "vehicle.yaml"
-    p.write_text(text)
-    return p
 
 
 def main():
