@@ -60,7 +60,17 @@ ConfigNode ConfigNode::child(std::string_view key) const {
 
 std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) {
+    // YAML allows any node as a key ({[a, b]: 1}, an alias of a mapping, ...); a configuration key
+    // is a plain name.
+    if (!kv.first.IsScalar()) {
+      YAML::Emitter e;
+      e << YAML::Flow << kv.first;
+      throw ConfigError(source_ + ": " + (path_.empty() ? std::string("(top level)") : path_) +
+                        ": " + e.c_str() + ": a key must be a plain name");
+    }
+    out.push_back(kv.first.Scalar());
+  }
   return out;
 }
 

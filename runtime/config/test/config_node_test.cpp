@@ -33,6 +33,14 @@ TEST(ConfigNode, RejectsUnknownKeys) {
   EXPECT_NE(msg.find("model.yaml: platform.mass: 4.06: unknown key"), std::string::npos) << msg;
 }
 
+TEST(ConfigNode, RejectsKeysThatAreNotPlainNames) {
+  // YAML allows a sequence or an aliased mapping as a key; found by fuzz/config_loader, where the
+  // conversion escaped as a yaml-cpp exception instead of a ConfigError.
+  const auto root = ConfigNode::parse("lqr: {[1, 2]: 3}\n", "c.yaml");
+  EXPECT_EQ(error_of([&] { root.child("lqr").check_keys({"q_diag"}); }),
+            "c.yaml: lqr: [1, 2]: a key must be a plain name");
+}
+
 TEST(ConfigNode, RejectsWrongTypesAndLengths) {
   const auto root = ConfigNode::parse("a: hello\nv: [1, 2]\nn: [1, x]\n", "c.yaml");
   EXPECT_EQ(error_of([&] { root.get<double>("a", 0.0); }), "c.yaml: a: hello: must be a number");
