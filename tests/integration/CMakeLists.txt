@@ -2,7 +2,9 @@
 # `deploy/stack run` of the whole stack (imu_ingest, estimator, controller, esc_output, plant_sim)
 # inside its own deploy/with-vcan guest (own network and vcan0, so ctest -j is safe), driven and
 # judged by stack_test.py. The bounds and how they were derived: README.md.
-if(NOT PENDANT_BUILD_TESTS)
+# Not in sanitizer builds: the closed loop runs in real time at 500 Hz and its bounds (settling,
+# staleness) assume release-speed processes; ASan's 2-3x slowdown would test the machine, not the code.
+if(NOT PENDANT_BUILD_TESTS OR PENDANT_SANITIZE)
   return()
 endif()
 
