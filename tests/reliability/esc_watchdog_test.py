@@ -26,16 +26,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import vehicle_config  # noqa: E402
+from fault_common import MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent.parent
-MS = 1_000_000
 WATCHDOG_NS = 20 * MS  # the issue: zero thrust within 20 ms
 # The pass/fail bound adds a scheduling allowance: the guest is one emulated CPU on a shared 2-core
 # host, where the processes are sometimes not run for tens of ms (the injector reports how often it
 # was late). The figure is always printed against the strict 20 ms; the logic's own bound is
 # asserted without any allowance by core/actuation's unit tests.
-SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
 WATCHDOG_BOUND_NS = WATCHDOG_NS + SLACK_NS
 REARM_BOUND_NS = 300 * MS    # an arm command is acted on at the next command (2 ms) + DDS delivery
 

@@ -1,8 +1,14 @@
 """What the reliability tests share besides the CAN log decoder (canlog.py)."""
+import os
 import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
+MS = 1_000_000
+# The scheduling allowance the CAN-timed bounds add: the guest is one emulated CPU on a shared host,
+# where processes are sometimes not run for tens of ms. Measured figures are always printed against
+# the strict bounds as well.
+SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
 
 
 def vehicle_config(out):

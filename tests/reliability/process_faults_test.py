@@ -28,12 +28,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import vehicle_config  # noqa: E402
+from fault_common import MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent.parent
-MS = 1_000_000
 WATCHDOG_NS = 20 * MS
-SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
 ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
 ALL = ["esc_output", "controller", "estimator", "imu_ingest", "plant_sim"]
 

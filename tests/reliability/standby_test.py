@@ -27,11 +27,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
+from fault_common import MS, ROOT, SLACK_NS  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent.parent
-MS = 1_000_000
 GAP_NS = 10 * MS
-SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
 
 
 def main():
