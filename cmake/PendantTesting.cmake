@@ -2,6 +2,11 @@
 # Labels in use: unit, dds, can, integration, reliability, fuzz, install; every VCAN test also gets
 # `vcan` (it may run inside user-mode-linux, where sanitizer runtimes do not work: `-LE vcan`).
 set(PENDANT_VCAN_HARNESS ${CMAKE_SOURCE_DIR}/deploy/with-vcan CACHE INTERNAL "")
+# Tests that need a core to themselves to keep real time hold this ctest resource lock, so `ctest -j`
+# never runs two of them at once: the whole-stack runs (tests/integration) and every VCAN test (on a
+# kernel without CAN each is a user-mode-linux guest that keeps one host core busy). Seen on the 2-core
+# VM: a stack run beside a guest missed discovery for 15 s or damped 0.5 s late.
+set(PENDANT_REALTIME_LOCK pendant_realtime_cpu CACHE INTERNAL "")
 
 # pendant_add_gtest(NAME name SOURCES a.cpp ... LINK lib... LABELS l... [TIMEOUT s] [VCAN] [ARGS ...])
 # Builds a GoogleTest binary and registers it as one ctest test. VCAN runs it through
@@ -24,6 +29,9 @@ function(pendant_add_gtest)
     set(T_TIMEOUT 120)
   endif()
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+  if(T_VCAN)
+    set_tests_properties(${T_NAME} PROPERTIES RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  endif()
 endfunction()
 
 # pendant_add_test(NAME name COMMAND cmd... LABELS l... [TIMEOUT s] [VCAN])
@@ -44,4 +52,7 @@ function(pendant_add_test)
     set(T_TIMEOUT 120)
   endif()
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+  if(T_VCAN)
+    set_tests_properties(${T_NAME} PROPERTIES RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  endif()
 endfunction()

@@ -2,6 +2,6 @@
 # Run on vcan: deploy/with-vcan -- build/<dir>/bin/pendant_can_bench --out can_bench.json
 if(PENDANT_BUILD_BENCHMARKS)
   add_executable(pendant_can_bench can_bench.cpp)
-  target_link_libraries(pendant_can_bench PRIVATE pendant::dronecan pendant::socketcan CLI11::CLI11
-    nlohmann_json::nlohmann_json Threads::Threads pendant::warnings)
+  target_link_libraries(pendant_can_bench PRIVATE pendant::dronecan pendant::socketcan pendant::rt
+    CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads pendant::warnings)
 endif()

@@ -23,6 +23,7 @@
 
 #include "pendant/dronecan/codec.hpp"
 #include "pendant/dronecan/decoder.hpp"
+#include "pendant/rt/clock.hpp"
 #include "pendant/socketcan/socketcan.hpp"
 
 namespace dc = pendant::dronecan;
@@ -182,9 +183,7 @@ int main(int argc, char** argv) {
       std::vector<double> late_us;
       for (std::size_t k = 0; k < count; ++k) {
         const std::uint64_t due = start + k * period;
-        timespec ts{static_cast<time_t>(due / 1'000'000'000u),
-                    static_cast<long>(due % 1'000'000'000u)};
-        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        pendant::rt::sleep_until_ns(due);
         late_us.push_back(static_cast<double>(now_ns(CLOCK_MONOTONIC) - due) * 1e-3);
         cmd.cmd[1] = static_cast<std::int16_t>(k & 0x1FFF);
         cmd.cmd[2] = static_cast<std::int16_t>(k >> 13);

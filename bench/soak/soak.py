@@ -3,16 +3,18 @@
 machine, it reports).
 
   bench/soak/soak.py [--duration 600] [--out out/soak] [--dds cyclonedds|fastdds|mixed]
-                     [--bin build/release/bin] [--sample-every 5]
+                     [--bin build/release/bin] [--sample-every 5] [--can auto|vcan|none]
 
-Runs itself inside deploy/with-vcan (user-mode-linux when the kernel has no CAN), starts the stack
-with `deploy/stack up` (pt, LQR, plant_sim), arms, and for --duration seconds samples every
+With the CAN bus (--can vcan, or auto where the kernel has CAN) it runs itself inside
+deploy/with-vcan; with --can none (auto on a kernel without CAN) the stack runs natively, DDS only.
+It starts the stack with `deploy/stack up` (pt, LQR, plant_sim), arms, and for --duration seconds samples every
 process' RSS (/proc/PID/status VmRSS) and CPU time (/proc/PID/stat utime + stime). Health
 snapshots (pendantctl snapshot) after a 20 s warm-up and at the end give the per-hop sample counts.
 Writes OUT/soak.json:
-  lost_samples     attitude samples plant_sim published in the window minus RawCommands esc_output
-                   sent that followed a command (target 0), and per hop
-                   (plant_sim -> imu_ingest -> estimator -> controller -> esc_output)
+  lost_samples     missing_periods: attitude samples (control periods) plant_sim published in the
+                   window minus RawCommands esc_output sent that followed a command (target 0);
+                   per hop the samples one stage published and the next did not take in; what
+                   stages drop by design (see sample_accounting)
   deadline_misses  esc_output command timeouts (20 ms without a command), plant_sim 1 kHz loop
                    overruns, and sample -> CAN latencies above one control period (2 ms) from
                    plant_sim's latency.csv
@@ -65,6 +67,58 @@ def counter(services, svc, name):
     return services.get(svc, {}).get("counters", {}).get(name, 0)
 
 
+def window(first, last, svc, name):
+    """A counter's increase between the two health snapshots; None without a report from svc."""
+    if svc not in first or svc not in last:
+        return None  # no health report from it: unknown, not zero
+    return counter(last, svc, name) - counter(first, svc, name)
+
+
+def sample_accounting(first, last):
+    """Sensor samples through the chain, from the services' health counters over the window.
+
+    Every attitude (500 Hz) and velocity (100 Hz) sample becomes a measurement (imu_ingest), an
+    estimate and a wrench command, so the chain runs at 600 Hz up to the controller. The command
+    topic keeps only the newest sample (depth 1, exclusive ownership): when a velocity sample shares
+    its period with an attitude sample, esc_output takes the newer of the two commands, by design.
+    So the end-to-end figure is per control period: RawCommands that followed a command against
+    attitude samples (missing_periods > 0: periods without a command), and per hop the samples one
+    stage published that the next did not take in, net of what a stage rejects by design (counted
+    separately)."""
+    def w(svc, name):
+        return window(first, last, svc, name)
+
+    def minus(a, *bs):
+        return None if a is None or any(b is None for b in bs) else a - sum(bs)
+
+    att, vel = w("plant_sim", "attitude_pub"), w("plant_sim", "velocity_pub")
+    sensor = None if att is None or vel is None else att + vel
+    hops = {
+        "plant_sim -> imu_ingest (published measurements)": minus(sensor, w("imu_ingest", "published")),
+        "imu_ingest -> estimator (measurements received)": minus(w("imu_ingest", "published"),
+                                                                 w("estimator", "measurements")),
+        "estimator -> controller (estimates received)": minus(w("estimator", "published"),
+                                                              w("controller", "estimates")),
+    }
+    sent = minus(w("esc_output", "sent"), w("esc_output", "zero_sent"))  # followed a command
+    return {
+        "missing_periods": None if sent is None or att is None else max(0, att - sent),
+        "commands_per_attitude_sample": None if not att or sent is None else round(sent / att, 4),
+        "per_hop": hops,
+        "rejected_by_design": {
+            "imu_ingest stale / unavailable": (w("imu_ingest", "stale"), w("imu_ingest", "unavailable")),
+            "estimator out of order / gated": (w("estimator", "out_of_order"), w("estimator", "gated")),
+            "commands coalesced by the depth-1 command topic":
+                minus(w("controller", "published"), w("esc_output", "commands")),
+        },
+        "counts": {f"{s}.{c}": w(s, c) for s, c in [
+            ("plant_sim", "attitude_pub"), ("plant_sim", "velocity_pub"), ("imu_ingest", "published"),
+            ("estimator", "measurements"), ("estimator", "published"), ("controller", "estimates"),
+            ("controller", "published"), ("esc_output", "commands"), ("esc_output", "sent")]},
+        "note": "the two snapshots are a few ms apart per service, so a hop can be off by a few samples",
+    }
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=600.0)
@@ -72,10 +126,21 @@ def main():
     ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
     ap.add_argument("--bin", default=str(ROOT / "build" / "release" / "bin"))
     ap.add_argument("--sample-every", type=float, default=5.0)
+    ap.add_argument("--can", default="auto", choices=["auto", "vcan", "uml", "none"],
+                    help="auto: vcan0 where the kernel has CAN, else DDS only natively (the whole "
+                         "stack does not keep 500 Hz inside user-mode-linux on a 2-core VM); "
+                         "vcan|uml: through deploy/with-vcan anyway; none: DDS only")
     args = ap.parse_args()
     out = Path(args.out).resolve()
     if out.is_relative_to("/tmp"):
         sys.exit("soak: --out must not be under /tmp (user-mode-linux has a private /tmp)")
+    if args.can == "auto" and os.environ.get("PENDANT_CAN_MODE") is None:
+        mode = subprocess.run([str(ROOT / "deploy" / "with-vcan"), "--mode"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+        args.can = "vcan" if mode == "native-vcan" else "none"
+    can_iface = "none" if args.can == "none" else "vcan0"
+    if args.can == "none":
+        os.environ.setdefault("PENDANT_CAN_MODE", "none (DDS only, native)")
     if os.environ.get("PENDANT_CAN_MODE") is None:  # not yet inside the vcan harness
         timeout = int(args.duration + WARMUP_S + 180)
         env = dict(os.environ)
@@ -93,7 +158,8 @@ def main():
     pctl = [str(Path(args.bin) / "pendantctl")]
     names = ["esc_output", "controller", "estimator", "imu_ingest", "plant_sim"]
     subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds,
-                            "--plant-out", str(plant_out)], env=env, check=True, timeout=120)
+                            "--plant-out", str(plant_out), "--can", can_iface], env=env, check=True,
+                   timeout=120)
     samples = {}
     try:
         subprocess.run(pctl + ["wait", "--ready", ",".join(names), "--timeout", "90"], env=env,
@@ -121,18 +187,7 @@ def main():
     finally:
         subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=120)
 
-    def d(svc, name):
-        if svc not in first or svc not in last:
-            return None  # no health report from it: unknown, not zero
-        return counter(last, svc, name) - counter(first, svc, name)
-
-    def diff(a, b):
-        return None if a is None or b is None else a - b
-
-    hops = [("plant_sim", "attitude_pub"), ("imu_ingest", "attitude_ok"),
-            ("estimator", "published"), ("controller", "published"), ("esc_output", "sent")]
-    counts = {f"{s}.{c}": d(s, c) for s, c in hops}
-    per_hop = {f"{a[0]} -> {b[0]}": diff(d(*a), d(*b)) for a, b in zip(hops, hops[1:])}
+    lost = sample_accounting(first, last)
     lat_path = plant_out / "latency.csv"
     late, lat_n = None, 0
     if lat_path.exists():
@@ -154,12 +209,12 @@ def main():
     report = {
         "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cpu(s) visible, "
                    f"{os.environ.get('PENDANT_CAN_MODE')}",
-        "dds": args.dds, "duration_s": t_last - t_first, "rate_hz": 500,
-        "lost_samples": {"total": diff(d("plant_sim", "attitude_pub"), d("esc_output", "sent")),
-                         "per_hop": per_hop, "counts": counts},
-        "deadline_misses": {"esc_output_command_timeouts": d("esc_output", "timeouts"),
-                            "esc_output_failsafe_entries": d("esc_output", "failsafe"),
-                            "plant_sim_overruns": d("plant_sim", "overruns"),
+        "dds": args.dds, "can": can_iface, "duration_s": t_last - t_first, "rate_hz": 500,
+        "lost_samples": lost,
+        "deadline_misses": {"esc_output_command_timeouts": window(first, last, "esc_output", "timeouts"),
+                            "esc_output_stale_source": window(first, last, "esc_output", "stale_source"),
+                            "esc_output_failsafe_entries": window(first, last, "esc_output", "failsafe"),
+                            "plant_sim_overruns": window(first, last, "plant_sim", "overruns"),
                             "latency_over_2ms": late, "latency_samples": lat_n,
                             "latency_p99_us": summary.get("can_latency", {}).get("p99_us")},
         "rss_kib": rss, "cpu_percent": cpu, "restarts": restarts,

@@ -41,8 +41,9 @@ execute_process(COMMAND ${CMAKE_SOURCE_DIR}/deploy/with-vcan --mode OUTPUT_VARIA
 option(PENDANT_UML_STACK_TESTS "Register the whole-stack CAN tests inside user-mode-linux" OFF)
 set(_domain 170)
 
-# pendant_stack_test(<name> <scenario> args...): one stack run on its own DDS domain; stack runs are
-# serialised (RESOURCE_LOCK) so each has the CPU its 500 Hz loop needs; ctest -j runs others beside.
+# pendant_stack_test(<name> <scenario> args...): one stack run on its own DDS domain; stack runs and
+# user-mode-linux guests are serialised (PENDANT_REALTIME_LOCK) so each has the CPU its 500 Hz loop
+# needs; ctest -j runs the other tests beside.
 function(pendant_stack_test name scenario)
   math(EXPR _domain "${_domain} + 1")
   set(_domain ${_domain} PARENT_SCOPE)
@@ -52,7 +53,7 @@ function(pendant_stack_test name scenario)
     LABELS integration TIMEOUT 180)
   if(TEST ${name})
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=${_domain}"
-      RESOURCE_LOCK pendant_stack)
+      RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
   endif()
 endfunction()
 
@@ -83,7 +84,7 @@ if(_can_mode STREQUAL "native-vcan" OR PENDANT_UML_STACK_TESTS)
     LABELS integration TIMEOUT 180 VCAN)
   if(TEST stack_watchdog_disarm_pt)
     set_tests_properties(stack_watchdog_disarm_pt PROPERTIES
-      ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_stack)
+      ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
   endif()
 endif()
 # The driver's CAN timing analysis on a synthetic capture with known answers (native, about 1 s):

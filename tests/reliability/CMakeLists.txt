@@ -1,7 +1,7 @@
 # tests/reliability: faults and bad input at process level (label `reliability`). The CAN ones run
 # through deploy/with-vcan (VCAN) and assert from candump -L logs of the bus.
 add_executable(pendant_fault_injector fault_injector.cpp)
-target_link_libraries(pendant_fault_injector PRIVATE pendant::dds CLI11::CLI11 pendant::warnings)
+target_link_libraries(pendant_fault_injector PRIVATE pendant::dds pendant::rt CLI11::CLI11 pendant::warnings)
 
 find_program(PENDANT_TEST_PYTHON NAMES python3 REQUIRED)
 set(_bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
@@ -13,7 +13,7 @@ pendant_add_test(NAME reliability_esc_watchdog
           --bin ${_bin} --out ${_out}/esc_watchdog
   LABELS reliability can VCAN TIMEOUT 100)
 if(TEST reliability_standby_failover)
-  set_tests_properties(reliability_standby_failover PROPERTIES RESOURCE_LOCK pendant_stack)
+  set_tests_properties(reliability_standby_failover PROPERTIES RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
 endif()
 
 # Whole-stack guests (failover, process faults) need more CPU than one user-mode-linux guest gets
@@ -35,7 +35,7 @@ pendant_add_test(NAME reliability_controller_failover
 if(TEST reliability_controller_failover)
   # One whole-stack guest at a time (the lock tests/integration uses): parallel guests starve.
   set_tests_properties(reliability_controller_failover PROPERTIES
-    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=150;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_stack)
+    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=150;PENDANT_UML_MEM=1024M" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
 endif()
 endif()
 
@@ -59,7 +59,7 @@ pendant_add_test(NAME reliability_process_faults
   LABELS reliability integration VCAN TIMEOUT 240)
 if(TEST reliability_process_faults)
   set_tests_properties(reliability_process_faults PROPERTIES
-    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=230;PENDANT_UML_MEM=1024M" RESOURCE_LOCK pendant_stack)
+    ENVIRONMENT "PENDANT_VCAN_TIMEOUT=230;PENDANT_UML_MEM=1024M" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
 endif()
 endif()
 add_executable(pendant_sensor_injector sensor_injector.cpp)

@@ -27,16 +27,13 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fault_common import ROOT, Checklist  # noqa: E402
+
 BASE_CONFIG = ROOT / "deploy" / "config" / "pendant.yaml"
 
-failures = []
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures.append(what)
+check = Checklist()
+failures = check.failures
 
 
 def variant(out, name, old, new):

@@ -26,7 +26,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
 
 WATCHDOG_NS = 20 * MS  # the issue: zero thrust within 20 ms
 # The pass/fail bound adds a scheduling allowance: the guest is one emulated CPU on a shared 2-core
@@ -79,12 +79,8 @@ def main():
     time.sleep(0.1)
     dump.stop()
 
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checklist()
+    failures = check.failures
 
     check(inj.returncode == 0, f"fault injector finished (status {inj.returncode})")
     if inj.returncode != 0:

@@ -29,7 +29,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import MS, ROOT, SLACK_NS  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS  # noqa: E402
 
 GAP_NS = 10 * MS  # the aim: a few control periods
 
@@ -63,12 +63,8 @@ def main():
     time.sleep(0.2)
     dump.stop()
 
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checklist()
+    failures = check.failures
 
     check(run.returncode == 0, f"stack run completed (status {run.returncode})")
     try:

@@ -21,3 +21,17 @@ def vehicle_config(out):
     p = Path(out) / "vehicle.yaml"
     p.write_text(text)
     return p
+
+
+class Checklist:
+    """Named pass/fail checks: `check(ok, what)` prints "ok   what" or "FAIL what" and remembers the
+    failures; `failures` is the list of what failed (empty when all passed)."""
+
+    def __init__(self):
+        self.failures = []
+
+    def __call__(self, ok, what):
+        print(("ok   " if ok else "FAIL ") + what, flush=True)
+        if not ok:
+            self.failures.append(what)
+        return bool(ok)

@@ -43,6 +43,7 @@
 
 #include "pendant/dds/dds.hpp"
 #include "pendant/msg/all.hpp"
+#include "pendant/rt/clock.hpp"
 
 namespace {
 
@@ -168,10 +169,7 @@ class Injector {
       ++late_periods_;
       next_ns_ = now;
     }
-    timespec ts{};
-    ts.tv_sec = static_cast<time_t>(next_ns_ / 1'000'000'000ull);
-    ts.tv_nsec = static_cast<long>(next_ns_ % 1'000'000'000ull);
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    pendant::rt::sleep_until_ns(next_ns_);
   }
 
   pendant::dds::Writer<msg::WrenchCommand> wrench_;
@@ -262,10 +260,7 @@ int main(int argc, char** argv) {
       // Wake at the next grid point + 1 ms (500 wake-ups per second, not a spin: the guest has one
       // CPU).
       const std::uint64_t wake = grid + kPeriod + 1'000'000 + 50'000;
-      timespec ts{};
-      ts.tv_sec = static_cast<time_t>(wake / 1'000'000'000ull);
-      ts.tv_nsec = static_cast<long>(wake % 1'000'000'000ull);
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      pendant::rt::sleep_until_ns(wake);
     }
     return 0;
   }

@@ -28,7 +28,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
 
 WATCHDOG_NS = 20 * MS
 ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
@@ -62,12 +62,8 @@ def main():
         except (OSError, ValueError, KeyError):
             return {}
 
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what, flush=True)
-        if not ok:
-            failures.append(what)
+    check = Checklist()
+    failures = check.failures
 
     dump_path = out / "candump.log"
     dump = canlog.Capture(dump_path)

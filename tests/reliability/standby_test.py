@@ -27,7 +27,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import MS, ROOT, SLACK_NS  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS  # noqa: E402
 
 GAP_NS = 10 * MS
 
@@ -46,12 +46,8 @@ def main():
     env.setdefault("PENDANT_DOMAIN", "157")
     env["PENDANT_CONFIG"] = str(ROOT / "deploy" / "config" / "pendant.yaml")
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what, flush=True)
-        if not ok:
-            failures.append(what)
+    check = Checklist()
+    failures = check.failures
 
     dump_path = out / "candump.log"
     dump = canlog.Capture(dump_path)
