@@ -36,8 +36,11 @@ pendant_dds_process_test(dds_ownership_ccc ownership "dds;reliability" --reader 
 pendant_dds_process_test(dds_ownership_fff ownership "dds;reliability" --reader fastdds --weak fastdds --strong fastdds)
 pendant_dds_process_test(dds_ownership_cfc ownership "dds;reliability" --reader cyclonedds --weak fastdds --strong cyclonedds)
 pendant_dds_process_test(dds_ownership_fcf ownership "dds;reliability" --reader fastdds --weak cyclonedds --strong fastdds)
-# Fast DDS on UDPv4 only (PENDANT_FASTDDS_TRANSPORT=udp, as inside user-mode-linux), both directions.
-pendant_dds_process_test(dds_interop_cf_udp interop "dds;integration" --writer cyclonedds --reader fastdds)
-set_tests_properties(dds_interop_cf_udp PROPERTIES ENVIRONMENT PENDANT_FASTDDS_TRANSPORT=udp)
-pendant_dds_process_test(dds_interop_fc_udp interop "dds;integration" --writer fastdds --reader cyclonedds)
-set_tests_properties(dds_interop_fc_udp PROPERTIES ENVIRONMENT PENDANT_FASTDDS_TRANSPORT=udp)
+# Fast DDS with its shared-memory transport as well (PENDANT_FASTDDS_TRANSPORT=shm; the others run on
+# the default, UDPv4 only), both directions, and between two Fast DDS processes.
+pendant_dds_process_test(dds_interop_cf_shm interop "dds;integration" --writer cyclonedds --reader fastdds)
+set_tests_properties(dds_interop_cf_shm PROPERTIES ENVIRONMENT PENDANT_FASTDDS_TRANSPORT=shm)
+pendant_dds_process_test(dds_interop_fc_shm interop "dds;integration" --writer fastdds --reader cyclonedds)
+set_tests_properties(dds_interop_fc_shm PROPERTIES ENVIRONMENT PENDANT_FASTDDS_TRANSPORT=shm)
+pendant_dds_process_test(dds_reliable_ff_shm reliable dds --writer fastdds --reader fastdds)
+set_tests_properties(dds_reliable_ff_shm PROPERTIES ENVIRONMENT PENDANT_FASTDDS_TRANSPORT=shm)

@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -323,12 +322,6 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();  // --dds/--timeout may also follow the subcommand
   auto dds_options = dds::ParticipantOptions::from_env("pendantctl");
-  // A short-lived tool: on Fast DDS talk UDP unless told otherwise. Fast DDS 2.9's shared-memory
-  // transport hands a new participant the port of one that just exited, and the running services
-  // then often do not see the newcomer for tens of seconds (seen: `pendantctl wait` then
-  // `pendantctl arm` failed 3 runs in 5 with shared memory, 0 in 4 over UDP). The services keep
-  // both transports; UDP on loopback reaches them.
-  if (std::getenv("PENDANT_FASTDDS_TRANSPORT") == nullptr) dds_options.fastdds_udp_only = true;
   dds::add_cli_options(app, dds_options);
   double timeout_s = 5.0;
   app.add_option("--timeout", timeout_s, "seconds to wait for the stack to answer")

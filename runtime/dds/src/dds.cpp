@@ -61,11 +61,11 @@ ParticipantOptions ParticipantOptions::from_env(std::string name) {
   o.name = std::move(name);
   const char* t = std::getenv("PENDANT_FASTDDS_TRANSPORT");
   const std::string_view transport = t ? t : "";
-  if (transport == "udp") {
-    o.fastdds_udp_only = true;
-  } else if (!transport.empty() && transport != "default") {
+  if (transport == "shm") {
+    o.fastdds_udp_only = false;
+  } else if (!transport.empty() && transport != "udp") {
     throw std::invalid_argument("PENDANT_FASTDDS_TRANSPORT: '" + std::string(transport) +
-                                "': expected udp or default");
+                                "': expected udp or shm");
   }
   return o;
 }
@@ -92,10 +92,11 @@ void add_cli_options(CLI::App& app, ParticipantOptions& options) {
   app.add_option_function<std::string>(
          "--fastdds-transport",
          [&options](const std::string& v) { options.fastdds_udp_only = v == "udp"; },
-         "Fast DDS transports: default (shared memory + UDPv4) or udp (UDPv4 only)")
+         "Fast DDS transports: udp (UDPv4 only) or shm (the vendor's default: shared memory + "
+         "UDPv4)")
       ->envname("PENDANT_FASTDDS_TRANSPORT")
-      ->check(CLI::IsMember({"default", "udp"}))
-      ->default_str(options.fastdds_udp_only ? "udp" : "default");
+      ->check(CLI::IsMember({"udp", "shm"}))
+      ->default_str(options.fastdds_udp_only ? "udp" : "shm");
 }
 
 namespace {

@@ -221,7 +221,8 @@ class FastParticipant final : public ParticipantBackend {
       throw std::runtime_error("Fast DDS: creating a participant on domain " +
                                std::to_string(o.domain) +
                                " failed (see the Fast DDS error above); check the network, or try "
-                               "PENDANT_FASTDDS_TRANSPORT=udp where shared memory is unavailable");
+                               "PENDANT_FASTDDS_TRANSPORT=udp if shared memory (shm) was asked for "
+                               "where it is unavailable");
     }
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

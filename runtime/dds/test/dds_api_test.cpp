@@ -51,6 +51,18 @@ TEST(DdsOptions, EnvironmentDefaultsAndErrors) {
   ::unsetenv("PENDANT_DOMAIN");
 }
 
+TEST(DdsOptions, FastDdsTransportDefaultsToUdp) {
+  ::unsetenv("PENDANT_FASTDDS_TRANSPORT");
+  EXPECT_TRUE(dds::ParticipantOptions::from_env("x").fastdds_udp_only);
+  ::setenv("PENDANT_FASTDDS_TRANSPORT", "shm", 1);
+  EXPECT_FALSE(dds::ParticipantOptions::from_env("x").fastdds_udp_only);
+  ::setenv("PENDANT_FASTDDS_TRANSPORT", "udp", 1);
+  EXPECT_TRUE(dds::ParticipantOptions::from_env("x").fastdds_udp_only);
+  ::setenv("PENDANT_FASTDDS_TRANSPORT", "default", 1);  // the old name is an error, not a guess
+  EXPECT_THROW(dds::ParticipantOptions::from_env("x"), std::invalid_argument);
+  ::unsetenv("PENDANT_FASTDDS_TRANSPORT");
+}
+
 TEST(DdsQos, BothVendorFilesDefineTheSameProfiles) {
   const auto dir = dds::find_qos_dir();
   const auto cyclone = dds::QosProfiles::load(dir / "cyclonedds_profiles.xml", true);

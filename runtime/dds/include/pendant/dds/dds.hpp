@@ -63,10 +63,12 @@ struct ParticipantOptions {
   std::uint32_t domain = 0;
   std::string name = "pendant";   ///< participant name (shows up in vendor tools)
   std::filesystem::path qos_dir;  ///< empty: find_qos_dir()
-  /// Fast DDS only: false uses the vendor's default transports (shared memory + UDPv4); true UDPv4
-  /// only and no data sharing (for user-mode-linux, where shared memory may not work). Default from
-  /// PENDANT_FASTDDS_TRANSPORT=udp|default.
-  bool fastdds_udp_only = false;
+  /// Fast DDS only: true (the default) UDPv4 only, no shared memory or data sharing; false the
+  /// vendor's default transports (shared memory + UDPv4). UDP is the default because Fast DDS 2.9's
+  /// shared-memory transport gives a new participant the port of one that exited shortly before,
+  /// and the running ones then often do not hear it for tens of seconds (a restarted service, a
+  /// `pendantctl` after another; runtime/dds/README.md). From PENDANT_FASTDDS_TRANSPORT=udp|shm.
+  bool fastdds_udp_only = true;
 
   /// vendor, domain and transport from the environment (PENDANT_DDS, PENDANT_DOMAIN,
   /// PENDANT_FASTDDS_TRANSPORT); throws like vendor_from_env/domain_from_env.
