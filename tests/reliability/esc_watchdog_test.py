@@ -120,7 +120,12 @@ def main():
         # An earlier zero is the command watchdog when the injector itself was starved for 20 ms
         # (late_periods); reported, not judged.
         print(f"note stale: first zero {d / MS:.2f} ms relative to the deadline")
-        nz = [t for t in canlog.between(transfers, z.t_ns, ev["rearm"]) if not t.zero]
+        # Latched from the first zero at or after the deadline on. An earlier zero (the command
+        # watchdog while the injector was starved, above) does not latch, and the commands after
+        # it up to the deadline legitimately carry thrust again.
+        z_latch = canlog.first(transfers, max(z.t_ns, ev["stale_deadline"]), lambda t: t.zero)
+        nz = [t for t in canlog.between(transfers, z_latch.t_ns if z_latch else z.t_ns,
+                                        ev["rearm"]) if not t.zero]
         check(not nz, f"stale -> latched: no non-zero command until the explicit arm "
               f"(fresh commands for 0.4 s before it): {len(nz)} found")
     back = canlog.first(transfers, ev["rearm"], lambda t: not t.zero)

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Hot-standby controller failover in a closed-loop run, asserted from the CAN frames (run inside
-deploy/with-vcan).
+deploy/with-vcan), or with --bus dds natively without a bus, from esc_output's MotorThrusts reports
+as a DDS listener receives them (pendant_stack_recorder; plant_sim applies the same reports).
 
 `deploy/stack run --standby` runs the whole stack (pt, LQR) with a second controller process
 (`controller --standby`, command channel 1). KILL_AT s after arming, while the platform is still
@@ -29,7 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS, thrust_reports  # noqa: E402
 
 GAP_NS = 10 * MS  # the issue's aim: a few control periods
 
@@ -42,6 +43,10 @@ def main():
     ap.add_argument("--kill-at", type=float, default=2.0)
     ap.add_argument("--settle-bound", type=float, default=6.0)
     ap.add_argument("--dds", default="cyclonedds")
+    ap.add_argument("--bus", default="can", choices=["can", "dds"],
+                    help="can: candump of vcan0 (inside deploy/with-vcan); dds: natively, no bus, "
+                         "esc_output's MotorThrusts reports (needs --recorder)")
+    ap.add_argument("--recorder", default=None, help="pendant_stack_recorder (--bus dds)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -50,18 +55,31 @@ def main():
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
 
     dump_path = out / "candump.log"
-    dump = canlog.Capture(dump_path)
+    config = ROOT / "deploy" / "config" / "pendant.yaml"
+    if args.bus == "can":
+        capture = canlog.Capture(dump_path)
+    else:
+        renv = dict(env, PENDANT_DDS="cyclonedds" if args.dds == "mixed" else args.dds)
+        capture = subprocess.Popen([args.recorder, "--out", str(out / "recorder"), "--config",
+                                    str(config), "--platform", "pt", "--topics", "thrusts"],
+                                   env=renv, stdout=open(out / "recorder.log", "wb"),
+                                   stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
     run_dir = out / "run"
     t_start = time.monotonic()
     run = subprocess.run([sys.executable, str(ROOT / "deploy" / "stack"), "run", "--standby",
                           "--platform", "pt", "--controller", "lqr", "--dds", args.dds,
                           "--bin", args.bin, "--duration", str(args.duration),
+                          "--can", "vcan0" if args.bus == "can" else "none",
                           "--event", f"{args.kill_at}:kill=controller", "--out", str(run_dir),
                           "--run-dir", str(out / "rundir")],
                          env=env, timeout=150)
     wall = time.monotonic() - t_start
     time.sleep(0.2)
-    dump.stop()
+    if args.bus == "can":
+        capture.stop()
+    else:
+        capture.send_signal(signal.SIGTERM)
+        capture.wait(30)
 
     check = Checklist()
     failures = check.failures
@@ -78,10 +96,15 @@ def main():
     check(kill is not None, "the active controller was killed")
     if kill is None:
         return 1
-    k = kill["realtime_ns"]
-    transfers, errors = canlog.raw_commands(dump_path, node=10)
-    print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
-    figures = {"wall_s": wall}
+    if args.bus == "can":
+        k = kill["realtime_ns"]  # candump's kernel timestamps are CLOCK_REALTIME
+        transfers, errors = canlog.raw_commands(dump_path, node=10)
+        print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
+    else:
+        k = kill["monotonic_ns"]  # the recorder's receipt times are CLOCK_MONOTONIC
+        transfers = thrust_reports(out / "recorder" / "thrusts.csv")
+        print(f"{len(transfers)} MotorThrusts reports from esc_output received on DDS")
+    figures = {"wall_s": wall, "bus": args.bus}
 
     # From half a second before the kill to a second before the run ends (the restarted primary
     # takes control back in between).
@@ -128,7 +151,8 @@ def main():
     figures["esc_watchdog_trips_plant"] = summary.get("plant_counters", {}).get(
         "esc_watchdog_trips")
     (out / "failover.json").write_text(json.dumps({"figures": figures, "failures": failures,
-                                                   "can_mode": os.environ.get("PENDANT_CAN_MODE")},
+                                                   "can_mode": os.environ.get("PENDANT_CAN_MODE",
+                                                                              "none (DDS only)")},
                                                   indent=2))
     print(json.dumps(figures, indent=2))
     return 1 if failures else 0

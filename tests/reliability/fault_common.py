@@ -1,4 +1,5 @@
 """What the reliability tests share besides the CAN log decoder (canlog.py)."""
+import csv
 import os
 import re
 from pathlib import Path
@@ -35,3 +36,22 @@ class Checklist:
         if not ok:
             self.failures.append(what)
         return bool(ok)
+
+
+class ThrustReport:
+    """One MotorThrusts report of esc_output as the recorder received it: the DDS-only stand-in for
+    a RawCommand transfer (the same fields canlog's helpers use)."""
+    __slots__ = ("t_ns", "zero")
+
+    def __init__(self, t_ns, zero):
+        self.t_ns, self.zero = t_ns, zero
+
+
+def thrust_reports(path, offset_ns=0):
+    """thrusts.csv (pendant_stack_recorder) -> [ThrustReport] in receipt order; zero when esc_output
+    gave a zero reason (disarmed, watchdog, stale, ...). Times are the recorder's CLOCK_MONOTONIC
+    receipt times + offset_ns (CLOCK_REALTIME - CLOCK_MONOTONIC to compare with time.time_ns())."""
+    with open(path, newline="") as f:
+        return [ThrustReport(int(r["recv_ns"]) + offset_ns, int(r["zero_reason"]) != 0)
+                for r in csv.DictReader(f)]
+

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Process faults under `deploy/stack up` supervision (Restart=on-failure), asserted from the CAN
-frames (run inside deploy/with-vcan).
+frames (run inside deploy/with-vcan), or with --bus dds natively without a bus, from esc_output's
+MotorThrusts reports as a DDS listener receives them (pendant_stack_recorder).
 
 The stack (pt, LQR, plant_sim) is started with `stack up`, armed, and then each service is killed in
 turn with SIGKILL (controller, estimator, imu_ingest, esc_output), GAP s apart. The supervisor
@@ -28,7 +29,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS, thrust_reports, vehicle_config  # noqa: E402
 
 WATCHDOG_NS = 20 * MS
 ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
@@ -41,6 +42,10 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--gap", type=float, default=1.0, help="s of running loop before each kill")
     ap.add_argument("--dds", default="cyclonedds")
+    ap.add_argument("--bus", default="can", choices=["can", "dds"],
+                    help="can: candump of vcan0 (inside deploy/with-vcan); dds: natively, no bus, "
+                         "esc_output's MotorThrusts reports (needs --recorder)")
+    ap.add_argument("--recorder", default=None, help="pendant_stack_recorder (--bus dds)")
     args = ap.parse_args()
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -66,11 +71,20 @@ def main():
     failures = check.failures
 
     dump_path = out / "candump.log"
-    dump = canlog.Capture(dump_path)
+    config = vehicle_config(out)
+    if args.bus == "can":
+        capture = canlog.Capture(dump_path)
+    else:
+        renv = dict(env, PENDANT_DDS="cyclonedds" if args.dds == "mixed" else args.dds)
+        capture = subprocess.Popen([args.recorder, "--out", str(out / "recorder"), "--config",
+                                    str(config), "--platform", "pt", "--topics", "thrusts"],
+                                   env=renv, stdout=open(out / "recorder.log", "wb"),
+                                   stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
     t0 = time.monotonic()
     up = subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds",
-                                 args.dds, "--plant-out", str(plant_out),
-                                 "--config", str(vehicle_config(out))], env=env, timeout=60)
+                                 args.dds, "--plant-out", str(plant_out), "--config", str(config),
+                                 "--can", "vcan0" if args.bus == "can" else "none"],
+                        env=env, timeout=60)
     kills = []
     armer = None
     try:
@@ -117,11 +131,20 @@ def main():
             armer.wait(timeout=10)
         subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=60)
         time.sleep(0.3)
-        dump.stop()
+        if args.bus == "can":
+            capture.stop()
+        else:
+            capture.send_signal(signal.SIGTERM)
+            capture.wait(30)
     wall = time.monotonic() - t0
 
-    transfers, errors = canlog.raw_commands(dump_path, node=10)
-    print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
+    if args.bus == "can":
+        transfers, errors = canlog.raw_commands(dump_path, node=10)
+        print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
+    else:  # the kill times are CLOCK_REALTIME (time.time_ns()), the recorder's CLOCK_MONOTONIC
+        offset = time.time_ns() - time.monotonic_ns()
+        transfers = thrust_reports(out / "recorder" / "thrusts.csv", offset)
+        print(f"{len(transfers)} MotorThrusts reports from esc_output received on DDS")
     results = []
     for i, rec in enumerate(kills):
         name, k = rec["name"], rec["kill_ns"]
@@ -159,7 +182,8 @@ def main():
     check(nf == 0, f"plant_sim applied nothing non-finite (non_finite_state = {nf}); "
           f"ESC watchdog trips {trips}")
     report = {"wall_s": wall, "kills": results, "esc_watchdog_trips": trips,
-              "can_mode": os.environ.get("PENDANT_CAN_MODE"), "failures": failures}
+              "can_mode": os.environ.get("PENDANT_CAN_MODE", "none (DDS only)"), "bus": args.bus,
+              "failures": failures}
     (out / "process_faults.json").write_text(json.dumps(report, indent=2))
     print(json.dumps(report, indent=2))
     return 1 if failures else 0
