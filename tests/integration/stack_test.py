@@ -283,7 +283,12 @@ def scenario_swap(args, out, c):
 
     rec = out / "recorder"
     commands = read_csv(rec / "commands.csv")
-    estimates = {(r["t_sample_ns"], r["source_seq"]): r for r in read_csv(rec / "estimates.csv")}
+    # Keyed by the sensor sample an estimate derives from. The key is not unique at the start: the
+    # first attitude and velocity samples share sample time and seq 0, so a key may hold two.
+    estimates_by_key = {}
+    for r in read_csv(rec / "estimates.csv"):
+        estimates_by_key.setdefault((r["t_sample_ns"], r["source_seq"]), []).append(r)
+    estimates = {k: v[-1] for k, v in estimates_by_key.items()}
     to_kind = {"lqr": CONTROLLER_LQR, "pdplus": CONTROLLER_PDPLUS}[args.swap_to]
     from_kind = {"lqr": CONTROLLER_LQR, "pdplus": CONTROLLER_PDPLUS}[args.controller]
     kinds = [int(r["controller"]) for r in commands]
@@ -303,13 +308,13 @@ def scenario_swap(args, out, c):
     axes = ACTUATED[args.platform]
     worst, matched = 0.0, 0
     for r in commands:
-        e = estimates.get((r["t_sample_ns"], r["source_seq"]))
-        if e is None:
+        candidates = estimates_by_key.get((r["t_sample_ns"], r["source_seq"]))
+        if not candidates:
             continue
         matched += 1
         law = law_of[int(r["controller"])]
-        for a in AXES:
-            worst = max(worst, abs(float(r[a]) - float(e[f"{law}_{a}"])))
+        worst = max(worst, min(max(abs(float(r[a]) - float(e[f"{law}_{a}"])) for a in AXES)
+                               for e in candidates))
     c.check("every command equals its law at its estimate", matched >= 0.9 * len(commands)
             and worst <= 1e-6, f"{matched} of {len(commands)} commands matched to an estimate, "
             f"max |u_published - u_law(x)| = {worst:.2e} (bound 1e-6 N, N m)")

@@ -26,7 +26,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS, vehicle_config  # noqa: E402
+from fault_common import Checklist, MS, SLACK_NS, vehicle_config  # noqa: E402
 
 WATCHDOG_NS = 20 * MS  # the issue: zero thrust within 20 ms
 # The pass/fail bound adds a scheduling allowance: the guest is one emulated CPU on a shared 2-core
