@@ -39,33 +39,26 @@ if(TEST reliability_controller_failover)
 endif()
 endif()
 
-# The same failover natively without a bus (every kernel; the closed loop keeps 500 Hz here, unlike
-# inside user-mode-linux): the command gap is timed from esc_output's MotorThrusts reports as a DDS
-# listener receives them. Not in sanitizer builds: the loop must keep real time.
-if(TARGET pendant_stack_recorder AND NOT PENDANT_SANITIZE)
-pendant_add_test(NAME reliability_controller_failover_dds
-  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/failover_test.py --bus dds
-          --recorder $<TARGET_FILE:pendant_stack_recorder>
-          --bin ${_bin} --out ${_out}/controller_failover_dds
-  LABELS reliability integration TIMEOUT 160)
-if(TEST reliability_controller_failover_dds)
-  set_tests_properties(reliability_controller_failover_dds PROPERTIES
-    ENVIRONMENT "PENDANT_DOMAIN=158" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
-endif()
-endif()
-
-# Process faults natively without a bus, as above (zero thrust and recovery from MotorThrusts).
-if(TARGET pendant_stack_recorder AND NOT PENDANT_SANITIZE)
-pendant_add_test(NAME reliability_process_faults_dds
-  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/process_faults_test.py --bus dds
-          --recorder $<TARGET_FILE:pendant_stack_recorder>
-          --bin ${_bin} --out ${_out}/process_faults_dds
-  LABELS reliability integration TIMEOUT 200)
-if(TEST reliability_process_faults_dds)
-  set_tests_properties(reliability_process_faults_dds PROPERTIES
-    ENVIRONMENT "PENDANT_DOMAIN=159" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
-endif()
-endif()
+# The same failover and process faults natively without a bus (every kernel; the closed loop keeps
+# 500 Hz here, unlike inside user-mode-linux): zero thrust, command gaps and recovery are timed from
+# esc_output's MotorThrusts reports as a DDS listener receives them. Not in sanitizer builds: the
+# loop must keep real time.
+# pendant_stack_fault_dds_test(<name> <script> <domain> <timeout s>)
+function(pendant_stack_fault_dds_test name script domain timeout)
+  if(NOT TARGET pendant_stack_recorder OR PENDANT_SANITIZE)
+    return()
+  endif()
+  pendant_add_test(NAME ${name}
+    COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} --bus dds
+            --recorder $<TARGET_FILE:pendant_stack_recorder> --bin ${_bin} --out ${_out}/${name}
+    LABELS reliability integration TIMEOUT ${timeout})
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES
+      ENVIRONMENT "PENDANT_DOMAIN=${domain}" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  endif()
+endfunction()
+pendant_stack_fault_dds_test(reliability_controller_failover_dds failover_test.py 158 160)
+pendant_stack_fault_dds_test(reliability_process_faults_dds process_faults_test.py 159 200)
 
 # Bad input at the process boundary, native (DDS on loopback, no CAN): bad YAML files make every
 # service exit 2 naming file, field and value before it is active; an unknown controller from

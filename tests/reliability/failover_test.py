@@ -22,7 +22,6 @@ back. candump -L records the bus. Asserted:
 import argparse
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -30,7 +29,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS, thrust_reports  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS, ThrustCapture  # noqa: E402
 
 GAP_NS = 10 * MS  # the aim: a few control periods
 
@@ -59,11 +58,7 @@ def main():
     if args.bus == "can":
         capture = canlog.Capture(dump_path)
     else:
-        renv = dict(env, PENDANT_DDS="cyclonedds" if args.dds == "mixed" else args.dds)
-        capture = subprocess.Popen([args.recorder, "--out", str(out / "recorder"), "--config",
-                                    str(config), "--platform", "pt", "--topics", "thrusts"],
-                                   env=renv, stdout=open(out / "recorder.log", "wb"),
-                                   stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        capture = ThrustCapture(args.recorder, out, env, args.dds, config)
     run_dir = out / "run"
     t_start = time.monotonic()
     run = subprocess.run([sys.executable, str(ROOT / "deploy" / "stack"), "run", "--standby",
@@ -75,11 +70,7 @@ def main():
                          env=env, timeout=150)
     wall = time.monotonic() - t_start
     time.sleep(0.2)
-    if args.bus == "can":
-        capture.stop()
-    else:
-        capture.send_signal(signal.SIGTERM)
-        capture.wait(30)
+    capture.stop()
 
     check = Checklist()
     failures = check.failures
@@ -102,7 +93,7 @@ def main():
         print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
     else:
         k = kill["monotonic_ns"]  # the recorder's receipt times are CLOCK_MONOTONIC
-        transfers = thrust_reports(out / "recorder" / "thrusts.csv")
+        transfers = capture.reports()
         print(f"{len(transfers)} MotorThrusts reports from esc_output received on DDS")
     figures = {"wall_s": wall, "bus": args.bus}
 

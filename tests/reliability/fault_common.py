@@ -2,6 +2,8 @@
 import csv
 import os
 import re
+import signal
+import subprocess
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
@@ -45,6 +47,26 @@ class ThrustReport:
 
     def __init__(self, t_ns, zero):
         self.t_ns, self.zero = t_ns, zero
+
+
+class ThrustCapture:
+    """The DDS-only stand-in for canlog.Capture: pendant_stack_recorder records esc_output's
+    MotorThrusts reports into OUT/recorder/thrusts.csv (log in OUT/recorder.log) until stop()."""
+
+    def __init__(self, recorder, out, env, dds, config, platform="pt"):
+        self.csv_path = Path(out) / "recorder" / "thrusts.csv"
+        renv = dict(env, PENDANT_DDS="cyclonedds" if dds == "mixed" else dds)
+        self.proc = subprocess.Popen([recorder, "--out", str(Path(out) / "recorder"), "--config",
+                                      str(config), "--platform", platform, "--topics", "thrusts"],
+                                     env=renv, stdout=open(Path(out) / "recorder.log", "wb"),
+                                     stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGTERM)
+        self.proc.wait(timeout=30)
+
+    def reports(self, offset_ns=0):
+        return thrust_reports(self.csv_path, offset_ns)
 
 
 def thrust_reports(path, offset_ns=0):

@@ -29,7 +29,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS, thrust_reports, vehicle_config  # noqa: E402
+from fault_common import Checklist, MS, ROOT, SLACK_NS, ThrustCapture, vehicle_config  # noqa: E402
 
 WATCHDOG_NS = 20 * MS
 ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
@@ -75,11 +75,7 @@ def main():
     if args.bus == "can":
         capture = canlog.Capture(dump_path)
     else:
-        renv = dict(env, PENDANT_DDS="cyclonedds" if args.dds == "mixed" else args.dds)
-        capture = subprocess.Popen([args.recorder, "--out", str(out / "recorder"), "--config",
-                                    str(config), "--platform", "pt", "--topics", "thrusts"],
-                                   env=renv, stdout=open(out / "recorder.log", "wb"),
-                                   stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        capture = ThrustCapture(args.recorder, out, env, args.dds, config)
     t0 = time.monotonic()
     up = subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds",
                                  args.dds, "--plant-out", str(plant_out), "--config", str(config),
@@ -131,11 +127,7 @@ def main():
             armer.wait(timeout=10)
         subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=60)
         time.sleep(0.3)
-        if args.bus == "can":
-            capture.stop()
-        else:
-            capture.send_signal(signal.SIGTERM)
-            capture.wait(30)
+        capture.stop()
     wall = time.monotonic() - t0
 
     if args.bus == "can":
@@ -143,7 +135,7 @@ def main():
         print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
     else:  # the kill times are CLOCK_REALTIME (time.time_ns()), the recorder's CLOCK_MONOTONIC
         offset = time.time_ns() - time.monotonic_ns()
-        transfers = thrust_reports(out / "recorder" / "thrusts.csv", offset)
+        transfers = capture.reports(offset)
         print(f"{len(transfers)} MotorThrusts reports from esc_output received on DDS")
     results = []
     for i, rec in enumerate(kills):
