@@ -36,7 +36,9 @@ control:                     # LQR weights and PD+ gains (core/control/include/p
     preset: paper_experiment
 
 esc_output:                  # watchdog: zero thrust when commands stop or their source is stale
-  command_timeout_ms: 20
+  # 18, not 20: the zero must be on the bus within 20 ms of the last command (issue 6); esc_output
+  # wakes at this deadline, and 2 ms is left for a late wake-up and the CAN send.
+  command_timeout_ms: 18
   max_source_age_ms: 20
   latch_faults: false
   # A timeout or stale fault lasting longer than this latches failsafe until an explicit arm

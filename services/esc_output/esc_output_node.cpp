@@ -1,5 +1,6 @@
 #include "esc_output_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -85,9 +86,13 @@ void EscOutputNode::on_deactivate() {
 }
 
 void EscOutputNode::spin_once(dds::WaitSet& waitset) {
-  // 2 ms: the watchdog acts within 2 ms of its deadline even when nothing arrives (and the loop
-  // costs little when idle).
-  waitset.wait(std::chrono::milliseconds(2));
+  // Wake at the watchdog's deadline when one is due before the 2 ms keepalive/CAN poll, so the
+  // zero goes out when the command expires, not up to a poll period later.
+  constexpr std::uint64_t kPollNs = 2'000'000;
+  const std::uint64_t before = rt::monotonic_ns();
+  const std::uint64_t deadline = logic_ ? logic_->next_deadline_ns() : before + kPollNs;
+  const std::uint64_t wait_ns = deadline <= before ? 0 : std::min(kPollNs, deadline - before);
+  waitset.wait(std::chrono::nanoseconds(wait_ns));
   msg::ArmCommand a;
   while (arm_.take(a)) on_arm(a, rt::monotonic_ns());
   msg::WrenchCommand w;

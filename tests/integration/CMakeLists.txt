@@ -74,18 +74,34 @@ pendant_stack_test(stack_damping_pt_lqr_mixed_start_order damping --platform pt 
 pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr --dds cyclonedds
   --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound 7.5)
 
-# Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L).
+# Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L). Where the
+# kernel has vcan, the whole stack on it; elsewhere esc_output and the bus in a user-mode-linux guest
+# linked to the rest over a TAP device (deploy/stack --esc-in-uml; needs root and /dev/net/tun,
+# skipped otherwise). -DPENDANT_UML_STACK_TESTS=ON tries the whole stack inside one guest instead.
+# In the guest the pass/fail bound adds the same scheduling allowance as tests/reliability (its one
+# CPU is at times not run for tens of ms on this 2-core VM); the figures are judged strictly too.
+set(PENDANT_UML_SLACK_MS 40 CACHE STRING "Scheduling allowance (ms) of CAN-timed bounds in user-mode-linux")
+set(_safety_args safety --root ${CMAKE_SOURCE_DIR} --bin ${_bin}
+    --recorder $<TARGET_FILE:pendant_stack_recorder> --out ${_out}/stack_watchdog_disarm_pt
+    --platform pt --controller lqr --dds cyclonedds --duration 5 --stop-at 1.5
+    --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20)
+math(EXPR _domain "${_domain} + 1")
 if(_can_mode STREQUAL "native-vcan" OR PENDANT_UML_STACK_TESTS)
   pendant_add_test(NAME stack_watchdog_disarm_pt
-    COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} safety --root ${CMAKE_SOURCE_DIR} --bin ${_bin}
-            --recorder $<TARGET_FILE:pendant_stack_recorder> --out ${_out}/stack_watchdog_disarm_pt
-            --platform pt --controller lqr --dds cyclonedds --duration 5 --stop-at 1.5
-            --cont-at 1.75 --disarm-at 3.5 --zero-bound-ms 20
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} ${_safety_args}
     LABELS integration TIMEOUT 180 VCAN)
-  if(TEST stack_watchdog_disarm_pt)
-    set_tests_properties(stack_watchdog_disarm_pt PROPERTIES
-      ENVIRONMENT "PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
-  endif()
+  set(_safety_env "PENDANT_DOMAIN=${_domain};PENDANT_VCAN_TIMEOUT=170;PENDANT_UML_MEM=1024M")
+else()
+  pendant_add_test(NAME stack_watchdog_disarm_pt
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} ${_safety_args} --can uml-esc
+            --slack-ms ${PENDANT_UML_SLACK_MS}
+    LABELS integration vcan TIMEOUT 180)
+  set(_safety_env "PENDANT_DOMAIN=${_domain}")
+endif()
+if(TEST stack_watchdog_disarm_pt)
+  set_tests_properties(stack_watchdog_disarm_pt PROPERTIES
+    ENVIRONMENT "${_safety_env}" SKIP_RETURN_CODE 77
+    RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
 endif()
 # The driver's CAN timing analysis on a synthetic capture with known answers (native, about 1 s):
 # a 17 ms watchdog and 9 ms disarm must be measured as such and pass, 23 ms must fail.

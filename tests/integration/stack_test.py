@@ -54,6 +54,9 @@ class Checks:
         return all(i["ok"] for i in self.items) and bool(self.items)
 
 
+SKIP = 77  # ctest SKIP_RETURN_CODE
+
+
 def log(msg):
     print(f"[stack_test] {msg}", flush=True)
 
@@ -111,19 +114,32 @@ def run_stack(args, out, extra, capture_can, record=()):
     env = dict(os.environ)
     env["PENDANT_CONFIG"] = str(config)
     aux = []
-    if capture_can:
+    can = args.can
+    link = None
+    if args.can == "uml-esc":
+        # esc_output and the bus in a user-mode-linux guest, the rest natively (deploy/stack
+        # --esc-in-uml); the TAP link comes up first so that the recorder can bind its address.
+        link = guest_link_index()
+        can = "vcan0"
+        extra = extra + ["--esc-in-uml", str(link), "--candump", str(out / "candump.log")]
+        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-up", str(link)], check=True)
+    elif capture_can:
         # -L: "(sec.usec) iface ID#DATA" with the kernel's receive timestamp (CLOCK_REALTIME).
         aux.append(Aux("candump", ["candump", "-L", args.can], out / "candump.log", spool=True))
     if record:
         renv = dict(env)
         renv["PENDANT_DDS"] = recorder_vendor(args.dds)
+        if link:
+            renv["CYCLONEDDS_URI"] = subprocess.run(
+                [sys.executable, str(root / "deploy" / "stack"), "link-uri", str(link), "host"],
+                capture_output=True, text=True, check=True).stdout.strip()
         aux.append(Aux("recorder", [args.recorder, "--out", str(out / "recorder"), "--config",
                                     str(config), "--platform", args.platform,
                                     "--topics", ",".join(record)],
                        out / "recorder.log", env=renv))
     argv = [sys.executable, str(root / "deploy" / "stack"), "run", "--bin", args.bin,
             "--platform", args.platform, "--controller", args.controller, "--dds", args.dds,
-            "--can", args.can, "--config", str(config), "--duration", str(args.duration),
+            "--can", can, "--config", str(config), "--duration", str(args.duration),
             "--out", str(out / "run")] + extra
     log("running: " + " ".join(argv))
     t0 = time.monotonic()
@@ -137,7 +153,14 @@ def run_stack(args, out, extra, capture_can, record=()):
         code = a.stop()
         if code not in (0, -signal.SIGTERM):
             log(f"{a.name} exited with {code} (see {a.file.name})")
+    if link:
+        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-down", str(link)])
     return rc, wall
+
+
+def guest_link_index():
+    """The TAP link of this test: one per DDS domain (each ctest test has its own)."""
+    return int(os.environ.get("PENDANT_DOMAIN", "0")) % 250 + 1
 
 
 def load_run(out):
@@ -239,6 +262,19 @@ def decode_can(args, out):
             cmds = [int(v) for v in m.group(3).split(",") if v != ""]
             pending.append((int(m.group(1)), cmds))
     return transfers, len(frames), res.stderr.strip()
+
+
+def guest_clock(out):
+    """(offset, uncertainty) ns of the guest's CLOCK_REALTIME minus the host's, the mean of the
+    probes before arming and after the run (deploy/uml/clock_probe.py), or None when the bus was
+    not in a guest of its own (--can uml-esc)."""
+    paths = [out / "run" / f"guest_clock_{w}.json" for w in ("start", "end")]
+    if not all(p.exists() for p in paths):
+        return None
+    js = [json.loads(p.read_text()) for p in paths]
+    offset = sum(j["guest_minus_host_ns"] for j in js) // 2
+    spread = abs(js[0]["guest_minus_host_ns"] - js[1]["guest_minus_host_ns"])
+    return offset, max(j["uncertainty_ns"] for j in js) + spread // 2
 
 
 def clock_offset(out):
@@ -351,7 +387,7 @@ def scenario_swap(args, out, c):
             "; ".join(f"{r['axis']}: jump {r['jump']:.4f} <= {r['bound']:.4f} "
                       f"(law gap {r['new_minus_old_at_x_k']:.4f} + old-law step "
                       f"{r['old_law_step']:.4f})" for r in rows)
-            + f"; largest step of the old law over the 0.5 s before: "
+            + "; largest step of the old law over the 0.5 s before: "
             + ", ".join(f"{a} {v:.4f}" for a, v in typical.items()))
     result.update({"swap_command_index": k, "swap_t_from_first_command_s": t_swap,
                    "swap_state_q": [float(e_k[f"q{i}"]) for i in range(1, 6)],
@@ -376,16 +412,32 @@ def analyze_safety(args, out, c, wall):
     transfers, nframes, decoder_summary = decode_can(args, out)
     log(f"CAN capture: {nframes} frames, {len(transfers)} RawCommand transfers from node "
         f"{ESC_OUTPUT_NODE}; decoder: {decoder_summary}")
+    guest = guest_clock(out)
+    if guest is not None:
+        # The frames carry the guest kernel's CLOCK_REALTIME; the events and the recorder, the host's.
+        offset, uncertainty = guest
+        c.check("guest clock measured against the host's", uncertainty < 1_000_000,
+                f"guest realtime {offset / 1e3:+.0f} us from the host's, +-{uncertainty / 1e3:.0f} us "
+                "(frame times moved by it)")
+        transfers = [(t - offset, cmds, line) for t, cmds, line in transfers]
     c.check("RawCommands captured", len(transfers) > 500, f"{len(transfers)} transfers")
     off_start, off_end = clock_offset(out)
     c.check("guest clocks steady", abs(off_end - off_start) < 1_000_000,
             f"realtime - monotonic drifted {(off_end - off_start) / 1e3:.1f} us over the run")
     events = {e["action"]: e for e in stack.get("events", [])}
     bound_ns = args.zero_bound_ms * 1e6
+    # The pass/fail bound may add a scheduling allowance (--slack-ms; user-mode-linux, where the
+    # guest's one CPU is sometimes not run for tens of ms); each figure is also judged strictly.
+    pass_ns = bound_ns + args.slack_ms * 1e6
+    bound_text = f"{args.zero_bound_ms:g} ms" + (f" (+{args.slack_ms:g} ms allowance)"
+                                                 if args.slack_ms else "")
+
+    def strict(delay):
+        return f"strictly within {args.zero_bound_ms:g} ms: {'yes' if delay <= bound_ns else 'NO'}"
     zero = [all(v == 0 for v in cmds) for _, cmds, _ in transfers]
     times = [t for t, _, _ in transfers]
     result = {"wall_s": wall, "frames": nframes, "raw_commands": len(transfers),
-              "zero_bound_ms": args.zero_bound_ms}
+              "zero_bound_ms": args.zero_bound_ms, "slack_ms": args.slack_ms}
 
     # Live commands: the gaps between consecutive non-zero RawCommands before the stop tell how
     # regular the command stream is on this machine (what a watchdog timeout must tolerate).
@@ -413,8 +465,9 @@ def analyze_safety(args, out, c, wall):
         delay = times[iz] - times[iz - 1]
         result["watchdog_ms"] = delay / 1e6
         result["watchdog_from_sigstop_ms"] = (times[iz] - t_stop) / 1e6
-        c.check(f"watchdog zero within {args.zero_bound_ms} ms of the last live command",
-                delay <= bound_ns, f"{delay / 1e6:.2f} ms from the last live RawCommand to the first "
+        c.check(f"watchdog zero within {bound_text} of the last live command",
+                delay <= pass_ns, f"{delay / 1e6:.2f} ms ({strict(delay)}) from the last live "
+                f"RawCommand to the first "
                 f"all-zero one (frame lines {transfers[iz - 1][2]} -> {transfers[iz][2]}); "
                 f"{(times[iz] - t_stop) / 1e6:.2f} ms after SIGSTOP was sent")
         held = [i for i in range(iz, len(times)) if times[i] < t_cont]
@@ -452,10 +505,10 @@ def analyze_safety(args, out, c, wall):
         delay = times[idis] - t_disarm
         result["disarm_ms"] = delay / 1e6
         result["disarm_from_pendantctl_start_ms"] = (times[idis] - disarm["realtime_ns"]) / 1e6
-        c.check(f"disarm zero within {args.zero_bound_ms} ms", 0 <= delay <= bound_ns,
-                f"{delay / 1e6:.2f} ms from pendantctl writing the disarm to the first all-zero "
-                f"RawCommand (pendantctl itself started {result['disarm_from_pendantctl_start_ms']:.0f}"
-                f" ms before that frame, DDS discovery included)")
+        c.check(f"disarm zero within {bound_text}", 0 <= delay <= pass_ns,
+                f"{delay / 1e6:.2f} ms ({strict(delay)}) from the operator session writing the disarm to the first "
+                f"all-zero RawCommand (the event began {result['disarm_from_pendantctl_start_ms']:.1f}"
+                f" ms before that frame)")
         after = [i for i in range(idis, len(times))]
         c.check("thrust stays zero after the disarm", all(zero[i] for i in after),
                 f"{len(after)} RawCommands after, {sum(1 for i in after if not zero[i])} non-zero")
@@ -485,11 +538,9 @@ def scenario_selfcheck(args, out, c):
         t_stop, t_cont, t_disarm = mono0 + 1500 * ms, mono0 + 1750 * ms, mono0 + 3500 * ms
         sched = []  # (monotonic ns, live?)
         t = mono0
-        last_live = None
         while t < mono0 + 5000 * ms:
             if t < t_stop or (t_cont < t < t_disarm):
                 sched.append((t, True))
-                last_live = t
             t += 2 * ms
         # watchdog: zeros from last live before t_stop + watchdog_ms, every 10 ms until SIGCONT
         last_before_stop = max(x for x, live in sched if live and x < t_stop)
@@ -537,7 +588,7 @@ def scenario_selfcheck(args, out, c):
             s: {"state": "active", "counters": counters}
             for s in ("imu_ingest", "estimator", "controller", "esc_output")}}))
 
-    args.duration, args.zero_bound_ms = 5.0, 20.0
+    args.duration, args.zero_bound_ms, args.slack_ms = 5.0, 20.0, 0.0
     encoded = {}
     results = {}
     for name, wd_ms, expect_pass in (("pass", 17, True), ("late", 23, False)):
@@ -570,7 +621,8 @@ def main():
     ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
     ap.add_argument("--can", default="vcan0",
                     help="vcan0 | none (DDS only: plant_sim takes esc_output's thrust reports) | "
-                         "auto: vcan0 where the kernel has CAN, none otherwise")
+                         "auto: vcan0 where the kernel has CAN, none otherwise | uml-esc: esc_output "
+                         "and vcan0 in user-mode-linux, the rest natively (deploy/stack --esc-in-uml)")
     ap.add_argument("--duration", type=float, default=12.0)
     ap.add_argument("--settle-bound", type=float, default=None)
     ap.add_argument("--start-order", default=None)
@@ -582,6 +634,9 @@ def main():
     ap.add_argument("--cont-at", type=float, default=1.75)
     ap.add_argument("--disarm-at", type=float, default=3.5)
     ap.add_argument("--zero-bound-ms", type=float, default=20.0)
+    ap.add_argument("--slack-ms", type=float, default=0.0,
+                    help="scheduling allowance added to the pass/fail bound (figures are also "
+                    "judged strictly); for user-mode-linux")
     args = ap.parse_args()
     if args.can == "auto":
         # The whole stack needs about two CPUs' worth of user-mode-linux (every syscall traps), so on
@@ -595,6 +650,11 @@ def main():
             os.execv(str(with_vcan), [str(with_vcan), "--", sys.executable] + argv)
         args.can = "none"
         os.environ["PENDANT_CAN_MODE"] = "none (DDS only: this kernel has no CAN)"
+    if args.can == "uml-esc":
+        if os.geteuid() != 0 or not Path("/dev/net/tun").exists():
+            log("SKIP: --can uml-esc needs root and /dev/net/tun for the guest's TAP link")
+            return SKIP
+        os.environ["PENDANT_CAN_MODE"] = "uml-vcan (esc_output and the bus in user-mode-linux)"
     if args.scenario in ("damping", "swap") and args.settle_bound is None:
         ap.error("--settle-bound is required for " + args.scenario)
     out = Path(args.out).resolve()

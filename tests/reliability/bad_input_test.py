@@ -65,7 +65,7 @@ def cmd_config(args, binp, out, env):
          ["estimator.velocity_noise_mps", ".nan"]),
         ("controller", "control_bad_preset", (r"^    preset: default .*$", "    preset: fastest"),
          ["control.lqr.preset", "fastest"]),
-        ("esc_output", "esc_zero_timeout", (r"^  command_timeout_ms: 20$", "  command_timeout_ms: 0"),
+        ("esc_output", "esc_zero_timeout", (r"^  command_timeout_ms: 18$", "  command_timeout_ms: 0"),
          ["esc_output.command_timeout_ms", "0"]),
         ("esc_output", "esc_window_above_timeout", (r"^  latch_faults: false$",
                                                     "  latch_faults: false\n  failover_window_ms: 30"),

@@ -7,6 +7,8 @@
 //   pendantctl disturb --wrench Fx,Fy,Fz,Mx,My,Mz [--duration S] [--step]
 //   pendantctl wait --ready svc,svc,... [--timeout S]   exit 0 once each reports active
 //   pendantctl snapshot --out FILE [--listen S] newest health of every service as JSON
+//   pendantctl session                          commands from stdin (arm, disarm, controller NAME)
+//                                               through one participant that stays discovered
 //
 // Exit status: 0 ok, 2 usage or DDS setup error, 3 refused by the stack, 4 no answer in time.
 #include <CLI/CLI.hpp>
@@ -91,75 +93,164 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
-int cmd_controller(dds::Participant& p, const std::string& name, double timeout_s) {
-  auto writer = p.create_writer<msg::ControllerSwitchRequest>("event");
-  auto reader = p.create_reader<msg::ActiveController>("state");
-  const auto timeout = std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
-  if (!wait_matched(writer, timeout)) {
-    std::fprintf(stderr, "pendantctl: no controller is listening for switch requests\n");
+/// The operator's side of arming and controller switching: its writers and the readers that carry
+/// the stack's answers. A one-shot command creates one and discovers the stack first; `session`
+/// keeps one alive, so a command later written from it reaches the stack without a fresh
+/// participant's discovery (hundreds of ms to a user-mode-linux guest).
+class Operator {
+ public:
+  explicit Operator(dds::Participant& p)
+      : arm_writer_(p.create_writer<msg::ArmCommand>("state")),
+        // esc_output answers on MotorThrusts.arm_state (at least at its keepalive rate).
+        thrusts_(p.create_reader<msg::MotorThrusts>("stream")),
+        switch_writer_(p.create_writer<msg::ControllerSwitchRequest>("event")),
+        active_(p.create_reader<msg::ActiveController>("state")) {}
+
+  /// Arms or disarms; returns once esc_output reports the new state. Waiting for that answer, not
+  /// for a matched reader, matters: plant_sim reads the arm topic too, and a slower-discovering
+  /// esc_output (Fast DDS) would miss a command written as soon as the first reader matched.
+  /// `written_ns` gets the command's header.timestamp (CLOCK_MONOTONIC of its first write).
+  int arm(bool arm, double timeout_s, std::uint64_t* written_ns = nullptr) {
+    const auto timeout = std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+    if (!wait_matched(arm_writer_, timeout)) {
+      std::fprintf(stderr, "pendantctl: nobody (esc_output) is listening for arm commands\n");
+      return kExitNoAnswer;
+    }
+    msg::MotorThrusts t;
+    while (thrusts_.take(t)) {  // answers from before this command do not count
+    }
+    msg::ArmCommand cmd{};
+    cmd.header = header_now(0);
+    cmd.request_id = new_request_id();
+    cmd.arm = arm;
+    if (written_ns != nullptr) *written_ns = cmd.header.timestamp;
+    const std::uint32_t wanted = arm ? 1u : 0u;  // MotorThrusts.arm_state: 0 disarmed, 1 armed
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    auto next_write = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < end) {
+      if (std::chrono::steady_clock::now() >= next_write) {
+        arm_writer_.write(
+            cmd);  // repeated until answered: a reader that matched late still gets it
+        next_write += 200ms;
+      }
+      while (thrusts_.take(t)) {
+        if (t.arm_state == wanted) {
+          std::printf("%s\n", arm ? "armed" : "disarmed");
+          return 0;
+        }
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+    std::fprintf(stderr, "pendantctl: esc_output did not report %s within %.1f s\n",
+                 arm ? "armed" : "disarmed", timeout_s);
     return kExitNoAnswer;
   }
-  msg::ControllerSwitchRequest req{};
-  req.header = header_now(0);
-  req.request_id = new_request_id();
-  copy_text(req.controller_name, name);
-  writer.write(req);
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  msg::ActiveController state;
-  while (std::chrono::steady_clock::now() < end) {
-    while (reader.take(state)) {
-      if (state.last_request_id != req.request_id) continue;
-      if (state.last_request_accepted) {
-        std::printf("controller: %s\n", std::string(text_of(state.controller_name)).c_str());
-        return 0;
-      }
-      std::fprintf(stderr, "pendantctl: controller '%s' refused: %s (still running: %s)\n",
-                   name.c_str(), std::string(text_of(state.last_request_reason)).c_str(),
-                   std::string(text_of(state.controller_name)).c_str());
-      return kExitRefused;
+
+  /// Asks the controller(s) to switch to `name`; 0 when accepted, kExitRefused with the reason.
+  int controller(const std::string& name, double timeout_s, std::uint64_t* written_ns = nullptr) {
+    const auto timeout = std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+    if (!wait_matched(switch_writer_, timeout)) {
+      std::fprintf(stderr, "pendantctl: no controller is listening for switch requests\n");
+      return kExitNoAnswer;
     }
-    std::this_thread::sleep_for(5ms);
+    msg::ControllerSwitchRequest req{};
+    req.header = header_now(0);
+    req.request_id = new_request_id();
+    copy_text(req.controller_name, name);
+    if (written_ns != nullptr) *written_ns = req.header.timestamp;
+    switch_writer_.write(req);
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    msg::ActiveController state;
+    while (std::chrono::steady_clock::now() < end) {
+      while (active_.take(state)) {
+        if (state.last_request_id != req.request_id) continue;
+        if (state.last_request_accepted) {
+          std::printf("controller: %s\n", std::string(text_of(state.controller_name)).c_str());
+          return 0;
+        }
+        std::fprintf(stderr, "pendantctl: controller '%s' refused: %s (still running: %s)\n",
+                     name.c_str(), std::string(text_of(state.last_request_reason)).c_str(),
+                     std::string(text_of(state.controller_name)).c_str());
+        return kExitRefused;
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+    std::fprintf(stderr, "pendantctl: no answer to the switch request within %.1f s\n", timeout_s);
+    return kExitNoAnswer;
   }
-  std::fprintf(stderr, "pendantctl: no answer to the switch request within %.1f s\n", timeout_s);
-  return kExitNoAnswer;
+
+  /// True once esc_output's reports arrive and both writers have a matched reader.
+  bool connected(double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() +
+                     std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+    msg::MotorThrusts t;
+    bool heard = false;
+    while (std::chrono::steady_clock::now() < end) {
+      while (thrusts_.take(t)) heard = true;
+      if (heard && arm_writer_.status().matched_readers > 0 &&
+          switch_writer_.status().matched_readers > 0) {
+        return true;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  }
+
+ private:
+  dds::Writer<msg::ArmCommand> arm_writer_;
+  dds::Reader<msg::MotorThrusts> thrusts_;
+  dds::Writer<msg::ControllerSwitchRequest> switch_writer_;
+  dds::Reader<msg::ActiveController> active_;
+};
+
+int cmd_controller(dds::Participant& p, const std::string& name, double timeout_s) {
+  Operator op(p);
+  return op.controller(name, timeout_s);
 }
 
 int cmd_arm(dds::Participant& p, bool arm, double timeout_s) {
-  auto writer = p.create_writer<msg::ArmCommand>("state");
-  // esc_output answers on MotorThrusts.arm_state (it publishes at least at its keepalive rate).
-  // Waiting for that answer, not for a matched reader, matters: plant_sim reads the arm topic too,
-  // and a slower-discovering esc_output (Fast DDS) would miss a command written as soon as the
-  // first reader matched.
-  auto thrusts = p.create_reader<msg::MotorThrusts>("stream");
-  const auto timeout = std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
-  if (!wait_matched(writer, timeout)) {
-    std::fprintf(stderr, "pendantctl: nobody (esc_output) is listening for arm commands\n");
+  Operator op(p);
+  return op.arm(arm, timeout_s);
+}
+
+/// `pendantctl session`: one operator participant kept alive, commands from stdin, one per line:
+/// `arm`, `disarm`, `controller NAME`. Prints `ready` once connected to the stack, then for each
+/// command its usual answer followed by `done <verb> <status> <write CLOCK_MONOTONIC ns>`, and ends
+/// at end of input (or `quit`). For scripts that time commands (deploy/stack's --event) and for an
+/// operator who wants a disarm that does not wait for DDS discovery.
+int cmd_session(dds::Participant& p, double timeout_s) {
+  Operator op(p);
+  if (!op.connected(timeout_s)) {
+    std::fprintf(stderr,
+                 "pendantctl: session: esc_output and the controller not found within %.1f s\n",
+                 timeout_s);
     return kExitNoAnswer;
   }
-  msg::ArmCommand cmd{};
-  cmd.header = header_now(0);
-  cmd.request_id = new_request_id();
-  cmd.arm = arm;
-  const std::uint32_t wanted = arm ? 1u : 0u;  // MotorThrusts.arm_state: 0 disarmed, 1 armed
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  auto next_write = std::chrono::steady_clock::now();
-  msg::MotorThrusts t;
-  while (std::chrono::steady_clock::now() < end) {
-    if (std::chrono::steady_clock::now() >= next_write) {
-      writer.write(cmd);  // repeated until answered: a reader that matched late still gets it
-      next_write += 200ms;
+  std::printf("ready\n");
+  std::fflush(stdout);
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    std::istringstream words(line);
+    std::string verb;
+    std::string arg;
+    words >> verb >> arg;
+    if (verb.empty()) continue;
+    if (verb == "quit") break;
+    std::uint64_t written_ns = 0;
+    int rc = 2;
+    if (verb == "arm" || verb == "disarm") {
+      rc = op.arm(verb == "arm", timeout_s, &written_ns);
+    } else if (verb == "controller" && !arg.empty()) {
+      rc = op.controller(arg, timeout_s, &written_ns);
+    } else {
+      std::fprintf(stderr,
+                   "pendantctl: session: '%s': expected arm, disarm, controller NAME or quit\n",
+                   line.c_str());
     }
-    while (thrusts.take(t)) {
-      if (t.arm_state == wanted) {
-        std::printf("%s\n", arm ? "armed" : "disarmed");
-        return 0;
-      }
-    }
-    std::this_thread::sleep_for(5ms);
+    std::printf("done %s %d %llu\n", verb.c_str(), rc, static_cast<unsigned long long>(written_ns));
+    std::fflush(stdout);
   }
-  std::fprintf(stderr, "pendantctl: esc_output did not report %s within %.1f s\n",
-               arm ? "armed" : "disarmed", timeout_s);
-  return kExitNoAnswer;
+  return 0;
 }
 
 int cmd_disturb(dds::Participant& p, const std::string& wrench_text, double duration_s, bool step,
@@ -360,6 +451,10 @@ int main(int argc, char** argv) {
   snapshot->add_option("--out", out, "JSON file")->required();
   snapshot->add_option("--listen", listen_s, "seconds to listen")->capture_default_str();
 
+  auto* session = app.add_subcommand(
+      "session",
+      "read arm / disarm / controller NAME lines from stdin (one discovered participant)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     dds::Participant participant(dds_options);
@@ -370,6 +465,7 @@ int main(int argc, char** argv) {
     if (*disturb) return ctl::cmd_disturb(participant, wrench, duration_s, step, timeout_s);
     if (*wait) return ctl::cmd_wait(participant, ready, timeout_s);
     if (*snapshot) return ctl::cmd_snapshot(participant, out, listen_s);
+    if (*session) return ctl::cmd_session(participant, timeout_s);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pendantctl: error: %s\n", e.what());
     return 2;

@@ -1,5 +1,7 @@
 #include "pendant/actuation/esc_output_logic.hpp"
 
+#include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -192,6 +194,16 @@ EscOutput EscOutputLogic::on_command(const WrenchCommand& cmd, std::uint64_t now
 
 EscOutput EscOutputLogic::on_tick(std::uint64_t now_ns) noexcept {
   return evaluate(now_ns);
+}
+
+std::uint64_t EscOutputLogic::next_deadline_ns() const noexcept {
+  if (state_ != ArmState::kArmed || !have_command_ || timed_out_) {
+    return std::numeric_limits<std::uint64_t>::max();
+  }
+  // evaluate() zeroes when the age is strictly greater than the limit: one ns past it.
+  return std::min(last_.received_ns + params_.command_timeout_ns,
+                  last_.source_sample_ns + params_.max_source_age_ns) +
+         1;
 }
 
 EscOutput EscOutputLogic::evaluate(std::uint64_t now_ns) noexcept {

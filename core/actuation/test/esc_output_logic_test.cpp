@@ -76,6 +76,27 @@ TEST_F(EscOutputLogicTest, WatchdogZeroesAfterTimeoutAndRecoversOnFreshCommand) 
   EXPECT_EQ(logic.arm_state(), ArmState::kArmed);
 }
 
+TEST_F(EscOutputLogicTest, NextDeadlineIsTheFirstInstantTheWatchdogZeroes) {
+  constexpr auto kNone = std::numeric_limits<std::uint64_t>::max();
+  EXPECT_EQ(logic.next_deadline_ns(), kNone);  // disarmed: nothing to time
+  logic.arm();
+  EXPECT_EQ(logic.next_deadline_ns(), kNone);  // no command yet: already zero
+  // Received at 100 ms, its sample taken at 98 ms: the 20 ms source-age limit comes first.
+  logic.on_command(command(3.0, 0.0, 0.0, 100 * kMs), 100 * kMs);
+  const std::uint64_t deadline = logic.next_deadline_ns();
+  EXPECT_EQ(deadline, 118 * kMs + 1);
+  EXPECT_EQ(logic.on_tick(deadline - 1).zero_reason, ZeroReason::kNone);
+  EXPECT_EQ(logic.on_tick(deadline).zero_reason, ZeroReason::kStaleSource);
+  EXPECT_EQ(logic.next_deadline_ns(), kNone);  // zero already
+  // A command whose sample is fresh: now the receipt timeout is the earlier limit.
+  WrenchCommand fresh = command(3.0, 0.0, 0.0, 200 * kMs);
+  fresh.source_sample_ns = 200 * kMs;
+  logic.on_command(fresh, 200 * kMs);
+  EXPECT_EQ(logic.next_deadline_ns(), 220 * kMs + 1);
+  logic.disarm();
+  EXPECT_EQ(logic.next_deadline_ns(), kNone);
+}
+
 TEST_F(EscOutputLogicTest, StaleSourceSampleZeroes) {
   logic.arm();
   auto c = command(3.0, 0.0, 0.0, 100 * kMs);

@@ -124,6 +124,12 @@ class EscOutputLogic {
   /// Periodic check (call at least every few ms): what to send now (the watchdog may zero it).
   EscOutput on_tick(std::uint64_t now_ns) noexcept;
 
+  /// When on_tick() must next run to zero the output on time if nothing arrives: the instant the
+  /// newest command passes command_timeout or its source sample passes max_source_age (CLOCK_
+  /// MONOTONIC ns, the first ns past the limit). UINT64_MAX when no such deadline is pending
+  /// (disarmed, failsafe, no command yet, or already zero).
+  std::uint64_t next_deadline_ns() const noexcept;
+
   const EscOutputCounters& counters() const noexcept { return counters_; }
   const allocation::PlatformGeometry& geometry() const noexcept { return geometry_; }
   /// The channel whose commands are sent (-1: none yet since arming).

@@ -1,0 +1,88 @@
+#!/usr/bin/python3
+"""Measures a user-mode-linux guest's CLOCK_REALTIME against the host's over the TAP link.
+
+  clock_probe.py serve [--port P]                      in the guest: answer each datagram with
+                                                       the guest's CLOCK_REALTIME (ns, decimal)
+  clock_probe.py query --host IP [--port P] [--count N] [--out FILE]
+                                                       on the host: N probes 5 ms apart; prints
+                                                       and writes the estimate as JSON
+
+Why: with `deploy/stack run --esc-in-uml` the CAN frames are stamped by the guest's kernel while the
+events (SIGSTOP, the operator's disarm) are stamped on the host. UML starts its realtime clock from
+the host's and advances it with the host's monotonic clock, so the two should agree to within
+microseconds; this measures it instead of assuming it. NTP-style: offset = guest time - midpoint of
+the host's send and receive times, from the probe with the shortest round trip; the uncertainty is
+half that round trip.
+"""
+import argparse
+import json
+import socket
+import sys
+import time
+
+DEFAULT_PORT = 7399
+
+
+def serve(port):
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("0.0.0.0", port))
+    while True:
+        data, peer = s.recvfrom(64)
+        s.sendto(str(time.time_ns()).encode() + b" " + data[:32], peer)
+
+
+def query(host, port, count, out):
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.settimeout(0.5)
+    best = None
+    answered = 0
+    for i in range(count):
+        tag = str(i).encode()
+        t1 = time.time_ns()
+        s.sendto(tag, (host, port))
+        try:
+            while True:
+                data, _ = s.recvfrom(64)
+                t2 = time.time_ns()
+                guest_text, _, echoed = data.partition(b" ")
+                if echoed == tag:  # not a late answer to an earlier probe
+                    break
+        except socket.timeout:
+            continue
+        answered += 1
+        rtt = t2 - t1
+        if best is None or rtt < best["rtt_ns"]:
+            best = {"guest_minus_host_ns": int(guest_text) - (t1 + t2) // 2, "rtt_ns": rtt}
+        time.sleep(0.005)
+    if best is None:
+        print(f"clock_probe: no answer from {host}:{port} to {count} probes", file=sys.stderr)
+        return 1
+    best.update({"uncertainty_ns": best["rtt_ns"] // 2, "probes": count, "answered": answered,
+                 "host": host, "measured_at_host_realtime_ns": time.time_ns()})
+    text = json.dumps(best)
+    print(text)
+    if out:
+        with open(out, "w") as f:
+            f.write(text + "\n")
+    return 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("serve")
+    p.add_argument("--port", type=int, default=DEFAULT_PORT)
+    p = sub.add_parser("query")
+    p.add_argument("--host", required=True)
+    p.add_argument("--port", type=int, default=DEFAULT_PORT)
+    p.add_argument("--count", type=int, default=50)
+    p.add_argument("--out", default=None)
+    args = ap.parse_args()
+    if args.command == "serve":
+        serve(args.port)
+        return 0
+    return query(args.host, args.port, args.count, args.out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
