@@ -2,7 +2,8 @@
 """Measures a user-mode-linux guest's CLOCK_REALTIME against the host's over the TAP link.
 
   clock_probe.py serve [--port P]                      in the guest: answer each datagram with
-                                                       the guest's CLOCK_REALTIME (ns, decimal)
+                                                       the guest's CLOCK_REALTIME and
+                                                       CLOCK_MONOTONIC (ns, decimal)
   clock_probe.py query --host IP [--port P] [--count N] [--out FILE]
                                                        on the host: N probes 5 ms apart; prints
                                                        and writes the estimate as JSON
@@ -10,9 +11,11 @@
 Why: with `deploy/stack run --esc-in-uml` the CAN frames are stamped by the guest's kernel while the
 events (SIGSTOP, the operator's disarm) are stamped on the host. UML starts its realtime clock from
 the host's and advances it with the host's monotonic clock, so the two should agree to within
-microseconds; this measures it instead of assuming it. NTP-style: offset = guest time - midpoint of
-the host's send and receive times, from the probe with the shortest round trip; the uncertainty is
-half that round trip.
+microseconds; this measures it instead of assuming it (it was -1.2 to -1.7 ms here). The guest's
+CLOCK_MONOTONIC starts at its boot; its offset to the host's is measured the same way (esc_output's
+reports are stamped with it). NTP-style: offset = guest time - midpoint of the host's send and
+receive times, from the probe with the shortest round trip; the uncertainty is half that round
+trip. Both guest clocks are read at one instant, so guest realtime - guest monotonic is exact.
 """
 import argparse
 import json
@@ -28,7 +31,8 @@ def serve(port):
     s.bind(("0.0.0.0", port))
     while True:
         data, peer = s.recvfrom(64)
-        s.sendto(str(time.time_ns()).encode() + b" " + data[:32], peer)
+        rt, mono = time.time_ns(), time.monotonic_ns()
+        s.sendto(f"{rt} {mono} ".encode() + data[:32], peer)
 
 
 def query(host, port, count, out):
@@ -38,21 +42,24 @@ def query(host, port, count, out):
     answered = 0
     for i in range(count):
         tag = str(i).encode()
-        t1 = time.time_ns()
+        t1, m1 = time.time_ns(), time.monotonic_ns()
         s.sendto(tag, (host, port))
         try:
             while True:
-                data, _ = s.recvfrom(64)
-                t2 = time.time_ns()
-                guest_text, _, echoed = data.partition(b" ")
+                data, _ = s.recvfrom(96)
+                t2, m2 = time.time_ns(), time.monotonic_ns()
+                guest_rt, guest_mono, echoed = data.split(b" ", 2)
                 if echoed == tag:  # not a late answer to an earlier probe
                     break
-        except socket.timeout:
+        except (socket.timeout, ValueError):
             continue
         answered += 1
         rtt = t2 - t1
         if best is None or rtt < best["rtt_ns"]:
-            best = {"guest_minus_host_ns": int(guest_text) - (t1 + t2) // 2, "rtt_ns": rtt}
+            best = {"guest_minus_host_ns": int(guest_rt) - (t1 + t2) // 2,
+                    "guest_mono_minus_host_mono_ns": int(guest_mono) - (m1 + m2) // 2,
+                    "guest_realtime_minus_monotonic_ns": int(guest_rt) - int(guest_mono),
+                    "rtt_ns": rtt}
         time.sleep(0.005)
     if best is None:
         print(f"clock_probe: no answer from {host}:{port} to {count} probes", file=sys.stderr)

@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
 from fault_common import Checklist, MS, SLACK_NS, vehicle_config  # noqa: E402
 

@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
 from fault_common import Checklist, MS, ROOT, SLACK_NS, ThrustCapture  # noqa: E402
 
@@ -42,9 +43,11 @@ def main():
     ap.add_argument("--kill-at", type=float, default=2.0)
     ap.add_argument("--settle-bound", type=float, default=6.0)
     ap.add_argument("--dds", default="cyclonedds")
-    ap.add_argument("--bus", default="can", choices=["can", "dds"],
-                    help="can: candump of vcan0 (inside deploy/with-vcan); dds: natively, no bus, "
-                         "esc_output's MotorThrusts reports (needs --recorder)")
+    ap.add_argument("--bus", default="can", choices=["can", "uml-esc", "dds"],
+                    help="can: candump of vcan0 (inside deploy/with-vcan); uml-esc: esc_output and "
+                         "vcan0 in a user-mode-linux guest, the rest natively (deploy/stack "
+                         "--esc-in-uml, root); dds: natively, no bus, esc_output's MotorThrusts "
+                         "reports (needs --recorder)")
     ap.add_argument("--recorder", default=None, help="pendant_stack_recorder (--bus dds)")
     args = ap.parse_args()
     out = Path(args.out)
@@ -55,8 +58,13 @@ def main():
 
     dump_path = out / "candump.log"
     config = ROOT / "deploy" / "config" / "pendant.yaml"
+    extra = []
+    capture = None
     if args.bus == "can":
         capture = canlog.Capture(dump_path)
+    elif args.bus == "uml-esc":  # deploy/stack runs candump in the guest
+        extra = ["--esc-in-uml", str(int(env["PENDANT_DOMAIN"]) % 250 + 1), "--candump",
+                 str(dump_path)]
     else:
         capture = ThrustCapture(args.recorder, out, env, args.dds, config)
     run_dir = out / "run"
@@ -64,13 +72,14 @@ def main():
     run = subprocess.run([sys.executable, str(ROOT / "deploy" / "stack"), "run", "--standby",
                           "--platform", "pt", "--controller", "lqr", "--dds", args.dds,
                           "--bin", args.bin, "--duration", str(args.duration),
-                          "--can", "vcan0" if args.bus == "can" else "none",
+                          "--can", "none" if args.bus == "dds" else "vcan0",
                           "--event", f"{args.kill_at}:kill=controller", "--out", str(run_dir),
-                          "--run-dir", str(out / "rundir")],
+                          "--run-dir", str(out / "rundir")] + extra,
                          env=env, timeout=150)
     wall = time.monotonic() - t_start
     time.sleep(0.2)
-    capture.stop()
+    if capture is not None:
+        capture.stop()
 
     check = Checklist()
     failures = check.failures
@@ -87,9 +96,11 @@ def main():
     check(kill is not None, "the active controller was killed")
     if kill is None:
         return 1
-    if args.bus == "can":
+    if args.bus != "dds":
         k = kill["realtime_ns"]  # candump's kernel timestamps are CLOCK_REALTIME
         transfers, errors = canlog.raw_commands(dump_path, node=10)
+        # In a guest of its own the frames carry the guest's clock: moved onto the host's.
+        transfers = canlog.shifted(transfers, -canlog.guest_clock_offset_ns(run_dir))
         print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
     else:
         k = kill["monotonic_ns"]  # the recorder's receipt times are CLOCK_MONOTONIC

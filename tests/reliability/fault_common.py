@@ -1,4 +1,4 @@
-"""What the reliability tests share besides the CAN log decoder (canlog.py)."""
+"""What the reliability tests share besides the CAN log decoder (tools/canlog/canlog.py)."""
 import csv
 import os
 import re

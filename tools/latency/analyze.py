@@ -33,6 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "canlog"))
+import canlog  # noqa: E402
+
 HOPS = ("ingest", "estimator", "controller", "esc_output", "can")
 END_MARGIN_NS = 200_000_000  # samples this close to plant_sim's stop may be in flight: not counted
 MATCH_WINDOW_NS = 100_000_000  # a command later than this is not the answer to the sample
@@ -64,6 +67,48 @@ def derived_index(rows, attitude_ts):
         if attitude_ts.get(source_seq) == source_ts and source_seq not in out:
             out[source_seq] = published
     return out
+
+
+ESC_OUTPUT_NODE = 10
+
+
+def import_guest_bus(run_dir):
+    """For a `deploy/stack run --esc-in-uml --candump` run (esc_output and the bus in a
+    user-mode-linux guest, plant_sim natively without a bus): writes trace_can.csv from the guest's
+    candump and moves esc_output's report times (trace_thrusts.csv, the guest's CLOCK_MONOTONIC)
+    onto the host's CLOCK_MONOTONIC, with the offsets deploy/uml/clock_probe.py measured before and
+    after the run. Both guest clocks are read at one instant, so CAN frames and reports keep their
+    exact order; their offset to the host's times is known to +- the probe's half round trip.
+    Returns what the import found (for latency.json)."""
+    d = Path(run_dir)
+    info = json.loads((d / "trace_info.json").read_text())
+    if info.get("guest_bus_imported"):
+        return info["guest_bus"]
+    clocks = [json.loads((d / f"guest_clock_{w}.json").read_text()) for w in ("start", "end")]
+    mono_offset = sum(c["guest_mono_minus_host_mono_ns"] for c in clocks) // 2
+    guest_rt_minus_mono = clocks[0]["guest_realtime_minus_monotonic_ns"]
+    transfers, errors = canlog.raw_commands(d / "candump.log", node=ESC_OUTPUT_NODE)
+
+    def host_mono(guest_rt_ns):
+        return guest_rt_ns - guest_rt_minus_mono - mono_offset
+
+    with open(d / "trace_can.csv", "w") as f:
+        f.write("transfer_id,first_rx_ns,last_rx_ns,nonzero\n")
+        for t in transfers:
+            f.write(f"{t.tid},{host_mono(t.t_first_ns)},{host_mono(t.t_ns)},{0 if t.zero else 1}\n")
+    rows = read_rows(d / "trace_thrusts.csv") or []
+    with open(d / "trace_thrusts.csv", "w") as f:
+        f.write("seq,source_seq,source_ts_ns,published_ns,zero_reason\n")
+        for seq, source_seq, source_ts, published, zero_reason in rows:
+            f.write(f"{seq},{source_seq},{source_ts},{published - mono_offset},{zero_reason}\n")
+    found = {"raw_commands": len(transfers), "capture_errors": errors,
+             "guest_mono_minus_host_mono_ns": mono_offset,
+             "clock_uncertainty_us": max(c["uncertainty_ns"] for c in clocks) / 1e3 + abs(
+                 clocks[0]["guest_mono_minus_host_mono_ns"]
+                 - clocks[1]["guest_mono_minus_host_mono_ns"]) / 2e3}
+    info.update({"can": True, "guest_bus_imported": True, "guest_bus": found})
+    (d / "trace_info.json").write_text(json.dumps(info, indent=2))
+    return found
 
 
 def analyze(run_dir, rate_hz):

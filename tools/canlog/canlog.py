@@ -17,10 +17,12 @@ LINE = re.compile(r"^\((\d+)\.(\d+)\)\s+(\S+)\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)")
 
 
 class Transfer:
-    __slots__ = ("t_ns", "node", "tid", "payload", "frames")
+    """t_ns: receive time of the transfer's last frame; t_first_ns: of its first."""
+    __slots__ = ("t_ns", "node", "tid", "payload", "frames", "t_first_ns")
 
-    def __init__(self, t_ns, node, tid, payload, frames):
+    def __init__(self, t_ns, node, tid, payload, frames, t_first_ns=None):
         self.t_ns, self.node, self.tid, self.payload, self.frames = t_ns, node, tid, payload, frames
+        self.t_first_ns = t_ns if t_first_ns is None else t_first_ns
 
     @property
     def zero(self):
@@ -81,7 +83,7 @@ def raw_commands(path, node=10):
         partial[4] += 1
         if end:
             payload = bytes(partial[3][2:])  # drop the transfer CRC
-            transfers.append(Transfer(t_ns, node, tid, payload, partial[4]))
+            transfers.append(Transfer(t_ns, node, tid, payload, partial[4], partial[0]))
             partial = None
     return transfers, errors
 
@@ -129,3 +131,22 @@ class Capture:
         self.proc.wait(timeout=10)
         if self.spool:
             shutil.copyfile(self.spool, self.path)
+
+
+def guest_clock_offset_ns(run_dir):
+    """The guest's CLOCK_REALTIME minus the host's for a `deploy/stack run --esc-in-uml` run (the
+    mean of its probes before arming and at the end, deploy/uml/clock_probe.py), or 0 when the bus
+    was not in a guest of its own. Subtract it from the frames' times to compare them with host
+    events."""
+    import json
+    from pathlib import Path
+    paths = [Path(run_dir) / f"guest_clock_{w}.json" for w in ("start", "end")]
+    if not all(p.exists() for p in paths):
+        return 0
+    return sum(json.loads(p.read_text())["guest_minus_host_ns"] for p in paths) // 2
+
+
+def shifted(transfers, by_ns):
+    """The transfers with every time moved by by_ns."""
+    return [Transfer(t.t_ns + by_ns, t.node, t.tid, t.payload, t.frames, t.t_first_ns + by_ns)
+            for t in transfers]
