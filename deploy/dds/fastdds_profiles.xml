@@ -4,7 +4,9 @@
      Keep the profiles equal to the other vendor's file (tests/dds checks it): Pendant code names
      profiles, never QoS values. Durations: sec + nanosec. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <!-- Flight-controller samples (500 Hz attitude, 100 Hz velocity): newest wins, a late sample is useless.
+  <!-- Flight-controller samples (500 Hz attitude, 100 Hz velocity): best effort, no retransmission of
+       an old sample. The reader keeps the last 4: a reader woken a few ms late still gets every
+       sample (the EKF uses each one; imu_ingest merges them by sample time and rejects the stale).
        Deadline 20 ms: two missed 100 Hz samples make a sensor stale. -->
   <data_writer profile_name="sensor">
     <topic>
@@ -19,7 +21,7 @@
   </data_writer>
   <data_reader profile_name="sensor">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>

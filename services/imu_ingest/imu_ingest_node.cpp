@@ -36,14 +36,31 @@ void ImuIngestNode::configure_node(const config::ConfigNode& root) {
 
 void ImuIngestNode::spin_once(dds::WaitSet& waitset) {
   waitset.wait(std::chrono::milliseconds(20));
-  msg::Attitude a;
-  while (attitude_.take(a)) {
-    const std::uint64_t now = rt::monotonic_ns();
-    on_attitude(a, now);
-    health().tick(now);
-  }
-  msg::Velocity v;
-  while (velocity_.take(v)) on_velocity(v, rt::monotonic_ns());
+  // Both sensors' pending samples go out in sample-time order: the EKF rejects a measurement
+  // stamped before its filter time, so after a late wake-up a velocity sample must not follow a
+  // newer attitude sample. Batches of at most kPending each (the readers' history depth).
+  std::size_t n_att = 0;
+  std::size_t n_vel = 0;
+  do {
+    n_att = 0;
+    n_vel = 0;
+    while (n_att < kPending && attitude_.take(pending_att_[n_att])) ++n_att;
+    while (n_vel < kPending && velocity_.take(pending_vel_[n_vel])) ++n_vel;
+    std::size_t i = 0;
+    std::size_t j = 0;
+    while (i < n_att || j < n_vel) {
+      const std::uint64_t now = rt::monotonic_ns();
+      const bool attitude_next =
+          j == n_vel || (i < n_att && pending_att_[i].header.timestamp_sample <=
+                                          pending_vel_[j].header.timestamp_sample);
+      if (attitude_next) {
+        on_attitude(pending_att_[i++], now);
+        health().tick(now);
+      } else {
+        on_velocity(pending_vel_[j++], now);
+      }
+    }
+  } while (n_att == kPending || n_vel == kPending);
   update_health(rt::monotonic_ns());
 }
 

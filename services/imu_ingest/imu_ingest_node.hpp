@@ -8,6 +8,7 @@
 // The health report turns degraded while a sensor is unavailable (stale).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 
@@ -34,6 +35,11 @@ class ImuIngestNode final : public service::ServiceNode {
   std::optional<ingest::SensorValidator> validator_;
   dds::Reader<msg::Attitude> attitude_;
   dds::Reader<msg::Velocity> velocity_;
+  /// Samples taken in one wake-up, before they are merged by sample time (preallocated: no
+  /// allocation on the 500 Hz path). At least the sensor readers' history depth.
+  static constexpr std::size_t kPending = 8;
+  std::array<msg::Attitude, kPending> pending_att_{};
+  std::array<msg::Velocity, kPending> pending_vel_{};
   dds::Writer<msg::Measurement> measurement_;
   std::uint64_t seq_ = 0;
 
