@@ -24,7 +24,7 @@ class Proc:
         self.lines = queue.Queue()
         print(f"[{tag}] $ {' '.join(cmd)}", flush=True)
         self.p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
-                                  text=True, bufsize=1)
+                                  stdin=subprocess.PIPE, text=True, bufsize=1)
         self.t = threading.Thread(target=self._pump, daemon=True)
         self.t.start()
 
@@ -104,6 +104,14 @@ def pair(t, name, extra_pub=(), extra_sub=(), sub_first=True, timeout=25):
     else:
         pub = t.start("pub " + a.writer, f"{name}-pub", a.writer, *extra_pub)
         sub = t.start("sub " + a.reader, f"{name}-sub", a.reader, *extra_sub)
+    if name == "reliable":
+        # The writer starts once the reader has matched it (dds_test_driver.cpp, reliable_pub).
+        if sub.expect("reader matched", 20) is None:
+            pub.stop()
+            sub.stop()
+            return fail(f"{name} reader ({a.reader}) never matched the writer ({a.writer})")
+        pub.p.stdin.write("go\n")
+        pub.p.stdin.flush()
     rs = sub.wait(timeout)
     # The writer leaves once acknowledged; a reader that already left may never send its last
     # acknowledgement, so after a grace period the writer is stopped (SIGTERM: it exits 0).
@@ -145,7 +153,7 @@ def ownership(t):
     lease_ns = int(lease_line.split()[1])
     if lease_ns <= 0:
         return fail("the command profile has no finite liveliness lease")
-    weak = t.start("weak " + a.weak, "own-writer", a.weak, "--strength", "10", "--timeout", "30")
+    t.start("weak " + a.weak, "own-writer", a.weak, "--strength", "10", "--timeout", "30")
     if reader.expect("OWNER 10", 15) is None:
         return fail("reader never saw the weak writer")
     strong = t.start("strong " + a.strong, "own-writer", a.strong, "--strength", "20",

@@ -9,6 +9,9 @@
 //   own-writer / own-reader     exclusive ownership: reader prints every change of owner
 #include <CLI/CLI.hpp>
 
+#include <poll.h>
+#include <unistd.h>
+
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
@@ -203,6 +206,17 @@ int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
     say("FAIL: no reader matched");
     return 1;
   }
+  // Discovery is asymmetric: this writer may match the reader before the reader matches it, and a
+  // volatile reader drops what was written before that (seen once across vendors on a loaded
+  // host: 0 of 2000). The harness says "go" on stdin once the reader reports its match.
+  say("writer matched; waiting for go");
+  pollfd in{STDIN_FILENO, POLLIN, 0};
+  char go[8] = {};
+  if (::poll(&in, 1, static_cast<int>(c.timeout_s * 1000)) != 1 ||
+      ::read(STDIN_FILENO, go, 3) <= 0 || std::strncmp(go, "go", 2) != 0) {
+    say("FAIL: no go from the harness (the reader never matched this writer)");
+    return 1;
+  }
   msg::DisturbanceCommand s{};
   std::size_t refused = 0;
   for (std::size_t i = 0; i < c.count; ++i) {
@@ -233,8 +247,13 @@ int reliable_sub(const Common& c, const dds::StopOnSignal& stop) {
   std::size_t out_of_order = 0;
   const auto end = Clock::now() + c.timeout();
   msg::DisturbanceCommand s{};
+  bool announced = false;
   while (next < c.count && Clock::now() < end && !stop.requested()) {
     ws.wait(100ms);
+    if (!announced && r.status().matched_writers > 0) {
+      say("reader matched");  // the harness tells the writer to start (reliable_pub)
+      announced = true;
+    }
     while (r.take(s)) {
       if (s.header.seq != next || s.request_id != 1000 + next) ++out_of_order;
       next = s.header.seq + 1;
