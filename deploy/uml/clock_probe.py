@@ -74,6 +74,32 @@ def query(host, port, count, out):
     return 0
 
 
+def load(run_dir):
+    """The probes `deploy/stack run --esc-in-uml` left in run_dir (guest_clock_start.json before
+    arming, guest_clock_end.json after the run), combined: each offset is the mean of the two, the
+    guest's realtime - monotonic the start probe's, and each uncertainty the larger half round trip
+    plus half the drift between the probes. None when the run had no guest of its own."""
+    import os
+    paths = [os.path.join(run_dir, f"guest_clock_{w}.json") for w in ("start", "end")]
+    if not all(os.path.exists(p) for p in paths):
+        return None
+    probes = []
+    for path in paths:
+        with open(path) as f:
+            probes.append(json.load(f))
+
+    def mean_and_drift(key):
+        a, b = probes[0][key], probes[1][key]
+        return (a + b) // 2, abs(a - b) // 2
+
+    rt, rt_drift = mean_and_drift("guest_minus_host_ns")
+    mono, mono_drift = mean_and_drift("guest_mono_minus_host_mono_ns")
+    half_rtt = max(p["uncertainty_ns"] for p in probes)
+    return {"guest_minus_host_ns": rt, "realtime_uncertainty_ns": half_rtt + rt_drift,
+            "guest_mono_minus_host_mono_ns": mono, "monotonic_uncertainty_ns": half_rtt + mono_drift,
+            "guest_realtime_minus_monotonic_ns": probes[0]["guest_realtime_minus_monotonic_ns"]}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)

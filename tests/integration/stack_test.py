@@ -265,16 +265,12 @@ def decode_can(args, out):
 
 
 def guest_clock(out):
-    """(offset, uncertainty) ns of the guest's CLOCK_REALTIME minus the host's, the mean of the
-    probes before arming and after the run (deploy/uml/clock_probe.py), or None when the bus was
-    not in a guest of its own (--can uml-esc)."""
-    paths = [out / "run" / f"guest_clock_{w}.json" for w in ("start", "end")]
-    if not all(p.exists() for p in paths):
-        return None
-    js = [json.loads(p.read_text()) for p in paths]
-    offset = sum(j["guest_minus_host_ns"] for j in js) // 2
-    spread = abs(js[0]["guest_minus_host_ns"] - js[1]["guest_minus_host_ns"])
-    return offset, max(j["uncertainty_ns"] for j in js) + spread // 2
+    """(offset, uncertainty) ns of the guest's CLOCK_REALTIME minus the host's
+    (deploy/uml/clock_probe.py), or None when the bus was not in a guest of its own (--can uml-esc)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "deploy" / "uml"))
+    import clock_probe
+    clocks = clock_probe.load(out / "run")
+    return (clocks["guest_minus_host_ns"], clocks["realtime_uncertainty_ns"]) if clocks else None
 
 
 def clock_offset(out):

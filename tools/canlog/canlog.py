@@ -134,16 +134,15 @@ class Capture:
 
 
 def guest_clock_offset_ns(run_dir):
-    """The guest's CLOCK_REALTIME minus the host's for a `deploy/stack run --esc-in-uml` run (the
-    mean of its probes before arming and at the end, deploy/uml/clock_probe.py), or 0 when the bus
-    was not in a guest of its own. Subtract it from the frames' times to compare them with host
-    events."""
-    import json
+    """The guest's CLOCK_REALTIME minus the host's for a `deploy/stack run --esc-in-uml` run
+    (deploy/uml/clock_probe.py's load), or 0 when the bus was not in a guest of its own. Subtract
+    it from the frames' times to compare them with host events."""
+    import sys
     from pathlib import Path
-    paths = [Path(run_dir) / f"guest_clock_{w}.json" for w in ("start", "end")]
-    if not all(p.exists() for p in paths):
-        return 0
-    return sum(json.loads(p.read_text())["guest_minus_host_ns"] for p in paths) // 2
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "deploy" / "uml"))
+    import clock_probe
+    clocks = clock_probe.load(run_dir)
+    return clocks["guest_minus_host_ns"] if clocks else 0
 
 
 def shifted(transfers, by_ns):

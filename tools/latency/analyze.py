@@ -34,7 +34,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "canlog"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "deploy" / "uml"))
 import canlog  # noqa: E402
+import clock_probe  # noqa: E402
 
 HOPS = ("ingest", "estimator", "controller", "esc_output", "can")
 END_MARGIN_NS = 200_000_000  # samples this close to plant_sim's stop may be in flight: not counted
@@ -84,9 +86,9 @@ def import_guest_bus(run_dir):
     info = json.loads((d / "trace_info.json").read_text())
     if info.get("guest_bus_imported"):
         return info["guest_bus"]
-    clocks = [json.loads((d / f"guest_clock_{w}.json").read_text()) for w in ("start", "end")]
-    mono_offset = sum(c["guest_mono_minus_host_mono_ns"] for c in clocks) // 2
-    guest_rt_minus_mono = clocks[0]["guest_realtime_minus_monotonic_ns"]
+    clocks = clock_probe.load(d)
+    mono_offset = clocks["guest_mono_minus_host_mono_ns"]
+    guest_rt_minus_mono = clocks["guest_realtime_minus_monotonic_ns"]
     transfers, errors = canlog.raw_commands(d / "candump.log", node=ESC_OUTPUT_NODE)
 
     def host_mono(guest_rt_ns):
@@ -103,9 +105,7 @@ def import_guest_bus(run_dir):
             f.write(f"{seq},{source_seq},{source_ts},{published - mono_offset},{zero_reason}\n")
     found = {"raw_commands": len(transfers), "capture_errors": errors,
              "guest_mono_minus_host_mono_ns": mono_offset,
-             "clock_uncertainty_us": max(c["uncertainty_ns"] for c in clocks) / 1e3 + abs(
-                 clocks[0]["guest_mono_minus_host_mono_ns"]
-                 - clocks[1]["guest_mono_minus_host_mono_ns"]) / 2e3}
+             "clock_uncertainty_us": clocks["monotonic_uncertainty_ns"] / 1e3}
     info.update({"can": True, "guest_bus_imported": True, "guest_bus": found})
     (d / "trace_info.json").write_text(json.dumps(info, indent=2))
     return found
