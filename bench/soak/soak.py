@@ -67,11 +67,35 @@ def counter(services, svc, name):
     return services.get(svc, {}).get("counters", {}).get(name, 0)
 
 
+def report_time(services, svc):
+    """When svc read the counters of its newest report, ns CLOCK_MONOTONIC; None if unknown."""
+    t = services.get(svc, {}).get("timestamp_ns")
+    return t if isinstance(t, int) and t > 0 else None
+
+
+def common_time(services):
+    """The snapshot's reference instant: the newest report's time (the others are extrapolated)."""
+    times = [t for t in (report_time(services, s) for s in services) if t is not None]
+    return max(times) if times else None
+
+
 def window(first, last, svc, name):
-    """A counter's increase between the two health snapshots; None without a report from svc."""
+    """A counter's increase between the two snapshots; None without a report from svc.
+
+    Services report their health at a few Hz, so in one snapshot each service's counters were read
+    at a different instant, up to a report period (250 ms) apart: at 600 samples/s that skew alone
+    looks like ~150 samples lost or gained between two stages. Each counter is therefore moved to
+    the snapshot's common instant at its own mean rate over the window (the correction spans at
+    most one report period, so its error is a sample or two)."""
     if svc not in first or svc not in last:
         return None  # no health report from it: unknown, not zero
-    return counter(last, svc, name) - counter(first, svc, name)
+    raw = counter(last, svc, name) - counter(first, svc, name)
+    t0, t1 = report_time(first, svc), report_time(last, svc)
+    c0, c1 = common_time(first), common_time(last)
+    if None in (t0, t1, c0, c1) or t1 <= t0:
+        return raw  # a pendantctl without report times: unaligned
+    rate = raw / (t1 - t0)
+    return round(raw + rate * ((c1 - t1) - (c0 - t0)))
 
 
 def sample_accounting(first, last):
@@ -115,7 +139,8 @@ def sample_accounting(first, last):
             ("plant_sim", "attitude_pub"), ("plant_sim", "velocity_pub"), ("imu_ingest", "published"),
             ("estimator", "measurements"), ("estimator", "published"), ("controller", "estimates"),
             ("controller", "published"), ("esc_output", "commands"), ("esc_output", "sent")]},
-        "note": "the two snapshots are a few ms apart per service, so a hop can be off by a few samples",
+        "note": "counters aligned to one instant per snapshot at each counter's mean rate "
+                "(services report at 4 Hz); a hop can be off by a sample or two",
     }
 
 

@@ -6,8 +6,10 @@
      profiles, never QoS values. Durations: sec + nanosec. -->
 <profiles>
   <!-- Flight-controller samples (500 Hz attitude, 100 Hz velocity): best effort, no retransmission of
-       an old sample. The reader keeps the last 4: a reader woken a few ms late still gets every
-       sample (the EKF uses each one; imu_ingest merges them by sample time and rejects the stale).
+       an old sample. The reader keeps the last 10: as long as imu_ingest's staleness bounds (20 ms of
+       500 Hz attitude, 100 ms of 100 Hz velocity), so a reader woken late still gets every sample it
+       would accept (the EKF uses each one; imu_ingest merges them by sample time). Depth 4 lost
+       ~12 samples in 2 min to the 2-core VM's stalls (bench/soak).
        Deadline 20 ms: two missed 100 Hz samples make a sensor stale. -->
   <data_writer profile_name="sensor">
     <topic>
@@ -22,7 +24,7 @@
   </data_writer>
   <data_reader profile_name="sensor">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -32,10 +34,11 @@
     </qos>
   </data_reader>
 
-  <!-- Derived 500 Hz chain (measurement, estimate, thrusts): reliable, short history, same staleness bound. -->
+  <!-- Derived 500 Hz chain (measurement, estimate, thrusts): reliable, history of 12 = the 20 ms
+       staleness bound at the chain's 600 samples/s (500 Hz attitude + 100 Hz velocity). -->
   <data_writer profile_name="stream">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>12</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
@@ -46,7 +49,7 @@
   </data_writer>
   <data_reader profile_name="stream">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>12</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>

@@ -36,8 +36,9 @@ class ImuIngestNode final : public service::ServiceNode {
   dds::Reader<msg::Attitude> attitude_;
   dds::Reader<msg::Velocity> velocity_;
   /// Samples taken in one wake-up, before they are merged by sample time (preallocated: no
-  /// allocation on the 500 Hz path). At least the sensor readers' history depth.
-  static constexpr std::size_t kPending = 8;
+  /// allocation on the 500 Hz path). At least the sensor readers' history depth (10, deploy/dds),
+  /// so one batch holds all a late wake-up finds and the merge by sample time spans it.
+  static constexpr std::size_t kPending = 10;
   std::array<msg::Attitude, kPending> pending_att_{};
   std::array<msg::Velocity, kPending> pending_vel_{};
   dds::Writer<msg::Measurement> measurement_;

@@ -307,6 +307,9 @@ nlohmann::json to_json(const StackView& view) {
   for (const auto& [name, e] : view.services()) {
     nlohmann::json s;
     s["state"] = state_text(e.health);
+    // When the counters were read (ns CLOCK_MONOTONIC of the service's host): services report at
+    // a few Hz, so two services' counters differ by up to a report period (bench/soak aligns them).
+    s["timestamp_ns"] = e.health.header.timestamp;
     s["loop_rate_hz"] = e.health.loop_rate_hz;
     s["loop_period_max_s"] = e.health.loop_period_max_s;
     s["last_error"] = std::string(text_of(e.health.last_error));
