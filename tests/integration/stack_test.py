@@ -119,20 +119,19 @@ def run_stack(args, out, extra, capture_can, record=()):
     if args.can == "uml-esc":
         # esc_output and the bus in a user-mode-linux guest, the rest natively (deploy/stack
         # --esc-in-uml); the TAP link comes up first so that the recorder can bind its address.
-        link = guest_link_index()
+        link = guest_link(root, "host")
         can = "vcan0"
-        extra = extra + ["--esc-in-uml", str(link), "--candump", str(out / "candump.log")]
-        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-up", str(link)], check=True)
+        extra = extra + ["--esc-in-uml", str(link["index"]), "--candump", str(out / "candump.log")]
+        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-up", str(link["index"])],
+                       check=True)
     elif capture_can:
         # -L: "(sec.usec) iface ID#DATA" with the kernel's receive timestamp (CLOCK_REALTIME).
         aux.append(Aux("candump", ["candump", "-L", args.can], out / "candump.log", spool=True))
     if record:
         renv = dict(env)
         renv["PENDANT_DDS"] = recorder_vendor(args.dds)
-        if link:
-            renv["CYCLONEDDS_URI"] = subprocess.run(
-                [sys.executable, str(root / "deploy" / "stack"), "link-uri", str(link), "host"],
-                capture_output=True, text=True, check=True).stdout.strip()
+        if link:  # joins the run on the link's host side, like the native services
+            renv.update(link["env"])
         aux.append(Aux("recorder", [args.recorder, "--out", str(out / "recorder"), "--config",
                                     str(config), "--platform", args.platform,
                                     "--topics", ",".join(record)],
@@ -154,13 +153,16 @@ def run_stack(args, out, extra, capture_can, record=()):
         if code not in (0, -signal.SIGTERM):
             log(f"{a.name} exited with {code} (see {a.file.name})")
     if link:
-        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-down", str(link)])
+        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-down", str(link["index"])])
     return rc, wall
 
 
-def guest_link_index():
-    """The TAP link of this test: one per DDS domain (each ctest test has its own)."""
-    return int(os.environ.get("PENDANT_DOMAIN", "0")) % 250 + 1
+def guest_link(root, side):
+    """deploy/stack's TAP link for this test's DDS domain (each ctest test has its own): index,
+    device, address and the DDS environment of `side`."""
+    return json.loads(subprocess.run(
+        [sys.executable, str(root / "deploy" / "stack"), "link-env", "auto", side],
+        capture_output=True, text=True, check=True).stdout)
 
 
 def load_run(out):

@@ -63,8 +63,7 @@ def main():
     if args.bus == "can":
         capture = canlog.Capture(dump_path)
     elif args.bus == "uml-esc":  # deploy/stack runs candump in the guest
-        extra = ["--esc-in-uml", str(int(env["PENDANT_DOMAIN"]) % 250 + 1), "--candump",
-                 str(dump_path)]
+        extra = ["--esc-in-uml", "auto", "--candump", str(dump_path)]  # link of PENDANT_DOMAIN
     else:
         capture = ThrustCapture(args.recorder, out, env, args.dds, config)
     run_dir = out / "run"

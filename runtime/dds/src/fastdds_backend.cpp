@@ -211,10 +211,17 @@ class FastParticipant final : public ParticipantBackend {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
     pqos.name(o.name);
+    if (!o.fastdds_interface.empty() && !udp_only_) {
+      throw std::invalid_argument("Fast DDS: interface " + o.fastdds_interface +
+                                  " given with the shared-memory transport; use udp");
+    }
     if (udp_only_) {
       pqos.transport().use_builtin_transports = false;
-      pqos.transport().user_transports.push_back(
-          std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      // Whitelisted: discovery (multicast SPDP) and data use this interface only, and the
+      // participant announces only its address.
+      if (!o.fastdds_interface.empty()) udp->interfaceWhiteList.push_back(o.fastdds_interface);
+      pqos.transport().user_transports.push_back(udp);
     }
     participant_ = factory->create_participant(o.domain, pqos);
     if (!participant_) {

@@ -63,6 +63,24 @@ TEST(DdsOptions, FastDdsTransportDefaultsToUdp) {
   ::unsetenv("PENDANT_FASTDDS_TRANSPORT");
 }
 
+TEST(DdsOptions, FastDdsInterfaceIsAnIpv4AddressOverUdp) {
+  ::unsetenv("PENDANT_FASTDDS_TRANSPORT");
+  ::unsetenv("PENDANT_FASTDDS_INTERFACE");
+  EXPECT_EQ(dds::ParticipantOptions::from_env("x").fastdds_interface, "");
+  ::setenv("PENDANT_FASTDDS_INTERFACE", "10.231.7.2", 1);
+  EXPECT_EQ(dds::ParticipantOptions::from_env("x").fastdds_interface, "10.231.7.2");
+  for (const char* bad : {"10.231.7", "10.231.7.256", "10.231.7.2.1", "10..7.2", "pendant-tap7",
+                          "10.231.7.2 ", "1234.1.1.1", "-1.2.3.4"}) {
+    ::setenv("PENDANT_FASTDDS_INTERFACE", bad, 1);
+    EXPECT_THROW(dds::ParticipantOptions::from_env("x"), std::invalid_argument) << bad;
+  }
+  ::setenv("PENDANT_FASTDDS_INTERFACE", "127.0.0.1", 1);
+  ::setenv("PENDANT_FASTDDS_TRANSPORT", "shm", 1);  // shared memory has no interface to pick
+  EXPECT_THROW(dds::ParticipantOptions::from_env("x"), std::invalid_argument);
+  ::unsetenv("PENDANT_FASTDDS_TRANSPORT");
+  ::unsetenv("PENDANT_FASTDDS_INTERFACE");
+}
+
 TEST(DdsQos, BothVendorFilesDefineTheSameProfiles) {
   const auto dir = dds::find_qos_dir();
   const auto cyclone = dds::QosProfiles::load(dir / "cyclonedds_profiles.xml", true);
@@ -121,10 +139,12 @@ TEST(DdsQos, StrictReaderRejectsUnknownElements) {
   std::filesystem::remove(file);
 }
 
-void loopback(dds::Vendor writer_vendor, dds::Vendor reader_vendor, std::uint32_t domain) {
+void loopback(dds::Vendor writer_vendor, dds::Vendor reader_vendor, std::uint32_t domain,
+              const std::string& fastdds_interface = "") {
   dds::ParticipantOptions wo;
   wo.vendor = writer_vendor;
   wo.domain = domain;
+  wo.fastdds_interface = fastdds_interface;
   dds::ParticipantOptions ro = wo;
   ro.vendor = reader_vendor;
   dds::Participant pw(wo);
@@ -202,6 +222,10 @@ TEST(DdsLoopback, CycloneToFast) {
 }
 TEST(DdsLoopback, FastToCyclone) {
   loopback(dds::Vendor::kFastDds, dds::Vendor::kCycloneDds, kDomain + 4);
+}
+TEST(DdsLoopback, FastToFastOnOneInterface) {
+  // Discovery and data through the one whitelisted interface (here the loopback's address).
+  loopback(dds::Vendor::kFastDds, dds::Vendor::kFastDds, kDomain + 9, "127.0.0.1");
 }
 
 TEST(DdsWaitSet, TimesOutWithoutData) {

@@ -69,15 +69,26 @@ struct ParticipantOptions {
   /// and the running ones then often do not hear it for tens of seconds (a restarted service, a
   /// `pendantctl` after another; runtime/dds/README.md). From PENDANT_FASTDDS_TRANSPORT=udp|shm.
   bool fastdds_udp_only = true;
+  /// Fast DDS only: the one IPv4 address (dotted quad) whose interface UDP uses, for discovery and
+  /// data alike; empty: every interface. Needs UDP only. Cyclone's counterpart is
+  /// `<NetworkInterface address=...>` in CYCLONEDDS_URI. Used where a host talks to a guest over
+  /// one link (deploy/stack --esc-in-uml). From PENDANT_FASTDDS_INTERFACE.
+  std::string fastdds_interface;
 
   /// vendor, domain and transport from the environment (PENDANT_DDS, PENDANT_DOMAIN,
-  /// PENDANT_FASTDDS_TRANSPORT); throws like vendor_from_env/domain_from_env.
+  /// PENDANT_FASTDDS_TRANSPORT, PENDANT_FASTDDS_INTERFACE); throws std::invalid_argument naming
+  /// the variable and its bad value.
   static ParticipantOptions from_env(std::string name = "pendant");
 };
 
-/// Adds `--dds cyclonedds|fastdds`, `--domain N` and `--fastdds-transport default|udp` to `app`,
-/// each defaulting to its environment variable (PENDANT_DDS, PENDANT_DOMAIN,
-/// PENDANT_FASTDDS_TRANSPORT), else to `options`' value. Bad values are CLI11 validation errors.
+/// Checks an IPv4 address in dotted-quad form ("10.231.1.2"). @throws std::invalid_argument
+/// naming `what` (the variable or option) and the value.
+void check_ipv4_address(std::string_view what, std::string_view address);
+
+/// Adds `--dds cyclonedds|fastdds`, `--domain N`, `--fastdds-transport udp|shm` and
+/// `--fastdds-interface ADDRESS` to `app`, each defaulting to its environment variable
+/// (PENDANT_DDS, PENDANT_DOMAIN, PENDANT_FASTDDS_TRANSPORT, PENDANT_FASTDDS_INTERFACE), else to
+/// `options`' value. Bad values are CLI11 validation errors.
 void add_cli_options(CLI::App& app, ParticipantOptions& options);
 
 /// Counts are totals since the entity was created.
