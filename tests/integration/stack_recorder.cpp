@@ -100,7 +100,8 @@ void write_vector(std::ostream& o, const double* v, int n) {
 int main(int argc, char** argv) {
   dds::StopOnSignal stop;  // first: every later thread inherits the blocked signals
   CLI::App app{"pendant_stack_recorder: record the stack's topics for the closed-loop tests"};
-  auto dds_options = dds::ParticipantOptions::from_env("pendant_stack_recorder");
+  dds::ParticipantOptions dds_options;  // add_cli_options reads the environment
+  dds_options.name = "pendant_stack_recorder";
   dds::add_cli_options(app, dds_options);
   std::string out_dir, config_path, platform_name = "pt";
   app.add_option("--out", out_dir, "directory for the CSV files")->required();

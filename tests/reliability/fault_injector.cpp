@@ -190,7 +190,8 @@ class Injector {
 int main(int argc, char** argv) {
   pendant::dds::StopOnSignal stop;
   CLI::App app{"scripted faults on the wrench command topic in front of esc_output"};
-  pendant::dds::ParticipantOptions opts = pendant::dds::ParticipantOptions::from_env("injector");
+  pendant::dds::ParticipantOptions opts;  // add_cli_options reads the environment
+  opts.name = "injector";
   pendant::dds::add_cli_options(app, opts);
   std::string out;
   double rate_hz = 500.0;

@@ -222,7 +222,8 @@ class Injector {
 int main(int argc, char** argv) {
   pendant::dds::StopOnSignal stop;
   CLI::App app{"scripted bad sensor input in front of imu_ingest and the estimator"};
-  pendant::dds::ParticipantOptions opts = pendant::dds::ParticipantOptions::from_env("sensors");
+  pendant::dds::ParticipantOptions opts;  // add_cli_options reads the environment
+  opts.name = "sensors";
   pendant::dds::add_cli_options(app, opts);
   std::string out;
   app.add_option("--out", out, "result JSON")->required();

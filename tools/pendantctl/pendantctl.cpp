@@ -414,8 +414,9 @@ int main(int argc, char** argv) {
   using namespace pendant;
   CLI::App app{"pendantctl: talk to the running Pendant stack"};
   app.require_subcommand(1);
-  app.fallthrough();  // --dds/--timeout may also follow the subcommand
-  auto dds_options = dds::ParticipantOptions::from_env("pendantctl");
+  app.fallthrough();                    // --dds/--timeout may also follow the subcommand
+  dds::ParticipantOptions dds_options;  // add_cli_options reads the environment
+  dds_options.name = "pendantctl";
   dds::add_cli_options(app, dds_options);
   double timeout_s = 5.0;
   app.add_option("--timeout", timeout_s, "seconds to wait for the stack to answer")

@@ -1,6 +1,7 @@
 // Vendor selection, options, and the vendor-neutral front of pendant::dds.
 #include "pendant/dds/dds.hpp"
 
+#include <arpa/inet.h>
 #include <pthread.h>
 #include <signal.h>
 #include <time.h>
@@ -69,33 +70,18 @@ ParticipantOptions ParticipantOptions::from_env(std::string name) {
   }
   if (const char* i = std::getenv("PENDANT_FASTDDS_INTERFACE"); i && *i) {
     check_ipv4_address("PENDANT_FASTDDS_INTERFACE", i);
-    if (!o.fastdds_udp_only) {
-      throw std::invalid_argument(std::string("PENDANT_FASTDDS_INTERFACE: '") + i +
-                                  "': needs PENDANT_FASTDDS_TRANSPORT=udp (shared memory has no "
-                                  "interface), not shm");
-    }
-    o.fastdds_interface = i;
+    o.fastdds_interface = i;  // with shm the participant refuses it (fastdds_backend.cpp)
   }
   return o;
 }
 
 void check_ipv4_address(std::string_view what, std::string_view address) {
-  // Four decimal octets 0..255 separated by dots; nothing else (no names: they would need a
-  // resolver while configuring, and the interface is meant to be exact).
-  std::string_view rest = address;
-  bool ok = true;
-  for (int octet = 0; octet < 4 && ok; ++octet) {
-    const std::size_t dot = rest.find('.');
-    const std::string_view part = octet < 3 ? rest.substr(0, dot) : rest;
-    unsigned value = 0;
-    const auto r = std::from_chars(part.data(), part.data() + part.size(), value);
-    ok = !part.empty() && part.size() <= 3 && r.ec == std::errc() &&
-         r.ptr == part.data() + part.size() && value <= 255 &&
-         (octet == 3 || dot != std::string_view::npos);
-    if (ok && octet < 3) rest.remove_prefix(dot + 1);
-  }
-  if (!ok) {
-    throw std::invalid_argument(std::string(what) + ": '" + std::string(address) +
+  // inet_pton's AF_INET form is exactly four decimal octets 0..255: no names (they would need a
+  // resolver while configuring, and the interface is meant to be exact), no shorthand.
+  const std::string text(address);
+  in_addr parsed{};
+  if (::inet_pton(AF_INET, text.c_str(), &parsed) != 1) {
+    throw std::invalid_argument(std::string(what) + ": '" + text +
                                 "': expected an IPv4 address like 10.231.1.2");
   }
 }
@@ -131,7 +117,7 @@ void add_cli_options(CLI::App& app, ParticipantOptions& options) {
          "--fastdds-interface",
          [&options](const std::string& v) {
            try {
-             check_ipv4_address("--fastdds-interface", v);
+             check_ipv4_address("address", v);  // CLI11 prefixes the option
            } catch (const std::invalid_argument& e) {
              throw CLI::ValidationError("--fastdds-interface", e.what());
            }

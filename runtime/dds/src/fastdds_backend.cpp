@@ -212,8 +212,11 @@ class FastParticipant final : public ParticipantBackend {
     fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
     pqos.name(o.name);
     if (!o.fastdds_interface.empty() && !udp_only_) {
+      // The one check of the combination, whichever way it was set (environment, options, code).
       throw std::invalid_argument("Fast DDS: interface " + o.fastdds_interface +
-                                  " given with the shared-memory transport; use udp");
+                                  " (PENDANT_FASTDDS_INTERFACE / --fastdds-interface) needs "
+                                  "PENDANT_FASTDDS_TRANSPORT=udp (shared memory has no interface), "
+                                  "not shm");
     }
     if (udp_only_) {
       pqos.transport().use_builtin_transports = false;

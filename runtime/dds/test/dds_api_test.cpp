@@ -76,7 +76,9 @@ TEST(DdsOptions, FastDdsInterfaceIsAnIpv4AddressOverUdp) {
   }
   ::setenv("PENDANT_FASTDDS_INTERFACE", "127.0.0.1", 1);
   ::setenv("PENDANT_FASTDDS_TRANSPORT", "shm", 1);  // shared memory has no interface to pick
-  EXPECT_THROW(dds::ParticipantOptions::from_env("x"), std::invalid_argument);
+  auto shm = dds::ParticipantOptions::from_env("x");
+  shm.vendor = dds::Vendor::kFastDds;
+  EXPECT_THROW(dds::Participant{shm}, std::invalid_argument);
   ::unsetenv("PENDANT_FASTDDS_TRANSPORT");
   ::unsetenv("PENDANT_FASTDDS_INTERFACE");
 }

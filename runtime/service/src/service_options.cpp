@@ -32,7 +32,10 @@ std::filesystem::path default_config_path() {
 }
 
 void add_service_options(CLI::App& app, ServiceOptions& options) {
-  options.dds = dds::ParticipantOptions::from_env(options.service);
+  // The DDS options come from add_cli_options below, flags over the environment (PENDANT_DDS, ...):
+  // a bad value there is a usage error, not an exception thrown before the CLI exists.
+  options.dds = dds::ParticipantOptions{};
+  options.dds.name = options.service;
   options.config_path = default_config_path();
   app.add_option("--config", options.config_path, "the stack's YAML configuration file")
       ->capture_default_str();

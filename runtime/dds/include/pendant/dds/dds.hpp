@@ -88,7 +88,8 @@ void check_ipv4_address(std::string_view what, std::string_view address);
 /// Adds `--dds cyclonedds|fastdds`, `--domain N`, `--fastdds-transport udp|shm` and
 /// `--fastdds-interface ADDRESS` to `app`, each defaulting to its environment variable
 /// (PENDANT_DDS, PENDANT_DOMAIN, PENDANT_FASTDDS_TRANSPORT, PENDANT_FASTDDS_INTERFACE), else to
-/// `options`' value. Bad values are CLI11 validation errors.
+/// `options`' value. Bad values are CLI11 validation errors. A program with a command line starts
+/// from default options and this (not from_env, which throws before CLI11 can report).
 void add_cli_options(CLI::App& app, ParticipantOptions& options);
 
 /// Counts are totals since the entity was created.
