@@ -111,8 +111,7 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   record_every_ = 2 * n;
 
   const auto plant = root.child("plant_sim");
-  plant.check_keys({"initial_q", "max_duration_s", "trace"});
-  trace_hops_ = plant.get<bool>("trace", false);
+  plant.check_keys({"initial_q", "max_duration_s"});
   const std::vector<double> q0 =
       initial_cli_.empty()
           ? plant.get_vector("initial_q", {std::begin(kPaperInitialQ), std::end(kPaperInitialQ)}, 5)
@@ -157,11 +156,6 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   disturbance_ = participant().create_reader<msg::DisturbanceCommand>("event");
   active_ = participant().create_reader<msg::ActiveController>("state");
   thrust_report_ = participant().create_reader<msg::MotorThrusts>("stream");
-  if (trace_hops_) {  // the same profiles as the services' own readers
-    trace_measurement_reader_ = participant().create_reader<msg::Measurement>("stream");
-    trace_estimate_reader_ = participant().create_reader<msg::JointStateEstimate>("stream");
-    trace_wrench_reader_ = participant().create_reader<msg::WrenchCommand>("command");
-  }
 
   const auto rows = static_cast<std::size_t>(max_duration * 500.0) + 16;
   rows_.reserve(rows);
@@ -171,11 +165,6 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   trace_attitude_.reserve(trace_rows);
   trace_thrusts_.reserve(trace_rows + static_cast<std::size_t>((max_duration + 60.0) * 200.0));
   trace_can_.reserve(trace_thrusts_.capacity());
-  if (trace_hops_) {
-    trace_measurement_.reserve(trace_rows);
-    trace_estimate_.reserve(trace_rows);
-    trace_wrench_.reserve(trace_rows);
-  }
   swaps_.reserve(64);
   started_ = !start_on_arm_;
 
@@ -301,23 +290,12 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
       const double f = i < m.count ? m.thrust[i] : 0.0;
       reported_thrust_n_[i] = std::isfinite(f) ? f : 0.0;
     }
+    const auto& h = m.header;
     record(trace_thrusts_,
-           TraceRecord{m.header.seq, m.header.source_seq, m.header.source_timestamp_sample,
-                       m.header.timestamp, m.zero_reason});
+           ThrustRecord{TraceRecord{h.seq, h.source_seq, h.source_timestamp_sample, h.timestamp},
+                        m.zero_reason, std::min<std::uint32_t>(h.upstream_count, 4),
+                        h.upstream_published});
   }
-  if (!trace_hops_) return;
-  auto drain = [](auto& reader, auto& sample, std::vector<TraceRecord>& out) noexcept {
-    while (reader.take(sample)) {
-      const auto& h = sample.header;
-      record(out, TraceRecord{h.seq, h.source_seq, h.source_timestamp_sample, h.timestamp, 0});
-    }
-  };
-  msg::Measurement meas;
-  drain(trace_measurement_reader_, meas, trace_measurement_);
-  msg::JointStateEstimate est;
-  drain(trace_estimate_reader_, est, trace_estimate_);
-  msg::WrenchCommand cmd;
-  drain(trace_wrench_reader_, cmd, trace_wrench_);
 }
 
 void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
@@ -363,8 +341,9 @@ std::vector<std::pair<std::uint64_t, double>> PlantSimNode::can_latency() const 
   std::vector<bool> claimed(trace_can_.size(), false);
   std::vector<std::pair<std::uint64_t, double>> out;
   out.reserve(trace_attitude_.size());
-  for (const auto& r : trace_thrusts_) {  // in receive order = esc_output's publish order
-    if (r.extra != 0) continue;           // zero_reason: not a following command
+  for (const auto& report : trace_thrusts_) {  // in receive order = esc_output's publish order
+    if (report.zero_reason != 0) continue;     // not a following command
+    const TraceRecord& r = report.header;
     const auto& v = by_tid[r.source_seq % 32];
     auto it = std::upper_bound(
         v.begin(), v.end(), r.published + kSlackNs,
@@ -409,7 +388,7 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
     if (attitude_.write(a)) {
       ++attitude_published_;
       record(trace_attitude_, TraceRecord{a.header.seq, a.header.seq, a.header.timestamp_sample,
-                                          a.header.timestamp, 0});
+                                          a.header.timestamp});
     }
   }
   if (out.velocity) {
@@ -431,22 +410,26 @@ void PlantSimNode::on_shutdown() {
 void PlantSimNode::write_trace() const {
   namespace fs = std::filesystem;
   const fs::path dir(out_dir_);
-  auto write = [&](const char* name, const std::vector<TraceRecord>& v, const char* extra) {
-    std::ofstream f(dir / name);
-    f << "seq,source_seq,source_ts_ns,published_ns" << (extra ? "," : "") << (extra ? extra : "")
-      << "\n";
-    for (const auto& r : v) {
-      f << r.seq << ',' << r.source_seq << ',' << r.source_ts << ',' << r.published;
-      if (extra) f << ',' << r.extra;
-      f << '\n';
-    }
+  constexpr const char* kHeader = "seq,source_seq,source_ts_ns,published_ns";
+  auto write_header = [](std::ostream& f, const TraceRecord& r) {
+    f << r.seq << ',' << r.source_seq << ',' << r.source_ts << ',' << r.published;
   };
-  write("trace_attitude.csv", trace_attitude_, nullptr);
-  write("trace_thrusts.csv", trace_thrusts_, "zero_reason");
-  if (trace_hops_) {
-    write("trace_measurement.csv", trace_measurement_, nullptr);
-    write("trace_estimate.csv", trace_estimate_, nullptr);
-    write("trace_wrench.csv", trace_wrench_, nullptr);
+  std::ofstream a(dir / "trace_attitude.csv");
+  a << kHeader << "\n";
+  for (const auto& r : trace_attitude_) {
+    write_header(a, r);
+    a << '\n';
+  }
+  // upstream_i_ns: the report's in-band hop trace (idl/header.idl); for the stack's chain
+  // 0 attitude, 1 measurement, 2 estimate, 3 wrench command publish time.
+  std::ofstream t(dir / "trace_thrusts.csv");
+  t << kHeader << ",zero_reason,upstream_count,upstream_0_ns,upstream_1_ns,upstream_2_ns,"
+    << "upstream_3_ns\n";
+  for (const auto& r : trace_thrusts_) {
+    write_header(t, r.header);
+    t << ',' << r.zero_reason << ',' << r.upstream_count;
+    for (const std::uint64_t u : r.upstream) t << ',' << u;
+    t << '\n';
   }
   std::ofstream c(dir / "trace_can.csv");
   c << "transfer_id,first_rx_ns,last_rx_ns,nonzero\n";
@@ -456,7 +439,6 @@ void PlantSimNode::write_trace() const {
   }
   const nlohmann::json info = {{"tick_ns", tick_ns_},
                                {"can", can_.has_value()},
-                               {"trace_hops", trace_hops_},
                                {"full", trace_attitude_.size() == trace_attitude_.capacity() ||
                                             trace_thrusts_.size() == trace_thrusts_.capacity() ||
                                             trace_can_.size() == trace_can_.capacity()}};

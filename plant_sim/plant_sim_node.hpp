@@ -21,14 +21,15 @@
 // controller swaps it saw, CAN end-to-end latency), timeseries.csv (500 Hz) and latency.csv, plus
 // the latency trace that tools/latency/analyze.py joins (trace_*.csv): every attitude sample (seq,
 // sample and publish time), every RawCommand transfer seen on the bus (transfer id, kernel receive
-// time of its first and last frame) and every MotorThrusts report; with plant_sim.trace: true also
-// the measurement, estimate and wrench command topics, for the per-hop breakdown (their readers are
-// the tracing overhead that deploy/latency --no-trace measures).
+// time of its first and last frame) and every MotorThrusts report with its header's upstream hop
+// trace (the publish time of the sensor sample, measurement, estimate and command it answers:
+// idl/header.idl), which gives the per-hop breakdown without a reader of the intermediate topics.
 //
 // --can none: no bus (DDS-only latency runs on a kernel without CAN); the ESC nodes are not
 // simulated and the thrusts esc_output reports on MotorThrusts act on the model directly.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -134,7 +135,12 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
     std::uint64_t source_seq;
     std::uint64_t source_ts;  ///< source sensor sample's timestamp_sample, ns CLOCK_MONOTONIC
     std::uint64_t published;  ///< header.timestamp: publish time, ns CLOCK_MONOTONIC
-    std::uint32_t extra;      ///< MotorThrusts: zero_reason; otherwise 0
+  };
+  struct ThrustRecord {  ///< a MotorThrusts report
+    TraceRecord header;
+    std::uint32_t zero_reason;
+    std::uint32_t upstream_count;           ///< entries of upstream in use (header.upstream_count)
+    std::array<std::uint64_t, 4> upstream;  ///< header.upstream_published, ns CLOCK_MONOTONIC
   };
   struct CanRecord {
     std::uint64_t first_rx_ns;  ///< kernel receive time of the first frame, CLOCK_MONOTONIC
@@ -146,12 +152,8 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   static void record(std::vector<T>& v, const T& r) noexcept {
     if (v.size() < v.capacity()) v.push_back(r);  // never reallocates on the loop
   }
-  bool trace_hops_ = false;
-  dds::Reader<msg::Measurement> trace_measurement_reader_;
-  dds::Reader<msg::JointStateEstimate> trace_estimate_reader_;
-  dds::Reader<msg::WrenchCommand> trace_wrench_reader_;
-  std::vector<TraceRecord> trace_attitude_, trace_measurement_, trace_estimate_, trace_wrench_,
-      trace_thrusts_;
+  std::vector<TraceRecord> trace_attitude_;
+  std::vector<ThrustRecord> trace_thrusts_;
   std::vector<CanRecord> trace_can_;
 
   // report

@@ -1,7 +1,7 @@
 // pendant_dds_pingpong: one-hop DDS round trip through pendant::dds (benchmark, never a test).
 //   pendant_dds_pingpong pong --dds V --domain N           echoes every ping until SIGTERM
 //   pendant_dds_pingpong ping --dds V --domain N --rate 500 --count 5000 --json out.json
-// The ping side writes a LatencyTrace (about 220 bytes in CDR) at --rate on "pendant/bench/ping",
+// The ping side writes a LatencyTrace (about 270 bytes in CDR) at --rate on "pendant/bench/ping",
 // the pong side writes it back on "pendant/bench/pong"; both wait in a WaitSet (like the services
 // will). The ping side prints median, p99 and max round trip and writes them as JSON.
 #include <sys/utsname.h>

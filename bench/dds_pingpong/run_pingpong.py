@@ -3,7 +3,7 @@
 
   run_pingpong.py --bin build/release/bin [--seconds 5] [--rate 500] [--domain 180] [--out file.json]
 
-Pairings (ping-pong): C-C, F-F, C-F, F-C (C = Cyclone DDS, F = Fast DDS), ~220-byte LatencyTrace at
+Pairings (ping-pong): C-C, F-F, C-F, F-C (C = Cyclone DDS, F = Fast DDS), ~270-byte LatencyTrace at
 500 Hz, reliable "stream" profile, waiting in a WaitSet. Then Cyclone's ddsperf ping/pong, 200-byte
 payload at the same rate, in waitset mode (like ours) and listener mode. ddsperf prints RTT/2; this
 script doubles it so the columns are all round trips. A benchmark: it reports, it never fails on

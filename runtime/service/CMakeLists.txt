@@ -6,3 +6,6 @@ target_include_directories(pendant_service PUBLIC include)
 target_compile_definitions(pendant_service PRIVATE PENDANT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(pendant_service PUBLIC pendant::dds pendant::rt pendant::config pendant::model CLI11::CLI11
                       PRIVATE pendant::warnings)
+
+pendant_add_gtest(NAME service_header_test SOURCES test/message_header_test.cpp
+                  LINK pendant::service LABELS unit)

@@ -20,6 +20,11 @@ void EscOutputNode::add_options(CLI::App& app) {
   app.add_option("--can", can_cli_,
                  "CAN interface (overrides services.esc_output.can_interface); 'none': DDS only, "
                  "no bus (latency measurements on a kernel without CAN)");
+  app.add_option("--source-clock-offset-ns", source_clock_offset_ns_,
+                 "this host's CLOCK_MONOTONIC minus that of the host whose sensor sample times the "
+                 "commands carry, ns (0: one host). A split deployment (esc_output in a "
+                 "user-mode-linux guest: deploy/stack measures it) needs it for the staleness "
+                 "check: the guest's clock starts at its boot");
 }
 
 void EscOutputNode::configure_node(const config::ConfigNode& root) {
@@ -101,13 +106,15 @@ void EscOutputNode::spin_once(dds::WaitSet& waitset) {
     actuation::WrenchCommand cmd;
     for (int i = 0; i < 6; ++i) cmd.wrench_b(i) = w.wrench_b[static_cast<std::size_t>(i)];
     cmd.received_ns = now;
-    cmd.source_sample_ns = w.header.source_timestamp_sample;
+    // On this host's clock, so the staleness check compares like with like.
+    cmd.source_sample_ns =
+        w.header.source_timestamp_sample + static_cast<std::uint64_t>(source_clock_offset_ns_);
     cmd.source_seq = static_cast<std::uint32_t>(w.header.source_seq);
     cmd.channel = w.channel;
     if (state() == rt::LifecycleState::kActive) {
       const actuation::EscOutput out = logic_->on_command(cmd, now);
       // A standby channel's command (or a duplicate) is not sent: the active one answers it.
-      if (!out.superseded) send(out, now);
+      if (!out.superseded) send(out, now, &w.header);
       update_arbitration_counters();
     }
     health().tick(now);
@@ -134,7 +141,8 @@ void EscOutputNode::on_arm(const msg::ArmCommand& a, std::uint64_t now_ns) noexc
   }
 }
 
-void EscOutputNode::send(const actuation::EscOutput& out, std::uint64_t now_ns) noexcept {
+void EscOutputNode::send(const actuation::EscOutput& out, std::uint64_t now_ns,
+                         const msg::SampleHeader* command) noexcept {
   dronecan::RawCommand raw;
   raw.count = static_cast<std::uint8_t>(out.rotor_count);
   for (int i = 0; i < out.rotor_count; ++i)
@@ -160,14 +168,21 @@ void EscOutputNode::send(const actuation::EscOutput& out, std::uint64_t now_ns) 
   last_transfer_id_ = tid;
   last_send_ns_ = now_ns;
   last_reason_ = out.zero_reason;
-  report(out);
+  report(out, command);
 }
 
-void EscOutputNode::report(const actuation::EscOutput& out) noexcept {
+void EscOutputNode::report(const actuation::EscOutput& out,
+                           const msg::SampleHeader* command) noexcept {
   msg::MotorThrusts m{};
-  m.header = service::source_header(out.source_sample_ns, seq_++);
+  // An answer to a command derives from it: the report carries the command's upstream hop trace
+  // plus the command's own publish time (the latency recorder reads every hop off this message).
+  m.header = command != nullptr ? service::derived_header(*command, seq_++)
+                                : service::source_header(out.source_sample_ns, seq_++);
   m.header.source_seq = out.source_seq;
-  m.header.source_timestamp_sample = out.source_sample_ns;
+  m.header.source_timestamp_sample =  // back on the sensor host's clock, as the command carried it
+      out.source_sample_ns == 0
+          ? 0
+          : out.source_sample_ns - static_cast<std::uint64_t>(source_clock_offset_ns_);
   m.count = static_cast<std::uint32_t>(out.rotor_count);
   for (int i = 0; i < out.rotor_count; ++i) m.thrust[static_cast<std::size_t>(i)] = out.thrust_n(i);
   m.reachable = out.reachable;

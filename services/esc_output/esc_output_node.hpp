@@ -41,14 +41,18 @@ class EscOutputNode final : public service::ServiceNode {
 
  private:
   void on_arm(const msg::ArmCommand& a, std::uint64_t now_ns) noexcept;
-  void send(const actuation::EscOutput& out, std::uint64_t now_ns) noexcept;
+  /// `command`: the wire command `out` answers (its header carries the upstream hop trace), or
+  /// nullptr for a zero or keepalive the loop sends on its own.
+  void send(const actuation::EscOutput& out, std::uint64_t now_ns,
+            const msg::SampleHeader* command = nullptr) noexcept;
   void drain_can(std::uint64_t now_ns) noexcept;
   void publish_telemetry(std::uint64_t now_ns) noexcept;
-  void report(const actuation::EscOutput& out) noexcept;
+  void report(const actuation::EscOutput& out, const msg::SampleHeader* command) noexcept;
   void update_arbitration_counters() noexcept;
 
   std::string platform_cli_;
   std::string can_cli_;
+  std::int64_t source_clock_offset_ns_ = 0;  ///< local CLOCK_MONOTONIC - the sensor host's, ns
   std::optional<actuation::EscOutputLogic> logic_;
   std::optional<socketcan::SocketCan> can_;
   dronecan::Decoder decoder_;

@@ -6,23 +6,27 @@ per-sample end-to-end and per-hop latencies, and draws the histogram and time-se
 
 How a sample is traced (all times CLOCK_MONOTONIC ns of the one host, no extra clocks):
   attitude sample k      trace_attitude.csv: seq k, timestamp_sample t_k, publish time
-  measurement/estimate/  trace_<topic>.csv: every message's header (source_seq, source
-  wrench command         timestamp_sample, publish time); a message derives from attitude sample k
-                         when (source_seq, source_ts) == (k, t_k). Velocity samples have their own
-                         seq counter, so the pair (not the seq alone) tells the two chains apart.
-  MotorThrusts           esc_output's report, published right after it sent the CAN transfer (or,
-                         with --can none, right after allocation: the DDS-only end point)
+  MotorThrusts           trace_thrusts.csv: esc_output's report, published right after it sent the
+                         CAN transfer (or, with --can none, right after allocation: the DDS-only end
+                         point); it derives from attitude sample k when (source_seq, source_ts) ==
+                         (k, t_k) (velocity samples have their own seq counter, so the pair, not the
+                         seq alone, tells the two chains apart). Its header's in-band hop trace
+                         (upstream_0..3_ns, idl/header.idl) holds the publish times of the attitude
+                         sample, measurement, estimate and wrench command it answers.
   CAN transfer           trace_can.csv: transfer id (= source seq % 32), kernel receive time of the
                          first and last frame at plant_sim's socket
 Every following MotorThrusts report (either chain) claims the last unclaimed CAN transfer with its
 transfer id received before the report was published (esc_output sends, then reports, in one
 thread), so a command derived from a velocity sample that shares the transfer id of a pending
 attitude sample is never taken for it. A sample whose report is missing takes the first unclaimed
-transfer with its id within 100 ms; none: lost. (Attitude and velocity seq 0 come from the same
-first tick and cannot be told apart; that is long before arming.)
+transfer with its id within 100 ms (end to end only: the hops rode on the lost report); none: lost.
+(Attitude and velocity seq 0 come from the same first tick and cannot be told apart; that is long
+before arming.)
 Hops: ingest = measurement publish - attitude publish, estimator = estimate - measurement,
 controller = wrench - estimate, esc_output = first CAN frame (DDS-only: MotorThrusts publish) -
-wrench, can = last CAN frame - first CAN frame; they add up to the end-to-end latency.
+wrench, can = last CAN frame - first CAN frame; they add up to the end-to-end latency. Where a
+sample was lost is not in this trace (no message of it reached the end): bench/soak's per-hop
+counters say that.
 """
 import argparse
 import bisect
@@ -62,13 +66,8 @@ def percentiles(values):
             "max_us": round(float(a.max()), 1)}
 
 
-def derived_index(rows, attitude_ts):
-    """(source_seq -> publish ns) of the messages that derive from an attitude sample."""
-    out = {}
-    for seq, source_seq, source_ts, published, *_ in rows or []:
-        if attitude_ts.get(source_seq) == source_ts and source_seq not in out:
-            out[source_seq] = published
-    return out
+CHAIN_DEPTH = 4  # upstream hops of a report of the stack's chain: attitude, measurement,
+#                 estimate, wrench command (a command from elsewhere, e.g. an injector, has fewer)
 
 
 ESC_OUTPUT_NODE = 10
@@ -98,11 +97,13 @@ def import_guest_bus(run_dir):
         f.write("transfer_id,first_rx_ns,last_rx_ns,nonzero\n")
         for t in transfers:
             f.write(f"{t.tid},{host_mono(t.t_first_ns)},{host_mono(t.t_ns)},{0 if t.zero else 1}\n")
-    rows = read_rows(d / "trace_thrusts.csv") or []
-    with open(d / "trace_thrusts.csv", "w") as f:
-        f.write("seq,source_seq,source_ts_ns,published_ns,zero_reason\n")
-        for seq, source_seq, source_ts, published, zero_reason in rows:
-            f.write(f"{seq},{source_seq},{source_ts},{published - mono_offset},{zero_reason}\n")
+    path = d / "trace_thrusts.csv"
+    header, *lines = path.read_text().splitlines()
+    with open(path, "w") as f:  # only the report's own publish time is the guest's clock
+        f.write(header + "\n")
+        for row in (list(map(int, line.split(","))) for line in lines if line):
+            row[3] -= mono_offset
+            f.write(",".join(map(str, row)) + "\n")
     found = {"raw_commands": len(transfers), "capture_errors": errors,
              "guest_mono_minus_host_mono_ns": mono_offset,
              "clock_uncertainty_us": clocks["monotonic_uncertainty_ns"] / 1e3}
@@ -119,14 +120,19 @@ def analyze(run_dir, rate_hz):
     attitude_ts = {r[0]: r[2] for r in attitude}
     attitude_pub = {r[0]: r[3] for r in attitude}
     thrusts = read_rows(d / "trace_thrusts.csv") or []
-    # The following (non-zero-reason) reports that answer an attitude sample: sample -> publish ns.
+    # The following (non-zero-reason) reports that answer an attitude sample: sample -> publish ns,
+    # and the publish times of its measurement, estimate and wrench command from the report's hop
+    # trace (when the report came down the whole chain and its first hop is that sample's publish).
     report = {}
-    for seq, source_seq, source_ts, published, zero_reason in thrusts:
-        if zero_reason == 0 and attitude_ts.get(source_seq) == source_ts:
-            report.setdefault(source_seq, published)
-    hop_topics = {name: derived_index(read_rows(d / f"trace_{name}.csv"), attitude_ts)
-                  for name in ("measurement", "estimate", "wrench")}
-    traced_hops = info.get("trace_hops", False)
+    upstream = {}
+    for row in thrusts:
+        seq, source_seq, source_ts, published, zero_reason = row[:5]
+        count, up = (row[5], row[6:]) if len(row) > 5 else (0, [])  # a run from before the trace
+        if zero_reason != 0 or attitude_ts.get(source_seq) != source_ts or source_seq in report:
+            continue
+        report[source_seq] = published
+        if count == CHAIN_DEPTH and up[0] == attitude_pub[source_seq]:
+            upstream[source_seq] = up[1:CHAIN_DEPTH]
 
     can = info.get("can", True)
     frame_of = {}  # (source_seq, source_ts) of a following report -> (last_rx, first_rx)
@@ -141,7 +147,8 @@ def analyze(run_dir, rate_hz):
         claimed = set()
         # Every following report (attitude or velocity chain) claims the last frame with its
         # transfer id received before it was published: esc_output sends, then reports.
-        for seq, source_seq, source_ts, published, zero_reason in sorted(thrusts, key=lambda r: r[3]):
+        for seq, source_seq, source_ts, published, zero_reason, *_ in sorted(thrusts,
+                                                                               key=lambda r: r[3]):
             if zero_reason != 0:
                 continue
             frames = by_tid.get(source_seq % 32, [])
@@ -182,19 +189,11 @@ def analyze(run_dir, rate_hz):
             end = report.get(k)
         if end is not None:
             row["e2e_us"] = (end - pub) / 1e3
-            stamps = [pub, hop_topics["measurement"].get(k), hop_topics["estimate"].get(k),
-                      hop_topics["wrench"].get(k), first_frame if can else end]
-            for i, name in enumerate(HOPS[:4]):
-                a, b = stamps[i], stamps[i + 1]
-                row[name] = (b - a) / 1e3 if a is not None and b is not None else None
+            if k in upstream:
+                stamps = [pub, *upstream[k], first_frame if can else end]
+                for i, name in enumerate(HOPS[:4]):
+                    row[name] = (stamps[i + 1] - stamps[i]) / 1e3
             row["can"] = (end - first_frame) / 1e3 if can else None
-        elif traced_hops:
-            # Where it went missing: the first stage whose output for k is not in the trace (the
-            # trace readers can miss a message too, so this is where to look, not proof).
-            chain = [("ingest", "measurement"), ("estimator", "estimate"),
-                     ("controller", "wrench")]
-            row["lost_at"] = next((stage for stage, topic in chain if k not in hop_topics[topic]),
-                                  "esc_output")
         table.append(row)
 
     e2e = [r["e2e_us"] for r in table if r["e2e_us"] is not None]
@@ -206,17 +205,9 @@ def analyze(run_dir, rate_hz):
     for name in HOPS:
         if name == "can" and not can:
             continue
-        if name != "can" and not traced_hops:
-            continue
         vals = [r[name] for r in table if r.get(name) is not None]
         hops[name] = {"samples": len(vals), **percentiles(vals)}
     figures["hops"] = hops
-    if traced_hops:
-        lost_at = {}
-        for r in table:
-            if "lost_at" in r:
-                lost_at[r["lost_at"]] = lost_at.get(r["lost_at"], 0) + 1
-        figures["lost_at"] = lost_at
     figures["trace_full"] = info.get("full", False)
     return figures, table
 

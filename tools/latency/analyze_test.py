@@ -3,7 +3,10 @@
 construction: every hop has a fixed, chosen duration, some samples lose their command, some are
 slow, and the velocity chain sends commands whose transfer id (velocity seq % 32) collides with a
 pending attitude sample's, as it does in the real stack. The expected figures follow from the chosen
-durations and the definitions (window, deadline = one period), not from running the analysis."""
+durations and the definitions (window, deadline = one period), not from running the analysis.
+The per-hop times ride in the reports' in-band hop trace (upstream publish times), as esc_output
+writes them; a report that did not come down the whole chain (an injected command) has fewer and
+gives an end-to-end figure without hops."""
 import json
 import sys
 import tempfile
@@ -25,6 +28,7 @@ E2E = sum(HOP.values())  # 1050 us
 SLOW_EXTRA = 1_500 * US  # added to the controller hop of the slow samples: 2550 us > one period
 LOST = {100, 101, 333, 700}
 SLOW = {150, 151, 152, 500}
+SHORT_CHAIN = {200, 600}  # answered by a command with only the sensor hop in its trace
 T0 = 1_000_000_000
 
 
@@ -33,7 +37,7 @@ def write(path, header, rows):
 
 
 def make_trace(d, can=True):
-    att, meas, est, wr, thr, frames = [], [], [], [], [], []
+    att, thr, frames = [], [], []
     for k in range(N):
         ts = T0 + k * PERIOD
         pub = ts + 10 * US
@@ -43,39 +47,35 @@ def make_trace(d, can=True):
         for name in ("ingest", "estimator", "controller", "esc_output", "can"):
             t += HOP[name] + (SLOW_EXTRA if name == "controller" and k in SLOW else 0)
             stamps.append(t)
-        meas.append((k, k, ts, stamps[0]))
-        est.append((k, k, ts, stamps[1]))
-        wr.append((k, k, ts, stamps[2]))
+        # esc_output's report: zero_reason 0, then the hop trace (attitude, measurement, estimate,
+        # wrench publish times).
+        trace = (4, pub, *stamps[:3]) if k not in SHORT_CHAIN else (1, pub, 0, 0, 0)
         if k in LOST:
             continue
         if can:
             frames.append((k % 32, stamps[3], stamps[4], 1))
-            thr.append((len(thr), k, ts, stamps[4] + 20 * US, 0))
+            thr.append((len(thr), k, ts, stamps[4] + 20 * US, 0, *trace))
         else:
-            thr.append((len(thr), k, ts, stamps[3], 0))
+            thr.append((len(thr), k, ts, stamps[3], 0, *trace))
         if k % 5 == 0 and k > 0:  # (seq 0, t0) is both chains' first sample: before arming
             # The velocity sample taken at the same instant (same timestamp_sample, own seq j): its
             # command is fast and goes out first, with transfer id j % 32.
             j = k // 5
             vpub = pub
-            meas.append((N + j, j, ts, vpub + 50 * US))
-            est.append((N + j, j, ts, vpub + 100 * US))
-            wr.append((N + j, j, ts, vpub + 250 * US))
+            vtrace = (4, vpub, vpub + 50 * US, vpub + 100 * US, vpub + 250 * US)
             if can:
                 frames.append((j % 32, vpub + 300 * US, vpub + 350 * US, 1))
-                thr.append((len(thr), j, ts, vpub + 370 * US, 0))
+                thr.append((len(thr), j, ts, vpub + 370 * US, 0, *vtrace))
             else:
-                thr.append((len(thr), j, ts, vpub + 300 * US, 0))
+                thr.append((len(thr), j, ts, vpub + 300 * US, 0, *vtrace))
     frames.sort(key=lambda f: f[2])
     thr.sort(key=lambda r: r[3])
     hdr = "seq,source_seq,source_ts_ns,published_ns"
     write(d / "trace_attitude.csv", hdr, att)
-    write(d / "trace_measurement.csv", hdr, sorted(meas, key=lambda r: r[3]))
-    write(d / "trace_estimate.csv", hdr, sorted(est, key=lambda r: r[3]))
-    write(d / "trace_wrench.csv", hdr, sorted(wr, key=lambda r: r[3]))
-    write(d / "trace_thrusts.csv", hdr + ",zero_reason", thr)
+    write(d / "trace_thrusts.csv", hdr + ",zero_reason,upstream_count,upstream_0_ns,upstream_1_ns,"
+          "upstream_2_ns,upstream_3_ns", thr)
     write(d / "trace_can.csv", "transfer_id,first_rx_ns,last_rx_ns,nonzero", frames)
-    (d / "trace_info.json").write_text(json.dumps({"can": can, "trace_hops": True, "full": False}))
+    (d / "trace_info.json").write_text(json.dumps({"can": can, "full": False}))
 
 
 def expected_window():
@@ -104,11 +104,18 @@ class AnalyzeTest(unittest.TestCase):
             want = e2e + (SLOW_EXTRA / 1e3 if k in SLOW else 0.0)
             # Exact: a velocity command sharing the transfer id would give ~340 us here.
             self.assertAlmostEqual(by_seq[k]["e2e_us"], want, places=6, msg=f"sample {k}")
+            if k in SHORT_CHAIN:
+                self.assertNotIn("ingest", by_seq[k], k)
+                continue
             self.assertAlmostEqual(by_seq[k]["ingest"], HOP["ingest"] / 1e3, places=6)
             self.assertAlmostEqual(by_seq[k]["esc_output"], HOP["esc_output"] / 1e3, places=6)
+            hops = sum(by_seq[k][h] for h in analyze.HOPS if by_seq[k].get(h) is not None)
+            self.assertAlmostEqual(hops, want, places=6, msg=f"hops of sample {k} add up")
         self.assertAlmostEqual(fig["p50_us"], e2e, places=1)
         self.assertAlmostEqual(fig["max_us"], e2e + SLOW_EXTRA / 1e3, places=1)
         self.assertAlmostEqual(fig["hops"]["estimator"]["p50_us"], HOP["estimator"] / 1e3, places=1)
+        short = [k for k in window if k in SHORT_CHAIN]
+        self.assertEqual(fig["hops"]["ingest"]["samples"], len(window) - len(lost) - len(short))
         self.assertEqual("can" in fig["hops"], can)
         if can:
             self.assertAlmostEqual(fig["hops"]["can"]["max_us"], HOP["can"] / 1e3, places=1)
@@ -139,7 +146,7 @@ class AnalyzeTest(unittest.TestCase):
             (d / "candump.log").write_text("".join(t[1] + "\n" for t in sorted(lines)))
             (d / "trace_can.csv").write_text("transfer_id,first_rx_ns,last_rx_ns,nonzero\n")
             thr = (d / "trace_thrusts.csv").read_text().splitlines()
-            moved = [thr[0]] + [",".join(f[:3] + [str(int(f[3]) + mono_off), f[4]])
+            moved = [thr[0]] + [",".join(f[:3] + [str(int(f[3]) + mono_off)] + f[4:])
                                 for f in (line.split(",") for line in thr[1:])]
             (d / "trace_thrusts.csv").write_text("\n".join(moved) + "\n")
             info = json.loads((d / "trace_info.json").read_text())
@@ -155,7 +162,7 @@ class AnalyzeTest(unittest.TestCase):
             got, _ = analyze.analyze(d, RATE)
         for key in ("samples", "lost", "deadline_misses", "p50_us", "p99_us", "max_us"):
             self.assertEqual(got[key], want[key], key)
-        self.assertEqual(got["hops"]["can"], want["hops"]["can"])
+        self.assertEqual(got["hops"], want["hops"])
 
     def test_can_end_point_with_colliding_transfer_ids(self):
         self.check(can=True)

@@ -1,6 +1,8 @@
 // Filling the SampleHeader every message carries (idl/header.idl): the sample time and sensor
 // provenance are inherited from the input a sample derives from, so latency can be traced from any
 // message back to the sensor sample (source_seq, source_timestamp_sample) without extra clocks.
+// Each derived sample also appends its input's publish time to upstream_published (the in-band hop
+// trace), so the last message of the chain carries every hop's publish time.
 #pragma once
 
 #include <cstdint>
@@ -11,12 +13,16 @@
 namespace pendant::service {
 
 /// Header of a sample derived from `input`: same timestamp_sample and source, own seq, published
-/// now.
+/// now, and input's publish time appended to the upstream trace (a chain longer than the array
+/// keeps its first hops).
 inline msg::SampleHeader derived_header(const msg::SampleHeader& input,
                                         std::uint64_t seq) noexcept {
   msg::SampleHeader h = input;
   h.seq = seq;
   h.timestamp = rt::monotonic_ns();
+  if (h.upstream_count < h.upstream_published.size()) {
+    h.upstream_published[h.upstream_count++] = input.timestamp;
+  }
   return h;
 }
 
