@@ -474,10 +474,10 @@ def analyze_safety(args, out, c, wall):
                     all(zero[i] for i in held), f"{len(held)} RawCommands until SIGCONT, "
                     f"{sum(1 for i in held if not zero[i])} non-zero")
         else:
-            # In the guest esc_output's source-age check cannot work (its CLOCK_MONOTONIC is not the
-            # host's), so a command the controller wrote before SIGSTOP and the guest had queued may
-            # still go out after the watchdog zero. Nothing live may come later than the source-age
-            # limit (20 ms) plus the allowance after the stop.
+            # A command the controller wrote before SIGSTOP and the guest had queued may still go
+            # out after the watchdog zero while it is fresh: esc_output (on the host's clock through
+            # the offset deploy/stack measured) refuses it once its sample is older than the
+            # source-age limit (20 ms). Nothing live may come later than that plus the allowance.
             drain_ns = 20 * 1e6 + args.slack_ms * 1e6
             late = [i for i in held if times[i] > t_stop + drain_ns]
             early_live = sum(1 for i in held if not zero[i] and times[i] <= t_stop + drain_ns)
@@ -486,7 +486,7 @@ def analyze_safety(args, out, c, wall):
                     all(zero[i] for i in late), f"{len(late)} RawCommands from "
                     f"{drain_ns / 1e6:.0f} ms after SIGSTOP until SIGCONT, "
                     f"{sum(1 for i in late if not zero[i])} non-zero; {early_live} queued live "
-                    "command(s) drained before that (the guest's known gap: no source-age check)")
+                    "command(s) drained before that (the guest's receive backlog, still fresh)")
         zgaps = [times[i] - times[i - 1] for i in held[1:]]
         if zgaps:
             result["zero_keepalive_max_gap_ms"] = max(zgaps) / 1e6
