@@ -12,6 +12,10 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+
 #include <atomic>
 #include <map>
 #include <mutex>
@@ -24,6 +28,41 @@ namespace pendant::dds::detail {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
+
+/// Throws unless a network interface holds IPv4 `address` and is up with carrier. Fast DDS drops a
+/// whitelisted interface that is not running ("All whitelist interfaces were filtered out") and
+/// then creates a participant that never talks; this says so while configuring instead.
+void require_running_interface(const std::string& address) {
+  in_addr wanted{};
+  if (::inet_pton(AF_INET, address.c_str(), &wanted) != 1) {
+    throw std::invalid_argument("Fast DDS: interface " + address + ": not an IPv4 address");
+  }
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return;  // cannot tell: let Fast DDS decide
+  std::string name;
+  unsigned flags = 0;
+  for (const ifaddrs* i = list; i != nullptr; i = i->ifa_next) {
+    if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET) continue;
+    const auto* in = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
+    if (in->sin_addr.s_addr == wanted.s_addr) {
+      name = i->ifa_name;
+      flags = i->ifa_flags;
+      break;
+    }
+  }
+  ::freeifaddrs(list);
+  const std::string what = " (PENDANT_FASTDDS_INTERFACE / --fastdds-interface): ";
+  if (name.empty()) {
+    throw std::invalid_argument("Fast DDS: interface " + address + what +
+                                "no network interface has this address");
+  }
+  if ((flags & IFF_UP) == 0 || (flags & IFF_RUNNING) == 0) {
+    throw std::invalid_argument("Fast DDS: interface " + address + what + name + " is " +
+                                ((flags & IFF_UP) == 0 ? "down" : "up without carrier") +
+                                "; Fast DDS would filter it out and never talk (bring it up, or "
+                                "start once the link has carrier)");
+  }
+}
 using eprosima::fastrtps::types::ReturnCode_t;
 
 /// Loads the profile file once per process (Fast DDS refuses to load a profile name twice).
@@ -223,7 +262,10 @@ class FastParticipant final : public ParticipantBackend {
       auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
       // Whitelisted: discovery (multicast SPDP) and data use this interface only, and the
       // participant announces only its address.
-      if (!o.fastdds_interface.empty()) udp->interfaceWhiteList.push_back(o.fastdds_interface);
+      if (!o.fastdds_interface.empty()) {
+        require_running_interface(o.fastdds_interface);
+        udp->interfaceWhiteList.push_back(o.fastdds_interface);
+      }
       pqos.transport().user_transports.push_back(udp);
     }
     participant_ = factory->create_participant(o.domain, pqos);

@@ -83,6 +83,23 @@ TEST(DdsOptions, FastDdsInterfaceIsAnIpv4AddressOverUdp) {
   ::unsetenv("PENDANT_FASTDDS_INTERFACE");
 }
 
+TEST(DdsOptions, FastDdsInterfaceMustBeOnThisHost) {
+  // 192.0.2.1 is TEST-NET-1 (RFC 5737): no interface of this host has it. Without the check Fast
+  // DDS would whitelist it, filter it out and create a participant that never talks.
+  dds::ParticipantOptions o;
+  o.vendor = dds::Vendor::kFastDds;
+  o.domain = 7;
+  o.fastdds_udp_only = true;
+  o.fastdds_interface = "192.0.2.1";
+  try {
+    dds::Participant p(o);
+    ADD_FAILURE() << "a participant on an address no interface has";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("192.0.2.1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no network interface"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DdsQos, BothVendorFilesDefineTheSameProfiles) {
   const auto dir = dds::find_qos_dir();
   const auto cyclone = dds::QosProfiles::load(dir / "cyclonedds_profiles.xml", true);
