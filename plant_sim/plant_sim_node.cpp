@@ -411,13 +411,13 @@ void PlantSimNode::write_trace() const {
   namespace fs = std::filesystem;
   const fs::path dir(out_dir_);
   constexpr const char* kHeader = "seq,source_seq,source_ts_ns,published_ns";
-  auto write_header = [](std::ostream& f, const TraceRecord& r) {
+  auto write_fields = [](std::ostream& f, const TraceRecord& r) {
     f << r.seq << ',' << r.source_seq << ',' << r.source_ts << ',' << r.published;
   };
   std::ofstream a(dir / "trace_attitude.csv");
   a << kHeader << "\n";
   for (const auto& r : trace_attitude_) {
-    write_header(a, r);
+    write_fields(a, r);
     a << '\n';
   }
   // upstream_i_ns: the report's in-band hop trace (idl/header.idl); for the stack's chain
@@ -426,7 +426,7 @@ void PlantSimNode::write_trace() const {
   t << kHeader << ",zero_reason,upstream_count,upstream_0_ns,upstream_1_ns,upstream_2_ns,"
     << "upstream_3_ns\n";
   for (const auto& r : trace_thrusts_) {
-    write_header(t, r.header);
+    write_fields(t, r.header);
     t << ',' << r.zero_reason << ',' << r.upstream_count;
     for (const std::uint64_t u : r.upstream) t << ',' << u;
     t << '\n';
