@@ -109,12 +109,16 @@ def main():
             rec = {"name": name, "pid": pid, "kill_ns": time.time_ns()}
             os.kill(pid, signal.SIGKILL)  # a process of this test's own stack, by its id
             deadline = time.monotonic() + 30
+            s = {}
             while time.monotonic() < deadline:
                 s = status().get(name, {})
                 if s.get("restarts", 0) > restarts and s.get("running"):
                     break
                 time.sleep(0.05)
-            rec["restarted_ns"] = time.time_ns()
+            # When the supervisor started the new process (status.json is written every 100 ms and
+            # read here every 50 ms, so noticing the restart comes later: a restarted esc_output
+            # can already be answering then).
+            rec["restarted_ns"] = s.get("started_ns") or time.time_ns()
             # Re-arm as soon as the supervisor has restarted it: esc_output (re-)armed waits for
             # a fresh command, so the arm can go before the restarted process is ready.
             rec["arm_ns"] = arm() or time.time_ns()
