@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "pendant/actuation/esc_output_config.hpp"
 #include "pendant/control/control_config.hpp"
 #include "pendant/model/model_config.hpp"
 #include "pendant/rt/clock.hpp"
@@ -47,6 +48,11 @@ void ControllerNode::add_options(CLI::App& app) {
   app.add_flag("--standby", standby_,
                "hot standby: write channel 1 (unless --channel says otherwise); esc_output takes "
                "it over within a few control periods when the primary stops");
+  app.add_option("--standby-publish", standby_publish_,
+                 "standby channels: when-primary-silent (publish only while every lower channel "
+                 "is more than esc_output.failover_window_ms behind) | always (both streams)")
+      ->check(CLI::IsMember({"when-primary-silent", "always"}))
+      ->capture_default_str();
 }
 
 void ControllerNode::configure_node(const config::ConfigNode& root) {
@@ -59,6 +65,15 @@ void ControllerNode::configure_node(const config::ConfigNode& root) {
   for (int axis = 0; axis < 6; ++axis)
     actuated_axes_[static_cast<std::size_t>(axis)] = b.row(axis).cwiseAbs().sum() > 0.0;
 
+  if (channel_ > 0 && standby_publish_ == "when-primary-silent") {
+    // The same window esc_output switches on, from the same file: the halves must agree.
+    const auto esc = actuation::load_esc_output_params(root.child("esc_output"));
+    actuation::StandbyGate::Params gate;
+    gate.window_ns = esc.failover_window_ns;
+    standby_gate_.emplace(channel_, gate);
+    // Not attached to the wait set: read when an estimate is stepped, the only time it matters.
+    lower_commands_ = participant().create_reader<msg::WrenchCommand>("command");
+  }
   estimate_ = participant().create_reader<msg::JointStateEstimate>("stream");
   switch_requests_ = participant().create_reader<msg::ControllerSwitchRequest>("event");
   dds::WriterOptions wo;
@@ -77,6 +92,12 @@ void ControllerNode::configure_node(const config::ConfigNode& root) {
   h.add_counter("non_finite_out", &c.non_finite_outputs);
   h.add_counter("diverged_est", &diverged_estimates_);
   h.add_counter("channel", &channel_counter_);
+  if (standby_gate_) {
+    const auto& g = standby_gate_->counters();
+    h.add_counter("standby_withheld", &g.withheld);
+    h.add_counter("standby_takeovers", &g.takeovers);
+    h.add_counter("standby_handbacks", &g.handbacks);
+  }
   channel_counter_ = channel_;
   publish_active(0, true, "");
 }
@@ -118,6 +139,12 @@ void ControllerNode::on_estimate(const msg::JointStateEstimate& e) noexcept {
   cmd.controller = kind_of(switcher_->active_name());
   cmd.platform = wire_platform(platform_);
   cmd.controller_instance = instance_;
+  if (standby_gate_) {
+    while (lower_commands_.take(seen_command_))
+      standby_gate_->on_command(seen_command_.channel,
+                                seen_command_.header.source_timestamp_sample);
+    if (!standby_gate_->should_publish(e.header.source_timestamp_sample)) return;
+  }
   cmd.header.timestamp = rt::monotonic_ns();
   if (wrench_.write(cmd)) ++published_;
 }

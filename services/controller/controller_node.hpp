@@ -5,14 +5,19 @@
 // `command` QoS profile. Redundancy: a hot standby (`--standby`, the same executable) writes
 // channel 1 and esc_output switches to it on the command streams' sample times within a few control
 // periods (core/actuation); writers of the same channel are arbitrated by DDS exclusive ownership
-// (--strength, the second line: the 50 ms liveliness lease). Switch requests (pendantctl controller
-// NAME) are answered on the transient-local active-controller topic; a refused request (unknown
-// name, not valid for the platform) leaves the running law. Nothing non-finite is ever published.
+// (--strength, the second line: the 50 ms liveliness lease). The standby steps its law on every
+// estimate but, by default, withholds the command while a lower channel answers current samples
+// (actuation::StandbyGate, on esc_output.failover_window_ms), so the bus side carries one command
+// stream; `--standby-publish always` publishes both streams and leaves everything to esc_output.
+// Switch requests (pendantctl controller NAME) are answered on the transient-local
+// active-controller topic; a refused request (unknown name, not valid for the platform) leaves the
+// running law. Nothing non-finite is ever published.
 #pragma once
 
 #include <optional>
 #include <string>
 
+#include "pendant/actuation/standby_gate.hpp"
 #include "pendant/controller_switch/controller_switcher.hpp"
 #include "pendant/model/pendulum.hpp"
 #include "pendant/msg/all.hpp"
@@ -40,10 +45,16 @@ class ControllerNode final : public service::ServiceNode {
   std::uint32_t instance_ = 0;
   std::uint32_t channel_ = 0;  ///< WrenchCommand key: 0 primary, 1.. standbys
   bool standby_ = false;
-  std::uint64_t channel_counter_ = 0;  ///< channel_, shown on the health topic
+  std::string standby_publish_ = "when-primary-silent";  ///< | always
+  std::uint64_t channel_counter_ = 0;                    ///< channel_, shown on the health topic
 
   std::optional<model::PendulumModel> model_;
   std::optional<controller_switch::ControllerSwitcher> switcher_;
+  /// Set on a standby channel with --standby-publish when-primary-silent: the lower channels'
+  /// commands (read from the command topic) decide whether this one publishes.
+  std::optional<actuation::StandbyGate> standby_gate_;
+  dds::Reader<msg::WrenchCommand> lower_commands_;
+  msg::WrenchCommand seen_command_{};  ///< take() target, a member: no copy on the stack per step
   model::PlatformKind platform_ = model::PlatformKind::kPlanarThrust;
   std::array<bool, 6> actuated_axes_{};
   dds::Reader<msg::JointStateEstimate> estimate_;

@@ -19,6 +19,7 @@ services=(imu_ingest estimator controller esc_output plant_sim)
 binaries=("${services[@]}" pendantctl)
 units=(pendant.target pendant-sim.target pendant-vcan.service)
 for s in "${services[@]}"; do units+=("pendant-${s}.service"); done
+units+=(pendant-controller-standby.service)
 
 check_tree() {  # root prefix sysconf
   local root="$1" prefix="$2" sysconf="$3"
@@ -51,6 +52,8 @@ check_tree() {  # root prefix sysconf
     grep -q "^#CPUSchedulingPriority=" "${unitdir}/pendant-${s}.service" ||
       fail "pendant-${s}: no CPUSchedulingPriority"
   done
+  grep -q "^ExecStart=${prefix}/bin/controller .* --standby " \
+    "${unitdir}/pendant-controller-standby.service" || fail "the standby unit does not run --standby"
   # The installed binary runs (links and starts from the installed path).
   "${root}${prefix}/bin/pendantctl" --help >/dev/null || fail "installed pendantctl does not run"
 }

@@ -27,6 +27,26 @@ if(_can_mode STREQUAL "native-vcan" OR PENDANT_UML_STACK_TESTS)
 endif()
 
 # Hot-standby failover: SIGKILL the active controller mid-run (closed loop, pt/LQR, whole stack).
+# Where the kernel has no vcan, esc_output and the bus can run in a user-mode-linux guest linked to
+# the native rest (deploy/stack --esc-in-uml, as stack_watchdog_disarm_pt; root and /dev/net/tun,
+# else skipped): the standby's gate keeps the guest at one command stream. Opt-in: on this 2-core
+# VM it passed 9 of 13 runs (2026-12-17; README says why), too few for the default suite.
+option(PENDANT_UML_FAILOVER_TEST "Register the CAN failover test with esc_output in a user-mode-linux guest" OFF)
+if(NOT _whole_stack_can AND PENDANT_UML_FAILOVER_TEST)
+  # /usr/bin/python3, not a pyenv shim: the guest runs the clock probe with the same interpreter.
+  find_program(PENDANT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
+  if(NOT PENDANT_SYSTEM_PYTHON)
+    set(PENDANT_SYSTEM_PYTHON ${PENDANT_TEST_PYTHON})
+  endif()
+  pendant_add_test(NAME reliability_controller_failover
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/failover_test.py --bus uml-esc
+            --bin ${_bin} --out ${_out}/controller_failover
+    LABELS reliability integration vcan TIMEOUT 180)
+  if(TEST reliability_controller_failover)
+    set_tests_properties(reliability_controller_failover PROPERTIES
+      ENVIRONMENT "PENDANT_DOMAIN=157" SKIP_RETURN_CODE 77 RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  endif()
+endif()
 if(_whole_stack_can)
 pendant_add_test(NAME reliability_controller_failover
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/failover_test.py

@@ -17,7 +17,10 @@ back. candump -L records the bus. Asserted:
     end) within the bound of the undisturbed run (6 s for pt/LQR, tests/integration's derivation:
     offline settling with the EKF + 2 s for the stack): the standby runs the same law on the same
     estimate, so the kill must not cost settling time;
-  - nothing non-finite: plant_sim's non_finite_state == 0 (every command it applied was finite).
+  - nothing non-finite: plant_sim's non_finite_state == 0 (every command it applied was finite);
+  - one command stream while the primary lives: the standby withholds its commands then
+    (actuation::StandbyGate) and took over at least once (the kill).
+--bus uml-esc exits 77 (skipped) without root or /dev/net/tun.
 """
 import argparse
 import json
@@ -63,6 +66,9 @@ def main():
     if args.bus == "can":
         capture = canlog.Capture(dump_path)
     elif args.bus == "uml-esc":  # deploy/stack runs candump in the guest
+        if os.geteuid() != 0 or not Path("/dev/net/tun").exists():
+            print("SKIP: --bus uml-esc needs root and /dev/net/tun for the guest's TAP link")
+            return 77  # ctest SKIP_RETURN_CODE
         extra = ["--esc-in-uml", "auto", "--candump", str(dump_path)]  # link of PENDANT_DOMAIN
     else:
         capture = ThrustCapture(args.recorder, out, env, args.dds, config)
@@ -142,6 +148,13 @@ def main():
     figures["restarts"] = stack.get("restarts")
     check(stack.get("restarts", {}).get("controller", 0) >= 1,
           f"the supervisor restarted the killed controller ({stack.get('restarts')})")
+
+    standby = services.get("controller_standby", {}).get("counters", {})
+    figures["standby_counters"] = standby
+    withheld, published = standby.get("standby_withheld", 0), standby.get("published", 0)
+    check(standby.get("standby_takeovers", 0) >= 1 and withheld > published,
+          f"the standby flew only when needed: {published} commands published, {withheld} "
+          f"withheld, {standby.get('standby_takeovers')} takeovers")
 
     settle = summary.get("settling_time_s")
     figures["settling_time_s"] = settle

@@ -26,7 +26,8 @@
 //   controller is replaced within failover_window plus one control period, well inside the
 //   command watchdog, while DDS ownership alone would wait for the 50 ms liveliness lease. A
 //   command whose source sample is not newer than the last one sent (duplicate, out of order) is
-//   not sent.
+//   not sent. A standby controller normally withholds its commands while a lower channel is live
+//   on this same rule and window (standby_gate.hpp), so one stream reaches esc_output at a time.
 //
 // Times are CLOCK_MONOTONIC ns passed in. Every method is noexcept and allocation-free; the output
 // is never non-finite and every thrust is within [0, max_thrust].
