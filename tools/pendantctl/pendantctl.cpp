@@ -93,18 +93,14 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
-/// The operator's side of arming and controller switching: its writers and the readers that carry
-/// the stack's answers. A one-shot command creates one and discovers the stack first; `session`
-/// keeps one alive, so a command later written from it reaches the stack without a fresh
-/// participant's discovery (hundreds of ms to a user-mode-linux guest).
-class Operator {
+/// The operator's arming link: the arm writer and esc_output's MotorThrusts, which carry the
+/// answer.
+class ArmLink {
  public:
-  explicit Operator(dds::Participant& p)
+  explicit ArmLink(dds::Participant& p)
       : arm_writer_(p.create_writer<msg::ArmCommand>("state")),
         // esc_output answers on MotorThrusts.arm_state (at least at its keepalive rate).
-        thrusts_(p.create_reader<msg::MotorThrusts>("stream")),
-        switch_writer_(p.create_writer<msg::ControllerSwitchRequest>("event")),
-        active_(p.create_reader<msg::ActiveController>("state")) {}
+        thrusts_(p.create_reader<msg::MotorThrusts>("stream")) {}
 
   /// Arms or disarms; returns once esc_output reports the new state. Waiting for that answer, not
   /// for a matched reader, matters: plant_sim reads the arm topic too, and a slower-discovering
@@ -146,6 +142,26 @@ class Operator {
     return kExitNoAnswer;
   }
 
+  /// esc_output's reports arrive and the arm writer has a matched reader (takes the reports).
+  bool connected() {
+    msg::MotorThrusts t;
+    while (thrusts_.take(t)) heard_ = true;
+    return heard_ && arm_writer_.status().matched_readers > 0;
+  }
+
+ private:
+  dds::Writer<msg::ArmCommand> arm_writer_;
+  dds::Reader<msg::MotorThrusts> thrusts_;
+  bool heard_ = false;
+};
+
+/// The operator's controller-switch link: the request writer and the controller's answers.
+class SwitchLink {
+ public:
+  explicit SwitchLink(dds::Participant& p)
+      : switch_writer_(p.create_writer<msg::ControllerSwitchRequest>("event")),
+        active_(p.create_reader<msg::ActiveController>("state")) {}
+
   /// Asks the controller(s) to switch to `name`; 0 when accepted, kExitRefused with the reason.
   int controller(const std::string& name, double timeout_s, std::uint64_t* written_ns = nullptr) {
     const auto timeout = std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
@@ -179,38 +195,43 @@ class Operator {
     return kExitNoAnswer;
   }
 
+  bool connected() { return switch_writer_.status().matched_readers > 0; }
+
+ private:
+  dds::Writer<msg::ControllerSwitchRequest> switch_writer_;
+  dds::Reader<msg::ActiveController> active_;
+};
+
+/// Both links, kept alive by `session`, so a command later written from it reaches the stack
+/// without a fresh participant's discovery (hundreds of ms to a user-mode-linux guest). A one-shot
+/// command creates only the link it needs and discovers the stack first.
+struct Operator {
+  explicit Operator(dds::Participant& p) : arming(p), switching(p) {}
+
   /// True once esc_output's reports arrive and both writers have a matched reader.
   bool connected(double timeout_s) {
     const auto end = std::chrono::steady_clock::now() +
                      std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
-    msg::MotorThrusts t;
-    bool heard = false;
     while (std::chrono::steady_clock::now() < end) {
-      while (thrusts_.take(t)) heard = true;
-      if (heard && arm_writer_.status().matched_readers > 0 &&
-          switch_writer_.status().matched_readers > 0) {
-        return true;
-      }
+      const bool arm_up = arming.connected();  // polled first: it takes the reports every round
+      if (arm_up && switching.connected()) return true;
       std::this_thread::sleep_for(10ms);
     }
     return false;
   }
 
- private:
-  dds::Writer<msg::ArmCommand> arm_writer_;
-  dds::Reader<msg::MotorThrusts> thrusts_;
-  dds::Writer<msg::ControllerSwitchRequest> switch_writer_;
-  dds::Reader<msg::ActiveController> active_;
+  ArmLink arming;
+  SwitchLink switching;
 };
 
 int cmd_controller(dds::Participant& p, const std::string& name, double timeout_s) {
-  Operator op(p);
-  return op.controller(name, timeout_s);
+  SwitchLink link(p);
+  return link.controller(name, timeout_s);
 }
 
 int cmd_arm(dds::Participant& p, bool arm, double timeout_s) {
-  Operator op(p);
-  return op.arm(arm, timeout_s);
+  ArmLink link(p);
+  return link.arm(arm, timeout_s);
 }
 
 /// `pendantctl session`: one operator participant kept alive, commands from stdin, one per line:
@@ -239,9 +260,9 @@ int cmd_session(dds::Participant& p, double timeout_s) {
     std::uint64_t written_ns = 0;
     int rc = 2;
     if (verb == "arm" || verb == "disarm") {
-      rc = op.arm(verb == "arm", timeout_s, &written_ns);
+      rc = op.arming.arm(verb == "arm", timeout_s, &written_ns);
     } else if (verb == "controller" && !arg.empty()) {
-      rc = op.controller(arg, timeout_s, &written_ns);
+      rc = op.switching.controller(arg, timeout_s, &written_ns);
     } else {
       std::fprintf(stderr,
                    "pendantctl: session: '%s': expected arm, disarm, controller NAME or quit\n",
