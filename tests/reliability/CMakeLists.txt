@@ -12,8 +12,15 @@ pendant_add_test(NAME reliability_esc_watchdog
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/esc_watchdog_test.py
           --bin ${_bin} --out ${_out}/esc_watchdog
   LABELS reliability can VCAN TIMEOUT 100)
+# The light twin of the failover (esc_output + two always-publishing stand-in controllers, in one
+# guest): esc_output's own arbitration of two full streams, from the CAN frames.
+pendant_add_test(NAME reliability_standby_failover
+  COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/standby_test.py
+          --bin ${_bin} --out ${_out}/standby_failover
+  LABELS reliability can VCAN TIMEOUT 120)
 if(TEST reliability_standby_failover)
-  set_tests_properties(reliability_standby_failover PROPERTIES RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  set_tests_properties(reliability_standby_failover PROPERTIES
+    ENVIRONMENT "PENDANT_DOMAIN=160" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
 endif()
 
 # Whole-stack guests (failover, process faults) need more CPU than one user-mode-linux guest gets
@@ -27,12 +34,10 @@ if(_can_mode STREQUAL "native-vcan" OR PENDANT_UML_STACK_TESTS)
 endif()
 
 # Hot-standby failover: SIGKILL the active controller mid-run (closed loop, pt/LQR, whole stack).
-# Where the kernel has no vcan, esc_output and the bus can run in a user-mode-linux guest linked to
-# the native rest (deploy/stack --esc-in-uml, as stack_watchdog_disarm_pt; root and /dev/net/tun,
-# else skipped): the standby's gate keeps the guest at one command stream. Opt-in: on this 2-core
-# VM it passed 9 of 13 runs (2026-12-17; README says why), too few for the default suite.
-option(PENDANT_UML_FAILOVER_TEST "Register the CAN failover test with esc_output in a user-mode-linux guest" OFF)
-if(NOT _whole_stack_can AND PENDANT_UML_FAILOVER_TEST)
+# Where the kernel has no vcan, esc_output and the bus run in a user-mode-linux guest linked to the
+# native rest (deploy/stack --esc-in-uml, as stack_watchdog_disarm_pt; root and /dev/net/tun, else
+# skipped): the standby's gate keeps the guest at one command stream.
+if(NOT _whole_stack_can)
   # /usr/bin/python3, not a pyenv shim: the guest runs the clock probe with the same interpreter.
   find_program(PENDANT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
   if(NOT PENDANT_SYSTEM_PYTHON)
@@ -110,7 +115,3 @@ pendant_add_test(NAME reliability_bad_sensors
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py sensors
           --bin ${_bin} --out ${_out}/bad_sensors --domain 156
   LABELS reliability dds TIMEOUT 90)
-
-# standby_test.py (esc_output + two stand-in controllers) is not registered: under user-mode-linux
-# its four DDS participants did not reach 500 Hz even on an idle host (see README); run it by hand:
-#   deploy/with-vcan -- tests/reliability/standby_test.py --bin build/release/bin --out out/standby

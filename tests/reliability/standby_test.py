@@ -125,7 +125,7 @@ def main():
               f"longest gap between commands around the kill {gap / MS:.2f} ms (within 10 ms: "
               f"{'yes' if gap <= GAP_NS else 'NO'}; bound with allowance "
               f"{max(GAP_NS + SLACK_NS, base + GAP_NS) / MS:.0f} ms, or the machine's own "
-              "longest gap + 10 ms); longest in the second before {base / MS:.2f} ms")
+              f"longest gap + 10 ms); longest in the second before {base / MS:.2f} ms")
     try:
         c = (json.loads(snap.read_text()) or {})["services"]["esc_output"]["counters"]
     except (OSError, ValueError, KeyError, TypeError):
