@@ -97,7 +97,20 @@ pendant_add_test(NAME reliability_unknown_controller
           --bin ${_bin} --out ${_out}/unknown_controller --domain 154
   LABELS reliability dds TIMEOUT 90)
 
-# Process faults: SIGKILL each service in turn under `deploy/stack up` supervision.
+# Process faults: SIGKILL each service in turn under `deploy/stack up` supervision. Where the
+# kernel has no vcan: `stack up --esc-in-uml` (esc_output and the bus in a user-mode-linux guest;
+# root, else skipped), killing the native services (esc_output lives in the guest; the DDS-only
+# twin below kills it too).
+if(NOT _whole_stack_can)
+  pendant_add_test(NAME reliability_process_faults
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/process_faults_test.py --bus uml-esc
+            --bin ${_bin} --out ${_out}/process_faults
+    LABELS reliability integration vcan TIMEOUT 180)
+  if(TEST reliability_process_faults)
+    set_tests_properties(reliability_process_faults PROPERTIES
+      ENVIRONMENT "PENDANT_DOMAIN=162" SKIP_RETURN_CODE 77 RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  endif()
+endif()
 if(_whole_stack_can)
 pendant_add_test(NAME reliability_process_faults
   COMMAND ${PENDANT_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/process_faults_test.py

@@ -17,6 +17,9 @@ candump -L records the bus. Asserted for each kill at time k:
     non-zero command, which includes the back-off, the restart, DDS discovery and the re-arm) is
     reported per service;
   - plant_sim applied nothing non-finite (summary.json non_finite_state == 0).
+--bus uml-esc: `stack up --esc-in-uml`, esc_output, vcan0 and candump in a user-mode-linux guest, the
+rest natively (a kernel without CAN; root, else exit 77 = skipped); esc_output itself is not killed
+there (it lives in the guest, out of reach of host signals; --bus dds covers it).
 """
 import argparse
 import json
@@ -43,9 +46,10 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--gap", type=float, default=1.0, help="s of running loop before each kill")
     ap.add_argument("--dds", default="cyclonedds")
-    ap.add_argument("--bus", default="can", choices=["can", "dds"],
-                    help="can: candump of vcan0 (inside deploy/with-vcan); dds: natively, no bus, "
-                         "esc_output's MotorThrusts reports (needs --recorder)")
+    ap.add_argument("--bus", default="can", choices=["can", "uml-esc", "dds"],
+                    help="can: candump of vcan0 (inside deploy/with-vcan); uml-esc: esc_output and "
+                         "vcan0 in a user-mode-linux guest, the rest natively (root); dds: "
+                         "natively, no bus, esc_output's MotorThrusts reports (needs --recorder)")
     ap.add_argument("--recorder", default=None, help="pendant_stack_recorder (--bus dds)")
     args = ap.parse_args()
     out = Path(args.out).resolve()
@@ -56,6 +60,18 @@ def main():
     env.setdefault("PENDANT_DOMAIN", "155")
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
     stack = [sys.executable, str(ROOT / "deploy" / "stack")]
+    order = ORDER
+    bus_args = ["--can", "none" if args.bus == "dds" else "vcan0"]
+    if args.bus == "uml-esc":
+        if os.geteuid() != 0 or not Path("/dev/net/tun").exists():
+            print("SKIP: --bus uml-esc needs root and /dev/net/tun for the guest's TAP link")
+            return 77  # ctest SKIP_RETURN_CODE
+        # pendantctl and the arming helper talk to the guest over the link, as the services do.
+        link = json.loads(subprocess.run(stack + ["link-env", "auto", "host"], env=env, check=True,
+                                         capture_output=True, text=True).stdout)
+        env.update(link["env"])
+        order = [n for n in ORDER if n != "esc_output"]
+        bus_args += ["--esc-in-uml", "auto", "--candump", str(out / "candump.log")]
     pctl = [str(Path(args.bin) / "pendantctl")]
 
     def ctl(*words, timeout=60):
@@ -75,12 +91,14 @@ def main():
     config = vehicle_config(out)
     if args.bus == "can":
         capture = canlog.Capture(dump_path)
+    elif args.bus == "uml-esc":
+        capture = None  # candump runs beside esc_output in the guest (deploy/stack --candump)
     else:
         capture = ThrustCapture(args.recorder, out, env, args.dds, config)
     t0 = time.monotonic()
     up = subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds",
-                                 args.dds, "--plant-out", str(plant_out), "--config", str(config),
-                                 "--can", "vcan0" if args.bus == "can" else "none"],
+                                 args.dds, "--plant-out", str(plant_out), "--config", str(config)]
+                        + bus_args,
                         env=env, timeout=60)
     kills = []
     armer = None
@@ -99,7 +117,7 @@ def main():
             return int(reply[1]) if reply and reply[0] == "done" else None
 
         check(arm() is not None, "armed")
-        for name in ORDER:
+        for name in order:
             time.sleep(args.gap)
             before = status().get(name, {})
             pid, restarts = before.get("pid"), before.get("restarts", 0)
@@ -132,11 +150,14 @@ def main():
             armer.wait(timeout=10)
         subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=60)
         time.sleep(0.3)
-        capture.stop()
+        if capture is not None:
+            capture.stop()
     wall = time.monotonic() - t0
 
-    if args.bus == "can":
+    if args.bus != "dds":
         transfers, errors = canlog.raw_commands(dump_path, node=10)
+        # In a guest of its own the frames carry the guest's clock: moved onto the host's.
+        transfers = canlog.shifted(transfers, -canlog.guest_clock_offset_ns(run_dir))
         print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
     else:  # the kill times are CLOCK_REALTIME (time.time_ns()), the recorder's CLOCK_MONOTONIC
         offset = time.time_ns() - time.monotonic_ns()
