@@ -3,10 +3,13 @@
 machine, it reports).
 
   bench/soak/soak.py [--duration 600] [--out out/soak] [--dds cyclonedds|fastdds|mixed]
-                     [--bin build/release/bin] [--sample-every 5] [--can auto|vcan|none]
+                     [--bin build/release/bin] [--sample-every 5] [--can auto|vcan|uml-esc|none]
 
 With the CAN bus (--can vcan, or auto where the kernel has CAN) it runs itself inside
-deploy/with-vcan; with --can none (auto on a kernel without CAN) the stack runs natively, DDS only.
+deploy/with-vcan; with --can none (auto on a kernel without CAN) the stack runs natively, DDS only;
+with --can uml-esc (root) the services run natively and esc_output with vcan0 in a user-mode-linux
+guest (`deploy/stack up --esc-in-uml`): esc_output's RSS and CPU are then those of its host-side
+wrapper, not of the process in the guest.
 It starts the stack with `deploy/stack up` (pt, LQR, plant_sim), arms, and for --duration seconds samples every
 process' RSS (/proc/PID/status VmRSS) and CPU time (/proc/PID/stat utime + stime). Health
 snapshots (pendantctl snapshot) after a 20 s warm-up and at the end give the per-hop sample counts.
@@ -151,10 +154,11 @@ def main():
     ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
     ap.add_argument("--bin", default=str(ROOT / "build" / "release" / "bin"))
     ap.add_argument("--sample-every", type=float, default=5.0)
-    ap.add_argument("--can", default="auto", choices=["auto", "vcan", "uml", "none"],
+    ap.add_argument("--can", default="auto", choices=["auto", "vcan", "uml", "uml-esc", "none"],
                     help="auto: vcan0 where the kernel has CAN, else DDS only natively (the whole "
                          "stack does not keep 500 Hz inside user-mode-linux on a 2-core VM); "
-                         "vcan|uml: through deploy/with-vcan anyway; none: DDS only")
+                         "vcan|uml: through deploy/with-vcan anyway; uml-esc: only esc_output and "
+                         "the bus in a guest (root); none: DDS only")
     args = ap.parse_args()
     out = Path(args.out).resolve()
     if out.is_relative_to("/tmp"):
@@ -166,6 +170,8 @@ def main():
     can_iface = "none" if args.can == "none" else "vcan0"
     if args.can == "none":
         os.environ.setdefault("PENDANT_CAN_MODE", "none (DDS only, native)")
+    if args.can == "uml-esc":  # deploy/stack up runs the guest itself
+        os.environ.setdefault("PENDANT_CAN_MODE", "uml-vcan (esc_output in user-mode-linux)")
     if os.environ.get("PENDANT_CAN_MODE") is None:  # not yet inside the vcan harness
         timeout = int(args.duration + WARMUP_S + 180)
         env = dict(os.environ)
@@ -182,9 +188,15 @@ def main():
     stack = [sys.executable, str(ROOT / "deploy" / "stack")]
     pctl = [str(Path(args.bin) / "pendantctl")]
     names = ["esc_output", "controller", "estimator", "imu_ingest", "plant_sim"]
+    up_args = []
+    if args.can == "uml-esc":  # pendantctl talks to the guest over the link, as the services do
+        link = json.loads(subprocess.run(stack + ["link-env", "auto", "host"], env=env, check=True,
+                                         capture_output=True, text=True).stdout)
+        env.update(link["env"])
+        up_args = ["--esc-in-uml", "auto"]
     subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds,
-                            "--plant-out", str(plant_out), "--can", can_iface], env=env, check=True,
-                   timeout=120)
+                            "--plant-out", str(plant_out), "--can", can_iface] + up_args, env=env,
+                   check=True, timeout=120)
     samples = {}
     try:
         subprocess.run(pctl + ["wait", "--ready", ",".join(names), "--timeout", "90"], env=env,
