@@ -8,8 +8,8 @@
 // the same window (esc_output.failover_window_ms, one config file for both), so the standby's first
 // command is one esc_output takes at once: a killed primary is replaced within window + one control
 // period, as with two full streams, but the bus side carries one command stream instead of two.
-// That matters where the bus side is slow: a user-mode-linux guest handles ~250-550 commands/s and
-// the doubled stream made esc_output there flap between channels on queueing delays.
+// That matters where the bus side is slow: in a user-mode-linux guest the doubled stream made
+// esc_output flap between channels on queueing delays (496 failovers in 10 s, tests/reliability).
 //
 // Handing back. A lower channel that lapsed briefly (behind by less than rejoin_gap, the 50 ms DDS
 // liveliness lease: the same writer, late) silences the standby as soon as it answers current
