@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "channel_command.hpp"
 #include "pendant/actuation/esc_output_config.hpp"
 #include "pendant/motor/motor_model.hpp"
 #include "pendant/testing/allocation_guard.hpp"
@@ -288,16 +289,7 @@ TEST_F(EscOutputLogicTest, TwoSensorsSampledAtOneInstantAreBothFollowed) {
 
 // --- Hot standby: arbitration on the command streams' sample times. ---
 
-WrenchCommand on_channel(std::uint32_t channel, double fx, std::uint64_t sample_ns,
-                         std::uint64_t received_ns) {
-  WrenchCommand c;
-  c.wrench_b << fx, 0.0, 0.0, 0.0, 0.0, 0.0;
-  c.source_sample_ns = sample_ns;
-  c.received_ns = received_ns;
-  c.source_seq = static_cast<std::uint32_t>(sample_ns / (2 * kMs));
-  c.channel = channel;
-  return c;
-}
+using test_support::on_channel;
 
 TEST_F(EscOutputLogicTest, StandbyIsNotSentWhileThePrimaryAnswers) {
   logic.arm();

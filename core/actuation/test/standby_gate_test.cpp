@@ -6,6 +6,7 @@
 
 #include <algorithm>
 
+#include "channel_command.hpp"
 #include "pendant/actuation/esc_output_logic.hpp"
 #include "pendant/allocation/geometry.hpp"
 #include "pendant/testing/allocation_guard.hpp"
@@ -93,16 +94,7 @@ TEST(StandbyGate, DecisionsDoNotAllocate) {
   EXPECT_EQ(guard.allocations(), 0u);
 }
 
-WrenchCommand on_channel(std::uint32_t channel, double fx, std::uint64_t sample_ns,
-                         std::uint64_t received_ns) {
-  WrenchCommand c;
-  c.wrench_b << fx, 0.0, 0.0, 0.0, 0.0, 0.0;
-  c.channel = channel;
-  c.source_sample_ns = sample_ns;
-  c.received_ns = received_ns;
-  c.source_seq = static_cast<std::uint32_t>(sample_ns / kPeriod);
-  return c;
-}
+using test_support::on_channel;
 
 // Primary (channel 0) and gated standby (channel 1) answer the same 500 Hz samples; the primary
 // dies after `last_primary_sample`, and optionally comes back at `primary_back`. The standby sees
