@@ -33,24 +33,33 @@ if(_can_mode STREQUAL "native-vcan" OR PENDANT_UML_STACK_TESTS)
   set(_whole_stack_can ON)
 endif()
 
-# Hot-standby failover: SIGKILL the active controller mid-run (closed loop, pt/LQR, whole stack).
-# Where the kernel has no vcan, esc_output and the bus run in a user-mode-linux guest linked to the
-# native rest (deploy/stack --esc-in-uml, as stack_watchdog_disarm_pt; root and /dev/net/tun, else
-# skipped): the standby's gate keeps the guest at one command stream.
-if(NOT _whole_stack_can)
-  # /usr/bin/python3, not a pyenv shim: the guest runs the clock probe with the same interpreter.
+# Where the kernel has no vcan, the CAN tests of the whole stack run with esc_output and the bus in a
+# user-mode-linux guest linked to the native rest (deploy/stack --esc-in-uml, as
+# stack_watchdog_disarm_pt; root and /dev/net/tun, else skipped).
+# pendant_uml_esc_test(<name> <script> <domain>)
+function(pendant_uml_esc_test name script domain)
+  # /usr/bin/python3, not a pyenv shim: the guest runs the clock probe with the same interpreter
+  # (the variable is cached; tests/integration looks it up the same way).
   find_program(PENDANT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
-  if(NOT PENDANT_SYSTEM_PYTHON)
-    set(PENDANT_SYSTEM_PYTHON ${PENDANT_TEST_PYTHON})
+  set(python ${PENDANT_SYSTEM_PYTHON})
+  if(NOT python)
+    set(python ${PENDANT_TEST_PYTHON})
   endif()
-  pendant_add_test(NAME reliability_controller_failover
-    COMMAND ${PENDANT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/failover_test.py --bus uml-esc
-            --bin ${_bin} --out ${_out}/controller_failover
+  string(REGEX REPLACE "^reliability_" "" folder ${name})
+  pendant_add_test(NAME ${name}
+    COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/${script} --bus uml-esc
+            --bin ${_bin} --out ${_out}/${folder}
     LABELS reliability integration vcan TIMEOUT 180)
-  if(TEST reliability_controller_failover)
-    set_tests_properties(reliability_controller_failover PROPERTIES
-      ENVIRONMENT "PENDANT_DOMAIN=157" SKIP_RETURN_CODE 77 RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES
+      ENVIRONMENT "PENDANT_DOMAIN=${domain}" SKIP_RETURN_CODE 77 RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
   endif()
+endfunction()
+
+# Hot-standby failover: SIGKILL the active controller mid-run (closed loop, pt/LQR, whole stack).
+# In the guest the standby's gate keeps esc_output at one command stream.
+if(NOT _whole_stack_can)
+  pendant_uml_esc_test(reliability_controller_failover failover_test.py 157)
 endif()
 if(_whole_stack_can)
 pendant_add_test(NAME reliability_controller_failover
@@ -102,14 +111,7 @@ pendant_add_test(NAME reliability_unknown_controller
 # root, else skipped), killing the native services (esc_output lives in the guest; the DDS-only
 # twin below kills it too).
 if(NOT _whole_stack_can)
-  pendant_add_test(NAME reliability_process_faults
-    COMMAND ${PENDANT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/process_faults_test.py --bus uml-esc
-            --bin ${_bin} --out ${_out}/process_faults
-    LABELS reliability integration vcan TIMEOUT 180)
-  if(TEST reliability_process_faults)
-    set_tests_properties(reliability_process_faults PROPERTIES
-      ENVIRONMENT "PENDANT_DOMAIN=162" SKIP_RETURN_CODE 77 RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
-  endif()
+  pendant_uml_esc_test(reliability_process_faults process_faults_test.py 162)
 endif()
 if(_whole_stack_can)
 pendant_add_test(NAME reliability_process_faults

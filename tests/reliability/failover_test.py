@@ -33,7 +33,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS, ThrustCapture  # noqa: E402
+from fault_common import (Checklist, MS, ROOT, SLACK_NS, ThrustCapture,  # noqa: E402
+                          tap_link_available)
 
 GAP_NS = 10 * MS  # the aim: a few control periods
 
@@ -66,8 +67,7 @@ def main():
     if args.bus == "can":
         capture = canlog.Capture(dump_path)
     elif args.bus == "uml-esc":  # deploy/stack runs candump in the guest
-        if os.geteuid() != 0 or not Path("/dev/net/tun").exists():
-            print("SKIP: --bus uml-esc needs root and /dev/net/tun for the guest's TAP link")
+        if not tap_link_available():
             return 77  # ctest SKIP_RETURN_CODE
         extra = ["--esc-in-uml", "auto", "--candump", str(dump_path)]  # link of PENDANT_DOMAIN
     else:

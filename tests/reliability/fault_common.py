@@ -1,9 +1,11 @@
 """What the reliability tests share besides the CAN log decoder (tools/canlog/canlog.py)."""
 import csv
+import json
 import os
 import re
 import signal
 import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
@@ -12,6 +14,23 @@ MS = 1_000_000
 # where processes are sometimes not run for tens of ms. Measured figures are always printed against
 # the strict bounds as well.
 SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
+
+
+def tap_link_available():
+    """--bus uml-esc links the guest over a TAP device: root and /dev/net/tun. Prints the skip
+    reason when they are missing (the caller then exits 77, ctest's SKIP_RETURN_CODE)."""
+    if os.geteuid() == 0 and Path("/dev/net/tun").exists():
+        return True
+    print("SKIP: --bus uml-esc needs root and /dev/net/tun for the guest's TAP link")
+    return False
+
+
+def host_link_env(env):
+    """The DDS settings of the host side of PENDANT_DOMAIN's TAP link (deploy/stack link-env), so
+    pendantctl and test helpers reach esc_output in the guest as the services do."""
+    r = subprocess.run([sys.executable, str(ROOT / "deploy" / "stack"), "link-env", "auto", "host"],
+                       env=env, check=True, capture_output=True, text=True)
+    return json.loads(r.stdout)["env"]
 
 
 def vehicle_config(out):

@@ -33,7 +33,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS, ThrustCapture, vehicle_config  # noqa: E402
+from fault_common import (Checklist, MS, ROOT, SLACK_NS, ThrustCapture,  # noqa: E402
+                          host_link_env, tap_link_available, vehicle_config)
 
 WATCHDOG_NS = 20 * MS
 ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
@@ -63,13 +64,9 @@ def main():
     order = ORDER
     bus_args = ["--can", "none" if args.bus == "dds" else "vcan0"]
     if args.bus == "uml-esc":
-        if os.geteuid() != 0 or not Path("/dev/net/tun").exists():
-            print("SKIP: --bus uml-esc needs root and /dev/net/tun for the guest's TAP link")
+        if not tap_link_available():
             return 77  # ctest SKIP_RETURN_CODE
-        # pendantctl and the arming helper talk to the guest over the link, as the services do.
-        link = json.loads(subprocess.run(stack + ["link-env", "auto", "host"], env=env, check=True,
-                                         capture_output=True, text=True).stdout)
-        env.update(link["env"])
+        env.update(host_link_env(env))  # pendantctl and the arming helper reach the guest
         order = [n for n in ORDER if n != "esc_output"]
         bus_args += ["--esc-in-uml", "auto", "--candump", str(out / "candump.log")]
     pctl = [str(Path(args.bin) / "pendantctl")]
