@@ -59,15 +59,6 @@ std::uint64_t realtime_minus_monotonic_ns() noexcept {
           static_cast<std::uint64_t>(mono.tv_nsec));
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(rank));
-  const auto hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (rank - static_cast<double>(lo));
-}
-
 nlohmann::json to_json(const model::Vector5d& v) {
   return std::vector<double>(v.data(), v.data() + 5);
 }
@@ -87,7 +78,7 @@ void PlantSimNode::add_options(CLI::App& app) {
       "t_s,duration_s,Fx,Fy,Fz,Mx,My,Mz: a body wrench over simulated time (repeatable)");
   app.add_option("--seed", seed_, "sensor noise seed (overrides services.plant_sim.seed)");
   app.add_option("--out", out_dir_,
-                 "write summary.json, timeseries.csv and latency.csv here at exit");
+                 "write plant.json, timeseries.csv and the latency trace (trace_*.csv) here at exit");
   app.add_flag(
       "--start-on-arm", start_on_arm_,
       "hold the initial state until armed (an arm command, or esc_output reporting armed)");
@@ -315,57 +306,11 @@ void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
       continue;
     ++commands_rx_;
     // Keepalive and disarmed zero commands continue the transfer ids without a sample behind
-    // them: flagged, so the latency join skips all-zero ones. The join itself runs at exit.
+    // them: flagged, so the latency join skips all-zero ones (launch/pendant_launch/analysis.py).
     bool any = false;
     for (std::size_t i = 0; i < t.raw_command.count; ++i) any = any || t.raw_command.cmd[i] != 0;
     record(trace_can_, CanRecord{t.timestamp_ns, rx_mono, t.transfer_id, any});
   }
-}
-
-std::vector<std::pair<std::uint64_t, double>> PlantSimNode::can_latency() const {
-  // The join of tools/latency/analyze.py (its docstring says why): every following MotorThrusts
-  // report claims the last unclaimed non-zero transfer with its transfer id received before the
-  // report was published (esc_output sends, then reports); a report that answers an attitude
-  // sample (same seq and sample time) gives that sample's latency: publish -> last frame.
-  constexpr std::uint64_t kWindowNs = 100'000'000;
-  constexpr std::uint64_t kSlackNs = 50'000;  // kernel stamps are REALTIME converted to MONOTONIC
-  std::array<std::vector<std::size_t>, 32> by_tid;  // indices into trace_can_, by receive time
-  for (std::size_t i = 0; i < trace_can_.size(); ++i) {
-    if (trace_can_[i].nonzero) by_tid[trace_can_[i].transfer_id % 32].push_back(i);
-  }
-  for (auto& v : by_tid) {
-    std::sort(v.begin(), v.end(), [&](std::size_t a, std::size_t b) {
-      return trace_can_[a].last_rx_ns < trace_can_[b].last_rx_ns;
-    });
-  }
-  std::vector<bool> claimed(trace_can_.size(), false);
-  std::vector<std::pair<std::uint64_t, double>> out;
-  out.reserve(trace_attitude_.size());
-  for (const auto& report : trace_thrusts_) {  // in receive order = esc_output's publish order
-    if (report.zero_reason != 0) continue;     // not a following command
-    const TraceRecord& r = report.header;
-    const auto& v = by_tid[r.source_seq % 32];
-    auto it = std::upper_bound(
-        v.begin(), v.end(), r.published + kSlackNs,
-        [&](std::uint64_t t, std::size_t i) { return t < trace_can_[i].last_rx_ns; });
-    while (it != v.begin()) {
-      --it;
-      const auto& c = trace_can_[*it];
-      if (c.last_rx_ns + kWindowNs < r.published) break;
-      if (claimed[*it]) continue;
-      claimed[*it] = true;
-      // trace_attitude_ is sorted by seq (a failed write leaves a gap): binary search.
-      const auto a =
-          std::lower_bound(trace_attitude_.begin(), trace_attitude_.end(), r.source_seq,
-                           [](const TraceRecord& x, std::uint64_t seq) { return x.seq < seq; });
-      if (a != trace_attitude_.end() && a->seq == r.source_seq && a->source_ts == r.source_ts &&
-          c.last_rx_ns > a->published) {
-        out.emplace_back(r.source_seq, static_cast<double>(c.last_rx_ns - a->published) * 1e-3);
-      }
-      break;
-    }
-  }
-  return out;
 }
 
 void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
@@ -450,10 +395,6 @@ void PlantSimNode::write_report() const {
   const fs::path dir(out_dir_);
   fs::create_directories(dir);
   const auto s = metrics_.summary();
-  const auto latency_us = can_latency();
-  std::vector<double> lat;
-  lat.reserve(latency_us.size());
-  for (const auto& l : latency_us) lat.push_back(l.second);
   nlohmann::json j;
   j["platform"] = std::string(model::to_string(platform_));
   j["controller"] = initial_controller_;
@@ -475,14 +416,6 @@ void PlantSimNode::write_report() const {
   for (const auto& w : swaps_) swaps.push_back({{"t_s", w.t_s}, {"from", w.from}, {"to", w.to}});
   j["controller_swaps"] = swaps;
   j["seed"] = seed_;
-  j["can_latency"] = {{"definition",
-                       "attitude sample published -> kernel receive time of the last CAN frame of "
-                       "the RawCommand computed from it"},
-                      {"samples", lat.size()},
-                      {"p50_us", percentile(lat, 50)},
-                      {"p90_us", percentile(lat, 90)},
-                      {"p99_us", percentile(lat, 99)},
-                      {"max_us", lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end())}};
   j["plant_counters"] = {{"overruns", overruns_},
                          {"attitude_published", attitude_published_},
                          {"velocity_published", velocity_published_},
@@ -490,7 +423,7 @@ void PlantSimNode::write_report() const {
                          {"malformed_rx", malformed_rx_},
                          {"esc_watchdog_trips", esc_watchdog_trips_},
                          {"non_finite_state", non_finite_state_}};
-  std::ofstream(dir / "summary.json") << j.dump(2) << "\n";
+  std::ofstream(dir / "plant.json") << j.dump(2) << "\n";
 
   std::ofstream ts(dir / "timeseries.csv");
   ts << "t_s,q1,q2,q3,q4,q5,qd1,qd2,qd3,qd4,qd5";
@@ -504,9 +437,6 @@ void PlantSimNode::write_report() const {
     for (int i = 0; i < 6; ++i) ts << ',' << r.wrench_b(i);
     ts << '\n';
   }
-  std::ofstream lf(dir / "latency.csv");
-  lf << "sample_seq,latency_us\n";
-  for (const auto& l : latency_us) lf << l.first << ',' << l.second << '\n';
 }
 
 }  // namespace pendant::plant_sim

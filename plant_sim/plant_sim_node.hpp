@@ -17,9 +17,9 @@
 // schedule and is counted as an overrun. The noise is deterministic for a seed; the closed loop is
 // as deterministic as the processes' timing.
 //
-// At shutdown it writes into --out: summary.json (core/metrics figures of the true state, the
-// controller swaps it saw, CAN end-to-end latency), timeseries.csv (500 Hz) and latency.csv, plus
-// the latency trace that tools/latency/analyze.py joins (trace_*.csv): every attitude sample (seq,
+// At shutdown it writes into --out: plant.json (core/metrics figures of the true state, the
+// controller swaps it saw, its counters), timeseries.csv (500 Hz), and the raw latency trace that
+// the launcher's analysis joins (launch/pendant_launch/analysis.py; trace_*.csv): every attitude sample (seq,
 // sample and publish time), every RawCommand transfer seen on the bus (transfer id, kernel receive
 // time of its first and last frame) and every MotorThrusts report with its header's upstream hop
 // trace (the publish time of the sensor sample, measurement, estimate and command it answers:
@@ -82,8 +82,6 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   model::Vector6d disturbance_at(double t_s) const noexcept;
   void write_report() const;
   void write_trace() const;
-  /// (attitude seq, us) from the trace, joined at exit (summary.json, latency.csv).
-  std::vector<std::pair<std::uint64_t, double>> can_latency() const;
 
   // options
   std::string platform_cli_;
@@ -129,7 +127,7 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   bool last_reachable_ = true;
   std::array<double, allocation::kMaxRotors> reported_thrust_n_{};  ///< --can none: what acts
 
-  // latency trace (tools/latency): preallocated for max_duration_s, stops recording when full
+  // raw latency trace (launch/pendant_launch/analysis.py): preallocated for max_duration_s, stops recording when full
   struct TraceRecord {
     std::uint64_t seq;
     std::uint64_t source_seq;

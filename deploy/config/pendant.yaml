@@ -1,6 +1,7 @@
-# Pendant stack configuration: one file for every process, so the model, the platform and the noise
-# figures the estimator assumes are the same everywhere. Every key is optional; an absent key keeps
-# its default (the paper's values). Unknown keys are errors, reported with file, field and value.
+# Pendant stack configuration, as a vehicle runs it: one file for every process, so the model, the
+# platform and the noise figures the estimator assumes are the same everywhere. Every key is
+# optional; an absent key keeps its default (the paper's values). Unknown keys are errors, reported
+# with file, field and value. Simulation relaxes it through simulation.yaml (merged by the launcher).
 
 # Actuation concept: od (8 rotors, 6D wrench), pt (6 rotors, Fx Fy Mz), ma (4 rotors, Fx Fy Mz).
 # The --platform flag of each process overrides it.
@@ -42,9 +43,8 @@ esc_output:                  # watchdog: zero thrust when commands stop or their
   max_source_age_ms: 20
   latch_faults: false
   # A timeout or stale fault lasting longer than this latches failsafe until an explicit arm
-  # (0 = never). On a vehicle set 500; the simulated stack under user-mode-linux can stall for more
-  # than 0.5 s on a loaded host, which would end the run at zero thrust.
-  latch_after_ms: 0
+  # (0 = never).
+  latch_after_ms: 500
 
 esc_sim: {}                  # the simulated DroneCAN ESCs hosted by plant_sim
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Unit test of tools/latency/analyze.py on a synthetic trace whose latencies are known by
+"""Unit test of pendant_launch.analysis (the latency join) on a synthetic trace whose latencies are known by
 construction: every hop has a fixed, chosen duration, some samples lose their command, some are
 slow, and the velocity chain sends commands whose transfer id (velocity seq % 32) collides with a
 pending attitude sample's, as it does in the real stack. The expected figures follow from the chosen
@@ -13,8 +13,8 @@ import tempfile
 import unittest
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import analyze  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from pendant_launch import analysis as analyze  # noqa: E402
 
 US = 1000  # ns
 RATE = 500.0
@@ -88,7 +88,7 @@ class AnalyzeTest(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             d = Path(tmp)
             make_trace(d, can)
-            fig, table = analyze.analyze(d, RATE)
+            fig, table = analyze.join(d, RATE)
         window = expected_window()
         lost = [k for k in window if k in LOST]
         slow = [k for k in window if k in SLOW]
@@ -120,49 +120,16 @@ class AnalyzeTest(unittest.TestCase):
         if can:
             self.assertAlmostEqual(fig["hops"]["can"]["max_us"], HOP["can"] / 1e3, places=1)
 
-    def test_guest_bus_import(self):
-        """A --esc-in-uml run: the CAN frames come from candump in a guest (its CLOCK_REALTIME, us
-        resolution) and esc_output's reports carry the guest's CLOCK_MONOTONIC. After the import
-        the analysis must give exactly the figures of the same trace taken on the host."""
-        mono_off = 5_000_000_000_000 * US - 123_000  # guest monotonic - host monotonic (ns)
-        rt_minus_mono = 1_797_000_000_000_000_000   # the guest's realtime - monotonic (ns)
-        with tempfile.TemporaryDirectory() as tmp:
-            d = Path(tmp)
-            make_trace(d, can=True)
-            want, _ = analyze.analyze(d, RATE)
-            frames = [[int(v) for v in line.split(",")]
-                      for line in (d / "trace_can.csv").read_text().splitlines()[1:]]
-            # DroneCAN RawCommand (data type 1030) from node 10, 6 rotors = 11 payload bytes: a
-            # 2-byte transfer CRC + 5 bytes + tail, then 6 bytes + tail (start/end/toggle/tid).
-            ident = f"{(16 << 24) | (1030 << 8) | 10:08X}"
-            payload = bytes(range(1, 12))
-            lines = []
-            for tid, first, last, _ in frames:
-                for t, data in ((first, b"\0\0" + payload[:5] + bytes([0x80 | tid])),
-                                (last, payload[5:] + bytes([0x40 | 0x20 | tid]))):
-                    g = t + mono_off + rt_minus_mono  # the guest's realtime of that host instant
-                    lines.append((g, f"({g // 10**9}.{g % 10**9 // 1000:06d}) vcan0 "
-                                     f"{ident}#{data.hex().upper()}"))
-            (d / "candump.log").write_text("".join(t[1] + "\n" for t in sorted(lines)))
-            (d / "trace_can.csv").write_text("transfer_id,first_rx_ns,last_rx_ns,nonzero\n")
-            thr = (d / "trace_thrusts.csv").read_text().splitlines()
-            moved = [thr[0]] + [",".join(f[:3] + [str(int(f[3]) + mono_off)] + f[4:])
-                                for f in (line.split(",") for line in thr[1:])]
-            (d / "trace_thrusts.csv").write_text("\n".join(moved) + "\n")
-            info = json.loads((d / "trace_info.json").read_text())
-            (d / "trace_info.json").write_text(json.dumps(dict(info, can=False)))
-            for w in ("start", "end"):
-                (d / f"guest_clock_{w}.json").write_text(json.dumps({
-                    "guest_minus_host_ns": 0, "guest_mono_minus_host_mono_ns": mono_off,
-                    "guest_realtime_minus_monotonic_ns": rt_minus_mono, "uncertainty_ns": 80_000}))
-            found = analyze.import_guest_bus(d)
-            self.assertEqual(found["raw_commands"], len(frames))
-            self.assertEqual(found["capture_errors"], 0)
-            self.assertAlmostEqual(found["clock_uncertainty_us"], 80.0)
-            got, _ = analyze.analyze(d, RATE)
-        for key in ("samples", "lost", "deadline_misses", "p50_us", "p99_us", "max_us"):
-            self.assertEqual(got[key], want[key], key)
-        self.assertEqual(got["hops"], want["hops"])
+    def test_percentile_is_linear_between_closest_ranks(self):
+        # Hand-computed from the definition (Hyndman and Fan 7): rank = p / 100 * (n - 1).
+        v = [40.0, 10.0, 30.0, 20.0]  # sorted 10 20 30 40, n = 4
+        self.assertEqual(analyze.percentile(v, 0), 10.0)
+        self.assertEqual(analyze.percentile(v, 100), 40.0)
+        self.assertAlmostEqual(analyze.percentile(v, 50), 25.0)  # rank 1.5
+        self.assertAlmostEqual(analyze.percentile(v, 90), 37.0)  # rank 2.7
+        self.assertAlmostEqual(analyze.percentile(v, 99.9), 39.97)  # rank 2.997
+        self.assertIsNone(analyze.percentile([], 50))
+        self.assertEqual(analyze.percentiles([5.0])["p99_us"], 5.0)
 
     def test_can_end_point_with_colliding_transfer_ids(self):
         self.check(can=True)

@@ -1,0 +1,41 @@
+"""The configuration a run reads: the vehicle's (deploy/config/pendant.yaml) with overlays merged
+over it key by key, written once into the run's folder and handed to every process (PENDANT_CONFIG).
+
+The simulation overlay (deploy/config/simulation.yaml, SIMULATION) is merged for simulated runs;
+`--vehicle` leaves it out. A run's own settings (e.g. `latency --rate`) are one more overlay.
+"""
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+VEHICLE = ROOT / "deploy" / "config" / "pendant.yaml"
+SIMULATION = ROOT / "deploy" / "config" / "simulation.yaml"
+
+
+def merge(base, over):
+    """base with over merged in: mappings key by key (recursively), anything else replaced."""
+    out = dict(base or {})
+    for key, value in (over or {}).items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def write(out_dir, base=VEHICLE, overlays=(SIMULATION,), settings=None, name="config.yaml"):
+    """Merges base, the overlay files and the settings dict; writes OUT/name and returns its path."""
+    cfg = yaml.safe_load(Path(base).read_text()) or {}
+    sources = [str(base)]
+    for path in overlays:
+        cfg = merge(cfg, yaml.safe_load(Path(path).read_text()) or {})
+        sources.append(str(path))
+    if settings:
+        cfg = merge(cfg, settings)
+        sources.append("the run's settings")
+    path = Path(out_dir) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("# merged by pendant_launch from " + ", ".join(sources) + "\n"
+                    + yaml.safe_dump(cfg, sort_keys=False))
+    return path

@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""Unit tests of the launcher's pure parts: the stack description and its run options, the
+configuration merge and the simulation overlay, timed events, start orders and --bus parsing.
+Expected values follow from launch/stack.yaml, deploy/config/*.yaml and the documented rules."""
+import argparse
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from pendant_launch import bus, config, scenario, stack  # noqa: E402
+
+VALUES = {"platform": "ma", "controller": "pdplus", "dds": "cyclonedds", "bus_iface": "vcan0",
+          "plant_iface": "none", "out": "/o", "standby": False, "no_plant": False, "initial": None}
+
+
+class StackDescription(unittest.TestCase):
+    def setUp(self):
+        self.desc = stack.load()
+
+    def specs(self, **over):
+        return {s.name: s for s in stack.processes(self.desc, dict(VALUES, **over), "/b")}
+
+    def test_processes_in_start_order_with_arguments(self):
+        s = self.specs()
+        self.assertEqual(list(s), ["esc_output", "controller", "estimator", "imu_ingest",
+                                   "plant_sim"])
+        self.assertEqual(s["esc_output"].argv, ["/b/esc_output", "--platform", "ma", "--can",
+                                                "vcan0"])
+        self.assertEqual(s["esc_output"].placement, "bus")
+        self.assertEqual(s["controller"].argv[-2:], ["--controller", "pdplus"])
+        self.assertEqual(s["plant_sim"].argv[3:], ["--can", "none", "--start-on-arm", "--out",
+                                                   "/o"])
+        self.assertTrue(s["plant_sim"].ends_run)
+
+    def test_run_options_map_onto_processes(self):
+        s = self.specs(standby=True, no_plant=True, out=None)
+        self.assertIn("controller_standby", s)
+        self.assertEqual(s["controller_standby"].argv[0], "/b/controller")
+        self.assertIn("--standby", s["controller_standby"].argv)
+        self.assertNotIn("plant_sim", s)
+        s = self.specs(initial="0.1,0,0,0,0", out=None)
+        self.assertEqual(s["plant_sim"].argv[-2:], ["--initial", "0.1,0,0,0,0"])
+        self.assertNotIn("--out", s["plant_sim"].argv)  # unset value: argument and flag go
+
+    def test_an_option_is_a_few_lines_of_yaml(self):
+        desc = yaml.safe_load(stack.DEFAULT.read_text())
+        desc["options"]["fc"] = {"metavar": "sim|px4", "help": "flight controller",
+                                 "args": {"imu_ingest": ["--fc", "{fc}"]},
+                                 "env": {"all": {"PENDANT_FC": "{fc}"}}}
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "stack.yaml"
+            path.write_text(yaml.safe_dump(desc))
+            desc = stack.load(path)
+        ap = argparse.ArgumentParser()
+        stack.add_options(ap, desc)
+        values = dict(VALUES, **stack.option_values(ap.parse_args(["--fc", "px4"]), desc))
+        s = {p.name: p for p in stack.processes(desc, values, "/b")}
+        self.assertEqual(s["imu_ingest"].argv, ["/b/imu_ingest", "--fc", "px4"])
+        self.assertEqual(s["controller"].env, {"PENDANT_FC": "px4"})
+
+    def test_mixed_vendor_map(self):
+        s = self.specs(dds="mixed")
+        self.assertEqual({n: p.vendor for n, p in s.items()},
+                         {"esc_output": "fastdds", "controller": "cyclonedds",
+                          "estimator": "fastdds", "imu_ingest": "cyclonedds",
+                          "plant_sim": "cyclonedds"})
+        with self.assertRaisesRegex(ValueError, "--dds: 'opendds'"):
+            stack.vendor_of(self.desc, "opendds", "controller")
+
+    def test_bad_description_names_file_and_field(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "stack.yaml"
+            path.write_text("processes:\n  esc_output:\n    argz: []\n")
+            with self.assertRaisesRegex(ValueError, r"stack.yaml: processes.esc_output: .*argz"):
+                stack.load(path)
+
+
+class Configuration(unittest.TestCase):
+    def test_vehicle_latches_and_the_simulation_overlay_relaxes_only_that(self):
+        vehicle = yaml.safe_load(config.VEHICLE.read_text())
+        self.assertEqual(vehicle["esc_output"]["latch_after_ms"], 500)
+        overlay = yaml.safe_load(config.SIMULATION.read_text())
+        self.assertEqual(overlay, {"esc_output": {"latch_after_ms": 0}})
+        with tempfile.TemporaryDirectory() as tmp:
+            merged = yaml.safe_load(config.write(tmp, settings={"sensors": {
+                "orientation_rate_hz": 1000}}).read_text())
+        want = config.merge(vehicle, overlay)
+        want["sensors"]["orientation_rate_hz"] = 1000
+        self.assertEqual(merged, want)
+        self.assertEqual(merged["esc_output"]["command_timeout_ms"],
+                         vehicle["esc_output"]["command_timeout_ms"])
+
+    def test_merge_is_key_by_key(self):
+        self.assertEqual(config.merge({"a": {"b": 1, "c": 2}, "d": [1]}, {"a": {"c": 3}, "d": [2]}),
+                         {"a": {"b": 1, "c": 3}, "d": [2]})
+
+
+class Scenario(unittest.TestCase):
+    def test_events_sorted_with_the_swap(self):
+        o = scenario.RunOptions(out="", duration=5, swap_at=1.5, events=["3:disarm",
+                                                                          "1:stop=controller"])
+        self.assertEqual(scenario.parse_events(o), [(1.0, "stop=controller"),
+                                                    (1.5, "controller=pdplus"), (3.0, "disarm")])
+        for bad in ("6:arm", "x:arm", "1:arm=now", "1:explode=controller", "1:controller"):
+            with self.assertRaisesRegex(ValueError, "--event"):
+                scenario.parse_events(scenario.RunOptions(out="", duration=5, events=[bad]))
+
+    def test_start_orders(self):
+        procs = [argparse.Namespace(name=n) for n in ("a", "b", "c")]
+        names = lambda order: [p.name for p in order]  # noqa: E731
+        self.assertEqual(names(scenario.start_order("reverse", procs)), ["c", "b", "a"])
+        self.assertEqual(names(scenario.start_order("b,c,a", procs)), ["b", "c", "a"])
+        self.assertEqual(sorted(names(scenario.start_order("random", procs, 3))), ["a", "b", "c"])
+        with self.assertRaisesRegex(ValueError, "--start-order"):
+            scenario.start_order("a,b", procs)
+
+
+class BusOption(unittest.TestCase):
+    def test_explicit_providers(self):
+        self.assertEqual(bus.resolve("none").iface, "none")
+        p = bus.resolve("can:can1")
+        self.assertEqual((p.name, p.iface, p.plant_iface()), ("can:can1", "can1", "can1"))
+        self.assertEqual(bus.resolve("vcan").iface, "vcan0")
+        for bad in ("can:", "uml", "dds"):
+            with self.assertRaisesRegex(ValueError, "--bus"):
+                bus.resolve(bad)
+
+
+if __name__ == "__main__":
+    unittest.main()
