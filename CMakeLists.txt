@@ -35,7 +35,7 @@ enable_testing()
 
 # Every top-level folder that holds code adds its children (see pendant_add_children in
 # cmake/PendantOptions.cmake), so a new module is a new folder with a CMakeLists.txt and nothing else.
-foreach(top idl core runtime services plant_sim tools bench fuzz tests deploy)
+foreach(top idl core runtime services plant_sim tools bench fuzz tests deploy launch)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${top}/CMakeLists.txt)
     pendant_add_component(${top})
   endif()

@@ -4,7 +4,7 @@
 //     (absolute-time pacing), another socket in a second thread receives it. Reported: user
 //     space to user space (CLOCK_REALTIME before send() -> after recvmsg()) and send -> kernel
 //     receive timestamp (SO_TIMESTAMPNS). Mode (native-vcan / uml-vcan) from PENDANT_CAN_MODE,
-//     which deploy/with-vcan exports: UML figures are not those of a real kernel.
+//     which launch/with-bus exports: UML figures are not those of a real kernel.
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   j["machine"] = {{"kernel", std::string(u.sysname) + " " + u.release},
                   {"cpu", cpu_model()},
                   {"cpus_online", sysconf(_SC_NPROCESSORS_ONLN)}};
-  j["can_mode"] = mode ? mode : "unknown (not run through deploy/with-vcan)";
+  j["can_mode"] = mode ? mode : "unknown (not run through launch/with-bus)";
 
   // 1. encode / decode cost
   for (std::size_t n : {4u, 6u, 8u}) {
@@ -210,7 +210,7 @@ int main(int argc, char** argv) {
                            {"send_to_kernel_timestamp_us", to_json(ks, "us")},
                            {"sender_wakeup_lateness_us", to_json(ls, "us")}};
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "pendant_can_bench: %s (run it through deploy/with-vcan)\n", e.what());
+      std::fprintf(stderr, "pendant_can_bench: %s (run it through launch/with-bus)\n", e.what());
       return 2;
     }
   }

@@ -3,14 +3,11 @@
 machine, it reports).
 
   bench/soak/soak.py [--duration 600] [--out out/soak] [--dds cyclonedds|fastdds|mixed]
-                     [--bin build/release/bin] [--sample-every 5] [--can auto|vcan|uml-esc|none]
+                     [--bin build/release/bin] [--sample-every 5] [--bus auto|vcan|can:IFACE|guest|none]
 
-With the CAN bus (--can vcan, or auto where the kernel has CAN) it runs itself inside
-deploy/with-vcan; with --can none (auto on a kernel without CAN) the stack runs natively, DDS only;
-with --can uml-esc (root) the services run natively and esc_output with vcan0 in a user-mode-linux
-guest (`deploy/stack up --esc-in-uml`): esc_output's RSS and CPU are then those of its host-side
-wrapper, not of the process in the guest.
-It starts the stack with `deploy/stack up` (pt, LQR, plant_sim), arms, and for --duration seconds samples every
+--bus is the launcher's (launch/README.md). On the guest bus esc_output's RSS and CPU are those of
+its host-side wrapper, not of the process in the guest.
+It starts the stack with the launcher's `up` (pt, LQR, plant_sim), arms, and for --duration seconds samples every
 process' RSS (/proc/PID/status VmRSS) and CPU time (/proc/PID/stat utime + stime). Health
 snapshots (pendantctl snapshot) after a 20 s warm-up and at the end give the per-hop sample counts.
 Writes OUT/soak.json:
@@ -20,7 +17,7 @@ Writes OUT/soak.json:
                    stages drop by design (see sample_accounting)
   deadline_misses  esc_output command timeouts (20 ms without a command), plant_sim 1 kHz loop
                    overruns, and sample -> CAN latencies above one control period (2 ms) from
-                   plant_sim's latency.csv
+                   the analysis' latency.csv
   rss_kib          per process: first / last / max after the warm-up, growth = last - first
   cpu_percent      per process: CPU time over wall time in the window (100 = one core)
   restarts         per process (the supervisor's count; target 0)
@@ -35,6 +32,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
+sys.path.insert(0, str(ROOT / "launch"))
+from pendant_launch import analysis, cli  # noqa: E402
 WARMUP_S = 20.0
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 
@@ -154,49 +153,21 @@ def main():
     ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
     ap.add_argument("--bin", default=str(ROOT / "build" / "release" / "bin"))
     ap.add_argument("--sample-every", type=float, default=5.0)
-    ap.add_argument("--can", default="auto", choices=["auto", "vcan", "uml", "uml-esc", "none"],
-                    help="auto: vcan0 where the kernel has CAN, else DDS only natively (the whole "
-                         "stack does not keep 500 Hz inside user-mode-linux on a 2-core VM); "
-                         "vcan|uml: through deploy/with-vcan anyway; uml-esc: only esc_output and "
-                         "the bus in a guest (root); none: DDS only")
+    ap.add_argument("--bus", default="auto", help="the launcher's --bus (default auto)")
     args = ap.parse_args()
     out = Path(args.out).resolve()
     if out.is_relative_to("/tmp"):
-        sys.exit("soak: --out must not be under /tmp (user-mode-linux has a private /tmp)")
-    if args.can == "auto" and os.environ.get("PENDANT_CAN_MODE") is None:
-        mode = subprocess.run([str(ROOT / "deploy" / "with-vcan"), "--mode"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-        args.can = "vcan" if mode == "native-vcan" else "none"
-    can_iface = "none" if args.can == "none" else "vcan0"
-    if args.can == "none":
-        os.environ.setdefault("PENDANT_CAN_MODE", "none (DDS only, native)")
-    if args.can == "uml-esc":  # deploy/stack up runs the guest itself
-        os.environ.setdefault("PENDANT_CAN_MODE", "uml-vcan (esc_output in user-mode-linux)")
-    if os.environ.get("PENDANT_CAN_MODE") is None:  # not yet inside the vcan harness
-        timeout = int(args.duration + WARMUP_S + 180)
-        env = dict(os.environ)
-        env.setdefault("PENDANT_UML_MEM", "1024M")
-        cmd = [str(ROOT / "deploy" / "with-vcan"), "--timeout", str(timeout), "--",
-               sys.executable, str(Path(__file__).resolve()), *sys.argv[1:]]
-        return subprocess.run(cmd, env=env).returncode
-
+        sys.exit("soak: --out must not be under /tmp (a guest has a private /tmp)")
     out.mkdir(parents=True, exist_ok=True)
     run_dir, plant_out = out / "rundir", out / "plant"
-    env = dict(os.environ)
-    env.setdefault("PENDANT_DOMAIN", "160")
-    env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
-    stack = [sys.executable, str(ROOT / "deploy" / "stack")]
+    os.environ.setdefault("PENDANT_DOMAIN", "160")
     pctl = [str(Path(args.bin) / "pendantctl")]
     names = ["esc_output", "controller", "estimator", "imu_ingest", "plant_sim"]
-    up_args = []
-    if args.can == "uml-esc":  # pendantctl talks to the guest over the link, as the services do
-        link = json.loads(subprocess.run(stack + ["link-env", "auto", "host"], env=env, check=True,
-                                         capture_output=True, text=True).stdout)
-        env.update(link["env"])
-        up_args = ["--esc-in-uml", "auto"]
-    subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds,
-                            "--plant-out", str(plant_out), "--can", can_iface] + up_args, env=env,
-                   check=True, timeout=120)
+    if cli.main(["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds,
+                 "--plant-out", str(plant_out), "--bus", args.bus]) != 0:
+        sys.exit("soak: pendant up failed")
+    _, env = cli.ctl_env(run_dir)
+    bus_name = json.loads((run_dir / "status.json").read_text())["can"]
     samples = {}
     try:
         subprocess.run(pctl + ["wait", "--ready", ",".join(names), "--timeout", "90"], env=env,
@@ -222,7 +193,8 @@ def main():
         restarts = {n: s.get("restarts") for n, s in
                     json.loads((run_dir / "status.json").read_text())["processes"].items()}
     finally:
-        subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=120)
+        cli.main(["down", "--run-dir", str(run_dir)])
+    analysis.summarize(plant_out, plots=False)
 
     lost = sample_accounting(first, last)
     lat_path = plant_out / "latency.csv"
@@ -245,15 +217,15 @@ def main():
         cpu[name] = round(100.0 * (same[-1][3] - same[0][3]) / wall, 1) if wall > 0 else None
     report = {
         "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cpu(s) visible, "
-                   f"{os.environ.get('PENDANT_CAN_MODE')}",
-        "dds": args.dds, "can": can_iface, "duration_s": t_last - t_first, "rate_hz": 500,
+                   f"bus {bus_name}",
+        "dds": args.dds, "can": bus_name, "duration_s": t_last - t_first, "rate_hz": 500,
         "lost_samples": lost,
         "deadline_misses": {"esc_output_command_timeouts": window(first, last, "esc_output", "timeouts"),
                             "esc_output_stale_source": window(first, last, "esc_output", "stale_source"),
                             "esc_output_failsafe_entries": window(first, last, "esc_output", "failsafe"),
                             "plant_sim_overruns": window(first, last, "plant_sim", "overruns"),
                             "latency_over_2ms": late, "latency_samples": lat_n,
-                            "latency_p99_us": summary.get("can_latency", {}).get("p99_us")},
+                            "latency_p99_us": summary.get("latency", {}).get("p99_us")},
         "rss_kib": rss, "cpu_percent": cpu, "restarts": restarts,
         "armed_for_s": time.monotonic() - t_arm,
     }

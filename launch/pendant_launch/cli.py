@@ -82,7 +82,7 @@ def cmd_sim(args, desc):
         else ""
     print(f"[sim] {opts.platform} / {opts.controller} on {opts.dds}, {opts.duration:g} s{swap}",
           flush=True)
-    ok = run(opts, supervisor.stop_flag_on_signals())
+    ok = run(opts, supervisor.stop_flag_on_signals()).ok
     summary = analysis.summarize(out)
     if summary is None:
         print(f"[report] no complete run in {out}", file=sys.stderr)

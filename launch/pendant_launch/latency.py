@@ -148,7 +148,7 @@ def cmd_latency(args, desc):
         opts.bin, names, stats, stop)))
     sampler.start()
     try:
-        ok = run(opts, supervisor.stop_flag_on_signals())
+        ok = run(opts, supervisor.stop_flag_on_signals()).ok
     finally:
         stop.set()
         sampler.join()

@@ -47,6 +47,16 @@ class RunOptions:
     restart_plant: bool = False  # `up`: plant_sim restarts too
     ready_timeout: float = 30.0
     stack_file: str = str(stack.DEFAULT)
+    # Helpers beside the stack (a test's recorder): each is called with the Stack once the bus is
+    # set up, before any process starts, and returns something with stop(), called after the run.
+    beside: list = field(default_factory=list)
+
+
+@dataclass
+class RunResult:
+    ok: bool
+    bus: object  # the bus provider (bus/__init__.py)
+    config: Path  # the merged configuration the processes read
 
 
 def other_law(name):
@@ -123,9 +133,10 @@ class Stack:
         return self.env(stack.vendor_of(self.desc, self.opts.dds, "controller"))
 
 
-def run(opts, stop_flag):
+def run(opts, stop_flag=None):
     """The timed run: OUT/stack.json (restarts, events, ok), OUT/services.json (health snapshot),
-    plant_sim's files and traces in OUT, logs in OUT/logs. Returns True when it completed."""
+    plant_sim's files and traces in OUT, logs in OUT/logs. Returns a RunResult."""
+    stop_flag = {"stop": False} if stop_flag is None else stop_flag
     out = Path(opts.out).resolve()
     events = parse_events(opts)
     st = Stack(opts, out, out / "logs", plant_out=out)
@@ -137,9 +148,10 @@ def run(opts, stop_flag):
                              f"({st.bus.name} bus)")
     bus = st.bus
     log(f"{opts.platform} / {opts.controller} on {opts.dds}, bus {bus.describe()}")
-    ok, done, session = True, [], None
+    ok, done, session, helpers = True, [], None, []
     try:
         bus.setup(out)
+        helpers = [start(st) for start in opts.beside]
         if opts.capture or bus.frames_elsewhere:
             st.capture = bus.capture(out / "candump.log")
         start_all(procs, bus, out, stop_flag, start_order(opts.start_order, procs, opts.start_seed),
@@ -167,6 +179,8 @@ def run(opts, stop_flag):
         if session is not None:
             session.close()
         stop_all(procs)
+        for h in helpers:
+            h.stop()
         if st.capture is not None:
             st.capture.stop()
         bus.collect(out)
@@ -177,7 +191,7 @@ def run(opts, stop_flag):
         "dds_per_process": {s.name: s.vendor for s in st.specs}}, indent=2))
     if not ok:
         log(f"run failed; logs in {out / 'logs'}")
-    return ok
+    return RunResult(ok, bus, st.config)
 
 
 def run_event(opts, procs, session, t_s, action):

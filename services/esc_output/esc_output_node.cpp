@@ -19,12 +19,12 @@ void EscOutputNode::add_options(CLI::App& app) {
   service::add_platform_option(app, platform_cli_);
   app.add_option("--can", can_cli_,
                  "CAN interface (overrides services.esc_output.can_interface); 'none': DDS only, "
-                 "no bus (latency measurements on a kernel without CAN)");
+                 "no bus (MotorThrusts only)");
   app.add_option("--source-clock-offset-ns", source_clock_offset_ns_,
                  "this host's CLOCK_MONOTONIC minus that of the host whose sensor sample times the "
-                 "commands carry, ns (0: one host). A split deployment (esc_output in a "
-                 "user-mode-linux guest: deploy/stack measures it) needs it for the staleness "
-                 "check: the guest's clock starts at its boot");
+                 "commands carry, ns (0: one host). A split deployment (esc_output on another "
+                 "host than the sensors, whose clock started elsewhere) needs it for the "
+                 "staleness check");
 }
 
 void EscOutputNode::configure_node(const config::ConfigNode& root) {
@@ -47,7 +47,7 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
                  actuation::load_esc_output_params(root.child("esc_output")));
   socketcan::Options can_options;
   can_options.receive_buffer_bytes = 1 << 20;
-  if (iface != "none") {  // none: no bus, MotorThrusts only (deploy/latency --dds-only)
+  if (iface != "none") {  // none: no bus, MotorThrusts only (`pendant latency --bus none`)
     can_.emplace(socketcan::SocketCan::open(iface, can_options));  // throws naming the interface
   }
 

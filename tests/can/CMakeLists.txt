@@ -1,4 +1,4 @@
-# CAN tests on vcan0 (label `can`): every one runs through deploy/with-vcan (VCAN), natively where
+# CAN tests on vcan0 (label `can`): every one runs through launch/with-bus (VCAN), natively where
 # the kernel has CAN and in user-mode-linux otherwise, so none is ever skipped.
 add_executable(pendant_esc_host esc_host.cpp)
 target_link_libraries(pendant_esc_host PRIVATE pendant::esc_sim pendant::socketcan CLI11::CLI11
@@ -31,5 +31,5 @@ pendant_add_gtest(NAME can_noise_test SOURCES can_noise_test.cpp
 
 # The harness itself: exit status and output pass through, the mode is exported.
 pendant_add_test(NAME with_vcan_harness_test
-  COMMAND ${CMAKE_SOURCE_DIR}/tests/can/with_vcan_test.sh ${CMAKE_SOURCE_DIR}/deploy/with-vcan
+  COMMAND ${CMAKE_SOURCE_DIR}/tests/can/with_vcan_test.sh ${PENDANT_VCAN_HARNESS}
   LABELS can TIMEOUT 90)

@@ -1,5 +1,5 @@
 #!/bin/bash
-# deploy/with-vcan passes the command's exit status and output through and exports the mode.
+# launch/with-bus passes the command's exit status and output through and exports the mode.
 set -u
 harness="$1"
 mode="$("${harness}" --mode)" || { echo "FAIL: --mode"; exit 1; }

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Closed-loop stack tests (issue 6, section 5): one `deploy/stack run` of the whole stack, judged
+"""Closed-loop stack tests (issue 6, section 5): one timed run of the whole stack through the
+launcher (pendant_launch.scenario.run, --bus as the launcher's), judged
 from what plant_sim saw (the true state), what the stack said on DDS (pendant_stack_recorder) and
 what went out on the CAN bus (candump -L, decoded with pendant-can).
 
@@ -14,9 +15,11 @@ what went out on the CAN bus (candump -L, decoded with pendant-can).
       the command watchdog (controller SIGSTOPped) and disarm put an all-zero RawCommand on the bus
       within the bound, timed from the kernel timestamps of the CAN frames.
 
-Runs inside a deploy/with-vcan guest (ctest does that: VCAN). Writes everything under --out (never
-/tmp: user-mode-linux has a private one), including result.json with the measured figures.
-Exit status 0 pass, 1 fail. python3, stdlib only.
+Natively the watchdog and disarm bounds are strict (20 ms); on a bus with a scheduling allowance
+(the launcher's guest bus) the allowance is added to the pass/fail bound and printed beside every
+figure, which is also judged strictly. A --bus that this machine cannot provide is a skip (77).
+Writes everything under --out (never /tmp: a guest has a private one), including result.json with
+the measured figures. Exit status 0 pass, 1 fail, 77 skipped.
 """
 import argparse
 import csv
@@ -27,9 +30,13 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "launch"))
+from pendant_launch import analysis, scenario, stack  # noqa: E402
+from pendant_launch import bus as buses  # noqa: E402
+from pendant_launch.bus import frames_offset_ns  # noqa: E402
 
 # DroneCAN / esc_output facts the checks rely on.
 ESC_OUTPUT_NODE = 10  # esc_output's default DroneCAN node id (services.esc_output.node_id)
@@ -71,20 +78,11 @@ def read_csv(path):
 
 
 class Aux:
-    """An auxiliary process (candump, recorder) stopped with SIGTERM after the run."""
+    """An auxiliary process (the recorder) stopped with SIGTERM after the run."""
 
-    def __init__(self, name, argv, out_path, env=None, spool=False):
-        """spool: write into a private temp file first and move it to out_path at stop(). candump
-        writes a line per frame (thousands a second); inside user-mode-linux each write to the
-        host file system is costly, a write to the guest's tmpfs is not."""
+    def __init__(self, name, argv, out_path, env=None):
         self.name = name
-        self.out_path = Path(out_path)
-        self.spool_path = None
-        if spool:
-            fd, path = tempfile.mkstemp(prefix=f"{name}.", dir="/tmp")
-            os.close(fd)
-            self.spool_path = Path(path)
-        self.file = open(self.spool_path or self.out_path, "wb")
+        self.file = open(out_path, "wb")
         self.popen = subprocess.Popen(argv, stdout=self.file, stderr=subprocess.STDOUT,
                                       stdin=subprocess.DEVNULL, env=env, start_new_session=True)
 
@@ -98,8 +96,8 @@ class Aux:
                 self.popen.kill()
                 self.popen.wait()
         self.file.close()
-        if self.spool_path is not None:
-            shutil.move(str(self.spool_path), str(self.out_path))
+        if self.popen.returncode not in (0, -signal.SIGTERM):
+            log(f"{self.name} exited with {self.popen.returncode} (see {self.file.name})")
         return self.popen.returncode
 
 
@@ -107,62 +105,25 @@ def recorder_vendor(dds):
     return "cyclonedds" if dds == "mixed" else dds
 
 
-def run_stack(args, out, extra, capture_can, record=()):
-    """Starts candump/recorder as asked, runs `deploy/stack run`, stops them. Returns (rc, wall s)."""
-    root = Path(args.root)
-    config = Path(args.config or root / "deploy" / "config" / "pendant.yaml").resolve()
-    env = dict(os.environ)
-    env["PENDANT_CONFIG"] = str(config)
-    aux = []
-    can = args.can
-    link = None
-    if args.can == "uml-esc":
-        # esc_output and the bus in a user-mode-linux guest, the rest natively (deploy/stack
-        # --esc-in-uml); the TAP link comes up first so that the recorder can bind its address.
-        link = guest_link(root, "host")
-        can = "vcan0"
-        extra = extra + ["--esc-in-uml", str(link["index"]), "--candump", str(out / "candump.log")]
-        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-up", str(link["index"])],
-                       check=True)
-    elif capture_can:
-        # -L: "(sec.usec) iface ID#DATA" with the kernel's receive timestamp (CLOCK_REALTIME).
-        aux.append(Aux("candump", ["candump", "-L", args.can], out / "candump.log", spool=True))
-    if record:
-        renv = dict(env)
-        renv["PENDANT_DDS"] = recorder_vendor(args.dds)
-        if link:  # joins the run on the link's host side, like the native services
-            renv.update(link["env"])
-        aux.append(Aux("recorder", [args.recorder, "--out", str(out / "recorder"), "--config",
-                                    str(config), "--platform", args.platform,
-                                    "--topics", ",".join(record)],
-                       out / "recorder.log", env=renv))
-    argv = [sys.executable, str(root / "deploy" / "stack"), "run", "--bin", args.bin,
-            "--platform", args.platform, "--controller", args.controller, "--dds", args.dds,
-            "--can", can, "--config", str(config), "--duration", str(args.duration),
-            "--out", str(out / "run")] + extra
-    log("running: " + " ".join(argv))
+def run_stack(args, out, capture_can, record=(), **timed):
+    """One timed run of the launcher (pendant_launch.scenario.run) into OUT/run, with a capture of
+    the bus and pendant_stack_recorder beside it as asked; then the analysis (summary.json).
+    Returns (ok, wall s, the bus provider)."""
+    def recorder(st):
+        env = st.env(recorder_vendor(args.dds))
+        return Aux("recorder", [args.recorder, "--out", str(out / "recorder"), "--config",
+                                str(st.config), "--platform", args.platform,
+                                "--topics", ",".join(record)], out / "recorder.log", env=env)
+    opts = scenario.RunOptions(out=str(out / "run"), bin=args.bin, platform=args.platform,
+                               controller=args.controller, dds=args.dds, bus=args.bus,
+                               duration=args.duration, capture=capture_can,
+                               beside=[recorder] if record else [], **timed)
+    (out / "run").mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
-    try:
-        rc = subprocess.run(argv, env=env, timeout=args.duration + 90).returncode
-    except subprocess.TimeoutExpired:
-        log("deploy/stack run did not finish in time")
-        rc = 124
+    result = scenario.run(opts)
     wall = time.monotonic() - t0
-    for a in aux:
-        code = a.stop()
-        if code not in (0, -signal.SIGTERM):
-            log(f"{a.name} exited with {code} (see {a.file.name})")
-    if link:
-        subprocess.run([str(root / "deploy" / "with-vcan"), "--tap-down", str(link["index"])])
-    return rc, wall
-
-
-def guest_link(root, side):
-    """deploy/stack's TAP link for this test's DDS domain (each ctest test has its own): index,
-    device, address and the DDS environment of `side`."""
-    return json.loads(subprocess.run(
-        [sys.executable, str(root / "deploy" / "stack"), "link-env", "auto", side],
-        capture_output=True, text=True, check=True).stdout)
+    analysis.summarize(out / "run", plots=False)
+    return result.ok, wall, result.bus
 
 
 def load_run(out):
@@ -189,12 +150,10 @@ def check_run_health(c, summary, stack, services, duration):
             f"{ran:.2f} s simulated of {duration:.1f} s (0: it never saw the arm command); "
             f"{overruns} ticks more than 50 ms late")
     if overruns > 20:
-        # Not a verdict on the stack: the guest did not get the CPU a 1 kHz plant and four 500 Hz
-        # services need (user-mode-linux is one emulated CPU; on a host busy with other work it
-        # gets a fraction of one core). The figures of such a run mean little.
-        log(f"WARNING: plant_sim was more than 50 ms late {overruns} times: the guest was starved "
-            f"of CPU (guest load average {os.getloadavg()[0]:.1f}); see README.md, "
-            f"'CPU'")
+        # Not a verdict on the stack: the host did not give a 1 kHz plant and four 500 Hz services
+        # the CPU they need. The figures of such a run mean little.
+        log(f"WARNING: plant_sim was more than 50 ms late {overruns} times: the host was starved "
+            f"of CPU (load average {os.getloadavg()[0]:.1f}); see README.md, 'CPU'")
     restarts = stack.get("restarts", {})
     c.check("no process restarted", all(v == 0 for v in restarts.values()), f"restarts {restarts}")
     for svc in ("imu_ingest", "estimator", "controller", "esc_output"):
@@ -266,17 +225,8 @@ def decode_can(args, out):
     return transfers, len(frames), res.stderr.strip()
 
 
-def guest_clock(out):
-    """(offset, uncertainty) ns of the guest's CLOCK_REALTIME minus the host's
-    (deploy/uml/clock_probe.py), or None when the bus was not in a guest of its own (--can uml-esc)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "deploy" / "uml"))
-    import clock_probe
-    clocks = clock_probe.load(out / "run")
-    return (clocks["guest_minus_host_ns"], clocks["realtime_uncertainty_ns"]) if clocks else None
-
-
 def clock_offset(out):
-    """CLOCK_REALTIME - CLOCK_MONOTONIC in the guest (the recorder measured it at start and end)."""
+    """CLOCK_REALTIME - CLOCK_MONOTONIC of the recorder's host (measured at its start and end)."""
     j = json.loads((out / "recorder" / "clock.json").read_text())
     return j["realtime_minus_monotonic_ns_start"], j["realtime_minus_monotonic_ns_end"]
 
@@ -286,13 +236,9 @@ def clock_offset(out):
 
 
 def scenario_damping(args, out, c):
-    extra = []
-    if args.start_order:
-        extra += ["--start-order", args.start_order, "--start-delay", str(args.start_delay)]
-    if args.start_seed is not None:
-        extra += ["--start-seed", str(args.start_seed)]
-    rc, wall = run_stack(args, out, extra, capture_can=False)
-    c.check("deploy/stack run exit status", rc == 0, f"{rc} after {wall:.1f} s wall")
+    ok, wall, _ = run_stack(args, out, capture_can=False, start_order=args.start_order,
+                            start_delay=args.start_delay, start_seed=args.start_seed)
+    c.check("the launcher's run completed", ok, f"after {wall:.1f} s wall")
     summary, stack, services = load_run(out)
     check_run_health(c, summary, stack, services, args.duration)
     settle = check_damped(c, summary, args.settle_bound)
@@ -305,9 +251,9 @@ def scenario_damping(args, out, c):
 
 
 def scenario_swap(args, out, c):
-    extra = ["--swap-at", str(args.swap_at), "--swap-to", args.swap_to]
-    rc, wall = run_stack(args, out, extra, capture_can=False, record=("commands", "estimates"))
-    c.check("deploy/stack run exit status", rc == 0, f"{rc} after {wall:.1f} s wall")
+    ok, wall, _ = run_stack(args, out, capture_can=False, record=("commands", "estimates"),
+                            swap_at=args.swap_at, swap_to=args.swap_to)
+    c.check("the launcher's run completed", ok, f"after {wall:.1f} s wall")
     summary, stack, services = load_run(out)
     check_run_health(c, summary, stack, services, args.duration)
     settle = check_damped(c, summary, args.settle_bound, "damped after the swap")
@@ -395,10 +341,13 @@ def scenario_swap(args, out, c):
 
 
 def scenario_safety(args, out, c):
-    extra = ["--event", f"{args.stop_at}:stop=controller", "--event",
-             f"{args.cont_at}:cont=controller", "--event", f"{args.disarm_at}:disarm"]
-    rc, wall = run_stack(args, out, extra, capture_can=True, record=("arm",))
-    c.check("deploy/stack run exit status", rc == 0, f"{rc} after {wall:.1f} s wall")
+    events = [f"{args.stop_at}:stop=controller", f"{args.cont_at}:cont=controller",
+              f"{args.disarm_at}:disarm"]
+    ok, wall, bus = run_stack(args, out, capture_can=True, record=("arm",), events=events)
+    c.check("the launcher's run completed", ok, f"after {wall:.1f} s wall")
+    # The bus's scheduling allowance (0 natively; a guest's one CPU is at times not run for tens
+    # of ms), added to the pass/fail bound and printed beside each figure judged strictly.
+    args.slack_ms = bus.timing_allowance_ms
     return analyze_safety(args, out, c, wall)
 
 
@@ -410,22 +359,21 @@ def analyze_safety(args, out, c, wall):
     transfers, nframes, decoder_summary = decode_can(args, out)
     log(f"CAN capture: {nframes} frames, {len(transfers)} RawCommand transfers from node "
         f"{ESC_OUTPUT_NODE}; decoder: {decoder_summary}")
-    guest = guest_clock(out)
-    if guest is not None:
-        # The frames carry the guest kernel's CLOCK_REALTIME; the events and the recorder, the host's.
-        offset, uncertainty = guest
-        c.check("guest clock measured against the host's", uncertainty < 1_000_000,
-                f"guest realtime {offset / 1e3:+.0f} us from the host's, +-{uncertainty / 1e3:.0f} us "
-                "(frame times moved by it)")
-        transfers = [(t - offset, cmds, line) for t, cmds, line in transfers]
+    offset, uncertainty = frames_offset_ns(out / "run")
+    if uncertainty:
+        # The frames carry the bus side's CLOCK_REALTIME; the events and the recorder, the host's.
+        c.check("bus side's clock measured against the host's", uncertainty < 1_000_000,
+                f"frames {offset / 1e3:+.0f} us onto the host's realtime, +-{uncertainty / 1e3:.0f}"
+                " us (frame times moved by it)")
+        transfers = [(t + offset, cmds, line) for t, cmds, line in transfers]
     c.check("RawCommands captured", len(transfers) > 500, f"{len(transfers)} transfers")
     off_start, off_end = clock_offset(out)
-    c.check("guest clocks steady", abs(off_end - off_start) < 1_000_000,
+    c.check("host clocks steady", abs(off_end - off_start) < 1_000_000,
             f"realtime - monotonic drifted {(off_end - off_start) / 1e3:.1f} us over the run")
     events = {e["action"]: e for e in stack.get("events", [])}
     bound_ns = args.zero_bound_ms * 1e6
-    # The pass/fail bound may add a scheduling allowance (--slack-ms; user-mode-linux, where the
-    # guest's one CPU is sometimes not run for tens of ms); each figure is also judged strictly.
+    # The pass/fail bound adds the bus's scheduling allowance (0 natively); each figure is also
+    # judged strictly and printed beside it.
     pass_ns = bound_ns + args.slack_ms * 1e6
     bound_text = f"{args.zero_bound_ms:g} ms" + (f" (+{args.slack_ms:g} ms allowance)"
                                                  if args.slack_ms else "")
@@ -469,15 +417,15 @@ def analyze_safety(args, out, c, wall):
                 f"all-zero one (frame lines {transfers[iz - 1][2]} -> {transfers[iz][2]}); "
                 f"{(times[iz] - t_stop) / 1e6:.2f} ms after SIGSTOP was sent")
         held = [i for i in range(iz, len(times)) if times[i] < t_cont]
-        if guest is None:
+        if not args.slack_ms:
             c.check("thrust stays zero while the controller is stopped",
                     all(zero[i] for i in held), f"{len(held)} RawCommands until SIGCONT, "
                     f"{sum(1 for i in held if not zero[i])} non-zero")
         else:
-            # A command the controller wrote before SIGSTOP and the guest had queued may still go
-            # out after the watchdog zero while it is fresh: esc_output (on the host's clock through
-            # the offset deploy/stack measured) refuses it once its sample is older than the
-            # source-age limit (20 ms). Nothing live may come later than that plus the allowance.
+            # A command the controller wrote before SIGSTOP and a starved bus side had queued may
+            # still go out after the watchdog zero while it is fresh: esc_output refuses it once
+            # its sample is older than the source-age limit (20 ms). Nothing live may come later
+            # than that plus the allowance.
             drain_ns = 20 * 1e6 + args.slack_ms * 1e6
             late = [i for i in held if times[i] > t_stop + drain_ns]
             early_live = sum(1 for i in held if not zero[i] and times[i] <= t_stop + drain_ns)
@@ -486,7 +434,7 @@ def analyze_safety(args, out, c, wall):
                     all(zero[i] for i in late), f"{len(late)} RawCommands from "
                     f"{drain_ns / 1e6:.0f} ms after SIGSTOP until SIGCONT, "
                     f"{sum(1 for i in late if not zero[i])} non-zero; {early_live} queued live "
-                    "command(s) drained before that (the guest's receive backlog, still fresh)")
+                    "command(s) drained before that (the bus side's receive backlog, still fresh)")
         zgaps = [times[i] - times[i - 1] for i in held[1:]]
         if zgaps:
             result["zero_keepalive_max_gap_ms"] = max(zgaps) / 1e6
@@ -545,7 +493,7 @@ def scenario_selfcheck(args, out, c):
         run = case_dir / "run"
         (case_dir / "recorder").mkdir(parents=True)
         run.mkdir(parents=True)
-        offset = 1_700_000_000 * 10**9  # realtime - monotonic of the synthetic guest
+        offset = 1_700_000_000 * 10**9  # realtime - monotonic of the synthetic host
         mono0 = 100 * 10**9             # arm time, monotonic
         ms = 10**6
         t_stop, t_cont, t_disarm = mono0 + 1500 * ms, mono0 + 1750 * ms, mono0 + 3500 * ms
@@ -624,18 +572,13 @@ def scenario_selfcheck(args, out, c):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenario", choices=["damping", "swap", "safety", "selfcheck"])
-    ap.add_argument("--root", required=True, help="source tree (deploy/stack, deploy/config)")
     ap.add_argument("--bin", required=True)
     ap.add_argument("--recorder", default=None)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--config", default=None, help="default: ROOT/deploy/config/pendant.yaml")
     ap.add_argument("--platform", default="pt", choices=["od", "pt", "ma"])
     ap.add_argument("--controller", default="lqr", choices=["lqr", "pdplus"])
     ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds", "mixed"])
-    ap.add_argument("--can", default="vcan0",
-                    help="vcan0 | none (DDS only: plant_sim takes esc_output's thrust reports) | "
-                         "auto: vcan0 where the kernel has CAN, none otherwise | uml-esc: esc_output "
-                         "and vcan0 in user-mode-linux, the rest natively (deploy/stack --esc-in-uml)")
+    ap.add_argument("--bus", default="auto", help="the launcher's --bus: " + buses.CHOICES)
     ap.add_argument("--duration", type=float, default=12.0)
     ap.add_argument("--settle-bound", type=float, default=None)
     ap.add_argument("--start-order", default=None)
@@ -647,37 +590,29 @@ def main():
     ap.add_argument("--cont-at", type=float, default=1.75)
     ap.add_argument("--disarm-at", type=float, default=3.5)
     ap.add_argument("--zero-bound-ms", type=float, default=20.0)
-    ap.add_argument("--slack-ms", type=float, default=0.0,
-                    help="scheduling allowance added to the pass/fail bound (figures are also "
-                    "judged strictly); for user-mode-linux")
     args = ap.parse_args()
-    if args.can == "auto":
-        # The whole stack needs about two CPUs' worth of user-mode-linux (every syscall traps), so on
-        # a kernel without CAN the closed loop runs natively, DDS only, and the CAN leg is covered by
-        # the tests that need it alone (tests/can, tests/reliability, the safety scenario here).
-        with_vcan = Path(args.root) / "deploy" / "with-vcan"
-        mode = subprocess.run([str(with_vcan), "--mode"], capture_output=True, text=True).stdout.strip()
-        if mode == "native-vcan":
-            argv = [a for a in sys.argv if a != "auto"]
-            argv[argv.index("--can") + 1:argv.index("--can") + 1] = ["vcan0"]
-            os.execv(str(with_vcan), [str(with_vcan), "--", sys.executable] + argv)
-        args.can = "none"
-        os.environ["PENDANT_CAN_MODE"] = "none (DDS only: this kernel has no CAN)"
-    if args.can == "uml-esc":
-        if os.geteuid() != 0 or not Path("/dev/net/tun").exists():
-            log("SKIP: --can uml-esc needs root and /dev/net/tun for the guest's TAP link")
+    args.slack_ms = 0.0
+    if args.scenario != "selfcheck":
+        try:  # the bus this test asks for: a missing one is a skip, with the reason
+            bus = buses.resolve(args.bus, stack.vendor_of(stack.load(), args.dds, "esc_output"))
+        except ValueError as e:
+            log(f"SKIP: {e}")
             return SKIP
-        os.environ["PENDANT_CAN_MODE"] = "uml-vcan (esc_output and the bus in user-mode-linux)"
+        if args.scenario == "safety" and not bus.has_can:
+            log(f"SKIP: the safety scenario times CAN frames; --bus {args.bus} gave no CAN bus here")
+            return SKIP
+        args.bus = bus.name
+        os.environ["PENDANT_CAN_MODE"] = bus.describe()
     if args.scenario in ("damping", "swap") and args.settle_bound is None:
         ap.error("--settle-bound is required for " + args.scenario)
     out = Path(args.out).resolve()
     if out.is_relative_to("/tmp"):
-        ap.error("--out must not be under /tmp (user-mode-linux has a private /tmp)")
+        ap.error("--out must not be under /tmp (a guest has a private /tmp)")
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
     log(f"{args.scenario}: {args.platform}/{args.controller} on {args.dds}, "
-        f"CAN {os.environ.get('PENDANT_CAN_MODE', '?')}, out {out}")
+        f"bus {os.environ.get('PENDANT_CAN_MODE', '-')}, out {out}")
     c = Checks()
     t0 = time.monotonic()
     try:
@@ -688,7 +623,7 @@ def main():
         result = {}
     result.update({"scenario": args.scenario, "platform": args.platform,
                    "controller": args.controller, "dds": args.dds,
-                   "can": os.environ.get("PENDANT_CAN_MODE", "unknown"),
+                   "bus": os.environ.get("PENDANT_CAN_MODE", "unknown"),
                    "test_wall_s": time.monotonic() - t0, "checks": c.items, "ok": c.ok})
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
     log(f"{'PASSED' if c.ok else 'FAILED'}; figures in {out / 'result.json'}, logs in {out / 'run'}")

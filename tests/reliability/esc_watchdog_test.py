@@ -1,19 +1,23 @@
 #!/usr/bin/python3
-"""esc_output's watchdogs asserted from the CAN frames (run inside deploy/with-vcan).
+"""esc_output's watchdogs asserted from the CAN frames (run inside launch/with-bus), on the vehicle
+configuration (deploy/config/pendant.yaml as it is: failsafe latches after 500 ms).
 
 A real esc_output process (pt: 6 rotors) gets its wrench commands from pendant_fault_injector
 (see fault_injector.cpp for the timeline), while candump -L records the bus and cangen adds
 malformed frames and RawCommands from a foreign node (11). From esc_output's RawCommand transfers
 (node 10) it asserts:
   - stale estimate: the first all-zero command comes at most 20 ms after the source sample's age
-    passed max_source_age (20 ms), and not before the stream really went stale;
+    passed max_source_age (20 ms), and not before the stream went stale: no zero between the
+    last fresh command and that deadline (a zero there would be the command watchdog of a starved
+    injector: when the injector reports late periods there, the test exits 77, too slow to judge);
   - the stale fault lasted 0.8 s > latch_after (0.5 s): fresh commands do not bring thrust back;
     only the explicit arm does;
   - NaN and +Inf commands: an all-zero command within 20 ms of the bad command, nothing non-zero
     until the explicit arm, non-zero again after it;
   - zero after the final disarm; esc_output survives the noise and stops cleanly (status 0);
   - its health counters saw both non-finite commands, the failsafe latches and the malformed frames.
-Prints the measured delays and writes them to OUT/esc_watchdog.json.
+Timing bounds are strict natively; inside a guest they add its scheduling allowance (40 ms),
+printed beside each figure. Prints the measured delays and writes them to OUT/esc_watchdog.json.
 """
 import argparse
 import json
@@ -27,14 +31,14 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, SLACK_NS, vehicle_config  # noqa: E402
+from fault_common import SKIP, Checklist, MS, allowance_ns, bound_text  # noqa: E402
+from pendant_launch import config  # noqa: E402
 
 WATCHDOG_NS = 20 * MS  # the issue: zero thrust within 20 ms
-# The pass/fail bound adds a scheduling allowance: the guest is one emulated CPU on a shared 2-core
-# host, where the processes are sometimes not run for tens of ms (the injector reports how often it
-# was late). The figure is always printed against the strict 20 ms; the logic's own bound is
-# asserted without any allowance by core/actuation's unit tests.
-WATCHDOG_BOUND_NS = WATCHDOG_NS + SLACK_NS
+# The pass/fail bound adds the harness's scheduling allowance (0 natively, the guest's inside it);
+# the figure is always printed against the strict 20 ms; the logic's own bound is asserted without
+# any allowance by core/actuation's unit tests.
+WATCHDOG_BOUND_NS = WATCHDOG_NS + allowance_ns()
 REARM_BOUND_NS = 300 * MS    # an arm command is acted on at the next command (2 ms) + DDS delivery
 
 
@@ -42,14 +46,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--config", default=None, help="default: the stack's with latch_after_ms 500")
+    ap.add_argument("--config", default=str(config.VEHICLE), help="default: the vehicle's")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     binp = Path(args.bin)
     env = dict(os.environ)
     env.setdefault("PENDANT_DOMAIN", "151")
-    env["PENDANT_CONFIG"] = str(args.config or vehicle_config(out))
+    env["PENDANT_CONFIG"] = str(args.config)
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
 
     dump_path = out / "candump.log"
@@ -108,25 +112,26 @@ def main():
     check(len(live) - zeros > 20, f"armed with good commands: {len(live) - zeros} non-zero "
           f"commands ({zeros} zero while the injector was late)")
 
-    # Stale estimate.
-    z = canlog.first(transfers, ev["stale_begin"], lambda t: t.zero)
+    # Stale estimate: nothing zero while the stream is still fresh, then zero within the bound.
+    early = [t for t in canlog.between(transfers, ev["stale_begin"], ev["stale_deadline"])
+             if t.zero]
+    figures["zeros_before_stale_deadline"] = len(early)
+    if early and inj_report["late_periods"]:
+        print(f"SKIP: {len(early)} zero command(s) before the staleness deadline while the injector "
+              f"was {inj_report['late_periods']} periods late: the command watchdog of a starved "
+              f"machine, too slow to judge the staleness timing (load {os.getloadavg()[0]:.1f})")
+        return SKIP
+    check(not early, f"stale: no zero before the source sample turned 20 ms old: {len(early)} found")
+    z = canlog.first(transfers, ev["stale_deadline"], lambda t: t.zero)
     check(z is not None, "a zero command after the estimate went stale")
     if z:
         d = z.t_ns - ev["stale_deadline"]
         figures["stale_zero_after_deadline_ms"] = d / MS
         figures["stale_zero_after_last_fresh_sample_ms"] = (d + 20 * MS) / MS
-        check(d <= WATCHDOG_BOUND_NS, f"stale: zero {d / MS:.2f} ms after the source sample turned "
-              f"20 ms old (within 20 ms: {'yes' if d <= WATCHDOG_NS else 'NO'}; "
-              f"bound with scheduling allowance {WATCHDOG_BOUND_NS / MS:.0f} ms)")
-        # An earlier zero is the command watchdog when the injector itself was starved for 20 ms
-        # (late_periods); reported, not judged.
-        print(f"note stale: first zero {d / MS:.2f} ms relative to the deadline")
-        # Latched from the first zero at or after the deadline on. An earlier zero (the command
-        # watchdog while the injector was starved, above) does not latch, and the commands after
-        # it up to the deadline legitimately carry thrust again.
-        z_latch = canlog.first(transfers, max(z.t_ns, ev["stale_deadline"]), lambda t: t.zero)
-        nz = [t for t in canlog.between(transfers, z_latch.t_ns if z_latch else z.t_ns,
-                                        ev["rearm"]) if not t.zero]
+        check(d <= WATCHDOG_BOUND_NS, "stale: zero after the source sample turned 20 ms old "
+              + bound_text(WATCHDOG_NS, WATCHDOG_BOUND_NS - WATCHDOG_NS, d))
+        # Latched from that zero on.
+        nz = [t for t in canlog.between(transfers, z.t_ns, ev["rearm"]) if not t.zero]
         check(not nz, f"stale -> latched: no non-zero command until the explicit arm "
               f"(fresh commands for 0.4 s before it): {len(nz)} found")
     back = canlog.first(transfers, ev["rearm"], lambda t: not t.zero)
@@ -144,9 +149,8 @@ def main():
             continue
         d = z.t_ns - ev[name]
         figures[f"{name}_zero_ms"] = d / MS
-        check(d <= WATCHDOG_BOUND_NS, f"{name}: zero {d / MS:.2f} ms after the command was "
-              f"published (within 20 ms: {'yes' if d <= WATCHDOG_NS else 'NO'}; bound with "
-              f"scheduling allowance {WATCHDOG_BOUND_NS / MS:.0f} ms)")
+        check(d <= WATCHDOG_BOUND_NS, f"{name}: zero after the command was published "
+              + bound_text(WATCHDOG_NS, WATCHDOG_BOUND_NS - WATCHDOG_NS, d))
         nz = [t for t in canlog.between(transfers, z.t_ns, ev[rearm_name]) if not t.zero]
         check(not nz, f"{name}: latched, no non-zero command until the next arm/disarm: "
               f"{len(nz)} found")

@@ -1,48 +1,32 @@
 """What the reliability tests share besides the CAN log decoder (tools/canlog/canlog.py)."""
 import csv
-import json
 import os
-import re
 import signal
 import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
+sys.path.insert(0, str(ROOT / "launch"))
 MS = 1_000_000
-# The scheduling allowance the CAN-timed bounds add: the guest is one emulated CPU on a shared host,
-# where processes are sometimes not run for tens of ms. Measured figures are always printed against
-# the strict bounds as well.
-SLACK_NS = int(float(os.environ.get("PENDANT_RELIABILITY_SLACK_MS", "40")) * MS)
+SKIP = 77  # ctest SKIP_RETURN_CODE: this machine cannot judge the claim (the figure is printed)
 
 
-def tap_link_available():
-    """--bus uml-esc links the guest over a TAP device: root and /dev/net/tun. Prints the skip
-    reason when they are missing (the caller then exits 77, ctest's SKIP_RETURN_CODE)."""
-    if os.geteuid() == 0 and Path("/dev/net/tun").exists():
-        return True
-    print("SKIP: --bus uml-esc needs root and /dev/net/tun for the guest's TAP link")
-    return False
+def allowance_ns(bus=None):
+    """The scheduling allowance timing bounds add: the launcher's bus provider's (0 natively), or,
+    for a test run inside launch/with-bus, what the harness exports (0 on a native vcan0)."""
+    if bus is not None:
+        return int(bus.timing_allowance_ms * MS)
+    return int(float(os.environ.get("PENDANT_TIMING_ALLOWANCE_MS", "0")) * MS)
 
 
-def host_link_env(env):
-    """The DDS settings of the host side of PENDANT_DOMAIN's TAP link (deploy/stack link-env), so
-    pendantctl and test helpers reach esc_output in the guest as the services do."""
-    r = subprocess.run([sys.executable, str(ROOT / "deploy" / "stack"), "link-env", "auto", "host"],
-                       env=env, check=True, capture_output=True, text=True)
-    return json.loads(r.stdout)["env"]
-
-
-def vehicle_config(out):
-    """The stack's config with the vehicle setting esc_output.latch_after_ms: 500 (a watchdog or
-    staleness fault lasting longer latches failsafe until an explicit arm; 0 in the shipped config,
-    deploy/config/pendant.yaml says why). Written to OUT/vehicle.yaml; returns its path."""
-    text = (ROOT / "deploy" / "config" / "pendant.yaml").read_text()
-    text, n = re.subn(r"^(  latch_after_ms:) .*$", r"\1 500", text, count=1, flags=re.M)
-    assert n == 1, "esc_output.latch_after_ms not found in deploy/config/pendant.yaml"
-    p = Path(out) / "vehicle.yaml"
-    p.write_text(text)
-    return p
+def bound_text(strict_ns, allowance, measured_ns):
+    """'x ms (within N ms: yes|NO[; bound with allowance M ms])': the strict verdict always."""
+    text = (f"{measured_ns / MS:.2f} ms (within {strict_ns / MS:g} ms: "
+            f"{'yes' if measured_ns <= strict_ns else 'NO'}")
+    if allowance:
+        text += f"; bound with the bus's scheduling allowance {(strict_ns + allowance) / MS:g} ms"
+    return text + ")"
 
 
 class Checklist:
@@ -73,6 +57,7 @@ class ThrustCapture:
     MotorThrusts reports into OUT/recorder/thrusts.csv (log in OUT/recorder.log) until stop()."""
 
     def __init__(self, recorder, out, env, dds, config, platform="pt"):
+        """env: the run's (ctl.env_for); config: the merged configuration the run reads."""
         self.csv_path = Path(out) / "recorder" / "thrusts.csv"
         renv = dict(env, PENDANT_DDS="cyclonedds" if dds == "mixed" else dds)
         self.proc = subprocess.Popen([recorder, "--out", str(Path(out) / "recorder"), "--config",

@@ -1,25 +1,25 @@
 #!/usr/bin/python3
-"""Process faults under `deploy/stack up` supervision (Restart=on-failure), asserted from the CAN
-frames (run inside deploy/with-vcan), or with --bus dds natively without a bus, from esc_output's
-MotorThrusts reports as a DDS listener receives them (pendant_stack_recorder).
+"""Process faults under the launcher's supervisor (`pendant up`: Restart=on-failure, as systemd),
+on the vehicle configuration (--vehicle: failsafe latches after 500 ms).
 
-The stack (pt, LQR, plant_sim) is started with `stack up`, armed, and then each service is killed in
-turn with SIGKILL (controller, estimator, imu_ingest, esc_output), GAP s apart. The supervisor
-restarts it after its 0.5 s back-off; as soon as it is restarted the operator arms again (`pendantctl arm`: a fault that lasted longer than latch_after (0.5 s) latched esc_output's
-failsafe; a restarted esc_output follows the operator's last, transient-local arm by itself).
-candump -L records the bus. Asserted for each kill at time k:
-  - zero thrust follows: an all-zero RawCommand within 20 ms (+ the scheduling allowance, README)
-    of k, except for esc_output itself, whose death silences the bus (the ESCs' own 50 ms
-    timeout is the second line: plant_sim counts it);
-  - nothing stale or non-finite meanwhile: no non-zero RawCommand from k + that bound until the
-    operator's re-arm (sent as soon as the supervisor restarted the process);
-  - the loop resumes: non-zero commands again after the re-arm; the recovery time (kill -> first
-    non-zero command, which includes the back-off, the restart, DDS discovery and the re-arm) is
-    reported per service;
-  - plant_sim applied nothing non-finite (summary.json non_finite_state == 0).
---bus uml-esc: `stack up --esc-in-uml`, esc_output, vcan0 and candump in a user-mode-linux guest, the
-rest natively (a kernel without CAN; root, else exit 77 = skipped); esc_output itself is not killed
-there (it lives in the guest, out of reach of host signals; --bus dds covers it).
+The stack (pt, LQR, plant_sim) is started with `up`, armed, and then each service is killed in turn
+with SIGKILL (controller, estimator, imu_ingest, esc_output), GAP s apart. The supervisor restarts
+it after its 0.5 s back-off; as soon as status.json shows it restarted the operator arms again (a
+fault longer than latch_after latched esc_output's failsafe; a restarted esc_output follows the
+operator's last, transient-local arm by itself). On a CAN bus the commands are esc_output's
+RawCommand transfers in a candump -L of the bus; with --bus none its MotorThrusts reports as
+pendant_stack_recorder receives them on DDS. Asserted for each kill at time k:
+  - the supervisor restarted the process (status.json: one more restart, running);
+  - zero thrust follows: an all-zero command within 20 ms of k (strictly natively; on a bus with a
+    scheduling allowance, the guest bus's 40 ms, that is added and printed beside the figure),
+    except for esc_output itself, whose death silences the bus (the ESCs' own 50 ms timeout is the
+    second line: plant_sim counts it);
+  - nothing stale or non-finite meanwhile: no non-zero command from k + that bound until the
+    operator's re-arm;
+  - the loop resumes: non-zero commands again after the re-arm (recovery time reported);
+  - plant_sim applied nothing non-finite (non_finite_state == 0).
+Where the bus side is not on this host (the guest bus) esc_output is out of reach of its signals
+and not killed (--bus none covers it). A --bus this machine cannot provide: exit 77.
 """
 import argparse
 import json
@@ -33,8 +33,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
-from fault_common import (Checklist, MS, ROOT, SLACK_NS, ThrustCapture,  # noqa: E402
-                          host_link_env, tap_link_available, vehicle_config)
+from fault_common import (SKIP, Checklist, MS, ThrustCapture, allowance_ns,  # noqa: E402
+                          bound_text)
+from pendant_launch import bus as buses, cli, config, ctl  # noqa: E402
 
 WATCHDOG_NS = 20 * MS
 ORDER = ["controller", "estimator", "imu_ingest", "esc_output"]
@@ -47,31 +48,30 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--gap", type=float, default=1.0, help="s of running loop before each kill")
     ap.add_argument("--dds", default="cyclonedds")
-    ap.add_argument("--bus", default="can", choices=["can", "uml-esc", "dds"],
-                    help="can: candump of vcan0 (inside deploy/with-vcan); uml-esc: esc_output and "
-                         "vcan0 in a user-mode-linux guest, the rest natively (root); dds: "
-                         "natively, no bus, esc_output's MotorThrusts reports (needs --recorder)")
-    ap.add_argument("--recorder", default=None, help="pendant_stack_recorder (--bus dds)")
+    ap.add_argument("--bus", default="auto", help="the launcher's --bus: " + buses.CHOICES)
+    ap.add_argument("--recorder", default=None, help="pendant_stack_recorder (--bus none)")
     args = ap.parse_args()
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     run_dir = out / "rundir"
     plant_out = out / "plant"
-    env = dict(os.environ)
-    env.setdefault("PENDANT_DOMAIN", "155")
-    env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
-    stack = [sys.executable, str(ROOT / "deploy" / "stack")]
-    order = ORDER
-    bus_args = ["--can", "none" if args.bus == "dds" else "vcan0"]
-    if args.bus == "uml-esc":
-        if not tap_link_available():
-            return 77  # ctest SKIP_RETURN_CODE
-        env.update(host_link_env(env))  # pendantctl and the arming helper reach the guest
-        order = [n for n in ORDER if n != "esc_output"]
-        bus_args += ["--esc-in-uml", "auto", "--candump", str(out / "candump.log")]
+    os.environ.setdefault("PENDANT_DOMAIN", "155")
+    try:
+        bus = buses.resolve(args.bus)
+    except ValueError as e:
+        print(f"SKIP: {e}")
+        return SKIP
+    if args.bus == "auto" and not bus.has_can:
+        print("SKIP: --bus auto gave no CAN bus here (the --bus none twin covers DDS only)")
+        return SKIP
+    allowance = allowance_ns(bus)
+    order = ORDER if bus.bus_side_here else [n for n in ORDER if n != "esc_output"]
+    up_args = ["--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds, "--bus", bus.name,
+               "--plant-out", str(plant_out), "--vehicle"] + (["--capture"] if bus.has_can else [])
+    env = ctl.env_for(bus, "cyclonedds" if args.dds == "mixed" else args.dds)
     pctl = [str(Path(args.bin) / "pendantctl")]
 
-    def ctl(*words, timeout=60):
+    def ctl_run(*words, timeout=60):
         return subprocess.run(pctl + list(words), env=env, capture_output=True, text=True,
                               timeout=timeout)
 
@@ -84,24 +84,16 @@ def main():
     check = Checklist()
     failures = check.failures
 
-    dump_path = out / "candump.log"
-    config = vehicle_config(out)
-    if args.bus == "can":
-        capture = canlog.Capture(dump_path)
-    elif args.bus == "uml-esc":
-        capture = None  # candump runs beside esc_output in the guest (deploy/stack --candump)
-    else:
-        capture = ThrustCapture(args.recorder, out, env, args.dds, config)
+    dump_path = run_dir / "candump.log"
+    capture = None if bus.has_can else ThrustCapture(args.recorder, out, env, args.dds,
+                                                     config.VEHICLE)
     t0 = time.monotonic()
-    up = subprocess.run(stack + ["up", "--run-dir", str(run_dir), "--bin", args.bin, "--dds",
-                                 args.dds, "--plant-out", str(plant_out), "--config", str(config)]
-                        + bus_args,
-                        env=env, timeout=60)
+    up = cli.main(["up"] + up_args)
     kills = []
     armer = None
     try:
-        check(up.returncode == 0, f"stack up (status {up.returncode})")
-        r = ctl("wait", "--ready", ",".join(ALL), "--timeout", "60", timeout=90)
+        check(up == 0, f"pendant up (status {up})")
+        r = ctl_run("wait", "--ready", ",".join(ALL), "--timeout", "60", timeout=90)
         check(r.returncode == 0, f"every process active ({r.stderr.strip()})")
         # One long-lived operator for every arm (pendantctl would rediscover DDS each time).
         armer = subprocess.Popen([str(Path(args.bin) / "pendant_fault_injector"), "--arm-server"],
@@ -137,24 +129,26 @@ def main():
             # Re-arm as soon as the supervisor has restarted it: esc_output (re-)armed waits for
             # a fresh command, so the arm can go before the restarted process is ready.
             rec["arm_ns"] = arm() or time.time_ns()
-            check(True, f"{name}: restarted by the supervisor "
-                  f"({(rec['restarted_ns'] - rec['kill_ns']) / 1e9:.2f} s) and re-armed")
+            check(s.get("restarts", 0) > restarts and s.get("running"),
+                  f"{name}: restarted by the supervisor "
+                  f"({(rec['restarted_ns'] - rec['kill_ns']) / 1e9:.2f} s after the kill; "
+                  f"restarts {restarts} -> {s.get('restarts')}) and re-armed")
             kills.append(rec)
         time.sleep(args.gap)
     finally:
         if armer is not None:
             armer.stdin.close()
             armer.wait(timeout=10)
-        subprocess.run(stack + ["down", "--run-dir", str(run_dir)], env=env, timeout=60)
+        cli.main(["down", "--run-dir", str(run_dir)])
         time.sleep(0.3)
         if capture is not None:
             capture.stop()
     wall = time.monotonic() - t0
 
-    if args.bus != "dds":
+    if bus.has_can:
         transfers, errors = canlog.raw_commands(dump_path, node=10)
-        # In a guest of its own the frames carry the guest's clock: moved onto the host's.
-        transfers = canlog.shifted(transfers, -canlog.guest_clock_offset_ns(run_dir))
+        # A bus side on another clock: its frames moved onto this host's.
+        transfers = canlog.shifted(transfers, buses.frames_offset_ns(run_dir)[0])
         print(f"{len(transfers)} RawCommand transfers from esc_output, {errors} capture errors")
     else:  # the kill times are CLOCK_REALTIME (time.time_ns()), the recorder's CLOCK_MONOTONIC
         offset = time.time_ns() - time.monotonic_ns()
@@ -169,18 +163,17 @@ def main():
             z = canlog.first(transfers, k, lambda t: t.zero)
             dz = (z.t_ns - k) if z else None
             res["zero_after_kill_ms"] = dz / MS if dz is not None else None
-            check(dz is not None and dz <= WATCHDOG_NS + SLACK_NS,
-                  f"{name}: zero thrust {dz / MS if dz is not None else float('nan'):.1f} ms after "
-                  f"the kill (within 20 ms: {'yes' if dz is not None and dz <= WATCHDOG_NS else 'NO'};"
-                  f" bound with allowance {(WATCHDOG_NS + SLACK_NS) / MS:.0f} ms)")
+            check(dz is not None and dz <= WATCHDOG_NS + allowance,
+                  f"{name}: zero thrust after the kill "
+                  + (bound_text(WATCHDOG_NS, allowance, dz) if dz is not None else "never"))
         # Until the operator's arm nothing may move the rotors. A restarted esc_output arms itself
         # from the operator's last (transient-local) arm: its window ends at the restart.
         until = rec["restarted_ns"] if name == "esc_output" else rec["arm_ns"]
-        stale = [t for t in canlog.between(transfers, k + WATCHDOG_NS + SLACK_NS, until)
+        stale = [t for t in canlog.between(transfers, k + WATCHDOG_NS + allowance, until)
                  if not t.zero]
         check(not stale, f"{name}: no non-zero command while it was down "
               f"({(until - k) / 1e9:.2f} s): {len(stale)} found")
-        back = canlog.first(transfers, k + WATCHDOG_NS + SLACK_NS, lambda t: not t.zero)
+        back = canlog.first(transfers, k + WATCHDOG_NS + allowance, lambda t: not t.zero)
         ok = back is not None and back.t_ns < nxt
         res["recovery_s"] = (back.t_ns - k) / 1e9 if ok else None
         res["restart_s"] = (rec["restarted_ns"] - k) / 1e9
@@ -197,7 +190,7 @@ def main():
     check(nf == 0, f"plant_sim applied nothing non-finite (non_finite_state = {nf}); "
           f"ESC watchdog trips {trips}")
     report = {"wall_s": wall, "kills": results, "esc_watchdog_trips": trips,
-              "can_mode": os.environ.get("PENDANT_CAN_MODE", "none (DDS only)"), "bus": args.bus,
+              "bus": bus.describe(), "allowance_ms": allowance / MS,
               "failures": failures}
     (out / "process_faults.json").write_text(json.dumps(report, indent=2))
     print(json.dumps(report, indent=2))

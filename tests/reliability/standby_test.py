@@ -1,20 +1,22 @@
 #!/usr/bin/python3
 """esc_output's hot-standby arbitration with stand-in controllers, asserted from the CAN frames
-(run inside deploy/with-vcan). The light twin of failover_test.py (the closed loop): three small
-processes instead of seven, so the figure means something on a loaded machine too.
+(run inside launch/with-bus: a vcan0 natively or in the guest). The light twin of failover_test.py
+(the closed loop): three small processes instead of seven.
 
 A real esc_output (pt) gets commands from two `pendant_fault_injector --steady` processes, channel
 0 (primary) and channel 1 (hot standby), which answer the same 500 Hz source samples. KILL_AT s
-after arming the primary is killed with SIGKILL. Asserted:
-  - the longest gap between non-zero RawCommands around the kill is within failover_window
-    (5 ms) + one period (2 ms) + delivery, 10 ms (+ the scheduling allowance, README; the strict
-    comparison is printed);
-  - the standby keeps the thrust: the half second after the kill has no more all-zero commands
-    than the half second before it (none on an idle machine; a starved guest zeroes now and
-    then), and non-zero commands continue to the end;
-  - esc_output's health: failovers >= 1, active_channel 1 at the end (timeouts reported).
-  Gap bounds are max(10 ms + allowance, the longest gap in the second before the kill + 10 ms):
-  the kill may not add more than the failover budget to what the machine does by itself.
+after arming the primary is killed with SIGKILL.
+
+First the machine is measured: in the second before the kill the primary must have put 450 of its
+500 commands on the bus, none of them zero, with no gap longer than 10 ms (+ the allowance below);
+otherwise this host (or guest) is too slow to judge a 10 ms claim and the test exits 77 (skipped)
+with the figures. Then, asserted:
+  - the longest gap between non-zero RawCommands around the kill <= 10 ms (failover_window 5 ms +
+    one period 2 ms + delivery): strictly natively; inside a guest its scheduling allowance (40 ms)
+    is added and printed beside the figure;
+  - the standby keeps the thrust: no all-zero command from the kill to the end, and non-zero
+    commands continue to the end;
+  - esc_output's health: failovers >= 1, timeouts == 0, active_channel 1 at the end.
 """
 import argparse
 import json
@@ -28,7 +30,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
-from fault_common import Checklist, MS, ROOT, SLACK_NS  # noqa: E402
+from fault_common import (SKIP, Checklist, MS, allowance_ns, bound_text)  # noqa: E402
+from pendant_launch import config  # noqa: E402
 
 GAP_NS = 10 * MS
 
@@ -45,7 +48,7 @@ def main():
     binp = Path(args.bin)
     env = dict(os.environ)
     env.setdefault("PENDANT_DOMAIN", "157")
-    env["PENDANT_CONFIG"] = str(ROOT / "deploy" / "config" / "pendant.yaml")
+    env["PENDANT_CONFIG"] = str(config.write(out))  # the simulation's configuration
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
     check = Checklist()
     failures = check.failures
@@ -69,7 +72,7 @@ def main():
     # Wait until commands reach the bus (discovery is slow on a loaded guest), then run KILL_AT s.
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
-        tr, _ = canlog.raw_commands(dump.spool or dump_path, node=10)
+        tr, _ = canlog.raw_commands(dump.spool, node=10)
         if any(not t.zero for t in tr):
             break
         time.sleep(0.2)
@@ -98,42 +101,36 @@ def main():
     live_from = canlog.first(transfers, t_arm, lambda t: not t.zero)
     check(live_from is not None and live_from.t_ns < t_kill, "commands follow the primary after arming")
     figures = {}
+    allowance = allowance_ns()
     live = sum(not t.zero for t in canlog.between(transfers, t_kill - 1000 * MS, t_kill))
-    figures["live_commands_in_the_second_before_kill"] = live
-    check(live >= 250, f"the primary drove the bus before the kill: {live} non-zero commands in "
-          "the second before it (500 at 500 Hz; fewer than 250: too starved to judge)")
-    if live_from:
-        window = canlog.between(transfers, live_from.t_ns, t_end)
-        zeros = [t for t in window if t.zero]
-        # Without the standby every command after the kill would be zero. A loaded guest also
-        # zeroes now and then when a process is not scheduled for 20 ms, so the half second after
-        # the kill may have no more zeros than the half second before it.
-        z_before = sum(t.zero for t in canlog.between(transfers, t_kill - 500 * MS, t_kill))
-        z_after = sum(t.zero for t in canlog.between(transfers, t_kill, t_kill + 500 * MS))
-        figures.update({"zeros_before_kill": z_before, "zeros_after_kill": z_after,
-                        "zeros_live": len(zeros)})
-        check(z_after <= z_before + 1 and any(not t.zero for t in canlog.between(
-              transfers, t_kill + 500 * MS, t_end)),
-              f"the standby keeps the thrust: zero commands 0.5 s before / after the kill "
-              f"{z_before} / {z_after} ({len(zeros)} of {len(window)} in the whole live run)")
-        gap = canlog.longest_gap_ns(transfers, t_kill - 100 * MS, t_kill + 500 * MS,
-                                    lambda t: not t.zero)
-        base = canlog.longest_gap_ns(transfers, max(live_from.t_ns, t_kill - 1000 * MS),
-                                     t_kill - 100 * MS, lambda t: not t.zero)
-        figures.update({"failover_gap_ms": gap / MS, "baseline_longest_gap_ms": base / MS})
-        check(gap <= max(GAP_NS + SLACK_NS, base + GAP_NS),
-              f"longest gap between commands around the kill {gap / MS:.2f} ms (within 10 ms: "
-              f"{'yes' if gap <= GAP_NS else 'NO'}; bound with allowance "
-              f"{max(GAP_NS + SLACK_NS, base + GAP_NS) / MS:.0f} ms, or the machine's own "
-              f"longest gap + 10 ms); longest in the second before {base / MS:.2f} ms")
+    z_before = sum(t.zero for t in canlog.between(transfers, t_kill - 1000 * MS, t_kill))
+    base = canlog.longest_gap_ns(transfers, t_kill - 1000 * MS, t_kill - 100 * MS,
+                                 lambda t: not t.zero)
+    figures.update({"live_commands_in_the_second_before_kill": live, "zeros_before_kill": z_before,
+                    "baseline_longest_gap_ms": base / MS, "allowance_ms": allowance / MS})
+    if live < 450 or z_before or base > GAP_NS + allowance:
+        print(f"SKIP: this machine cannot judge a {GAP_NS / MS:g} ms failover: in the second "
+              f"before the kill {live} non-zero commands (500 at 500 Hz), {z_before} zero ones, "
+              f"longest gap {base / MS:.1f} ms (load {os.getloadavg()[0]:.1f})")
+        print(json.dumps(figures, indent=2))
+        return SKIP
+    zeros = [t for t in canlog.between(transfers, t_kill, t_end) if t.zero]
+    figures["zeros_after_kill"] = len(zeros)
+    check(not zeros and any(not t.zero for t in canlog.between(transfers, t_kill + 500 * MS,
+                                                                 t_end)),
+          f"the standby keeps the thrust: {len(zeros)} all-zero commands from the kill to the end")
+    gap = canlog.longest_gap_ns(transfers, t_kill - 100 * MS, t_kill + 500 * MS,
+                                lambda t: not t.zero)
+    figures["failover_gap_ms"] = gap / MS
+    check(gap <= GAP_NS + allowance, "longest gap between non-zero commands around the kill "
+          + bound_text(GAP_NS, allowance, gap) + f"; longest in the second before {base / MS:.2f} ms")
     try:
         c = (json.loads(snap.read_text()) or {})["services"]["esc_output"]["counters"]
     except (OSError, ValueError, KeyError, TypeError):
         c = {}
     figures["esc_output_counters"] = c
     check(c.get("failovers", 0) >= 1, f"esc_output failovers = {c.get('failovers')}")
-    print(f"note esc_output command timeouts = {c.get('timeouts')} (a starved guest; 0 on an idle "
-          "machine)")
+    check(c.get("timeouts", 1) == 0, f"esc_output command timeouts = {c.get('timeouts')}")
     check(c.get("active_channel") == 1, f"esc_output active_channel = {c.get('active_channel')}")
     (out / "standby.json").write_text(json.dumps({"figures": figures, "failures": failures,
                                                   "can_mode": os.environ.get("PENDANT_CAN_MODE")},

@@ -106,43 +106,25 @@ def longest_gap_ns(transfers, lo_ns, hi_ns, pred=lambda t: True):
 
 
 class Capture:
-    """candump -L vcan0 into `path`. Inside a user-mode-linux guest it spools to the guest's tmpfs
-    (/tmp there is private and cheap; every write through hostfs costs the one emulated CPU) and
-    copies the file to `path` when stopped."""
+    """candump -L vcan0 into `path`, spooled to a private file in /tmp first and copied to `path`
+    when stopped (a write per frame to a slow or shared file system costs the capture frames)."""
 
     def __init__(self, path):
         import os
         import subprocess
         import tempfile
         self.path = path
-        self.spool = None
-        target = path
-        if os.environ.get("PENDANT_IN_UML") == "1":
-            fd, self.spool = tempfile.mkstemp(prefix="candump.", dir="/tmp")
-            os.close(fd)
-            target = self.spool
+        fd, self.spool = tempfile.mkstemp(prefix="candump.", dir="/tmp")
+        os.close(fd)
         self.proc = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan0"],
-                                     stdout=open(target, "w"), stderr=subprocess.DEVNULL)
+                                     stdout=open(self.spool, "w"), stderr=subprocess.DEVNULL)
 
     def stop(self):
         import shutil
         import signal
         self.proc.send_signal(signal.SIGINT)
         self.proc.wait(timeout=10)
-        if self.spool:
-            shutil.copyfile(self.spool, self.path)
-
-
-def guest_clock_offset_ns(run_dir):
-    """The guest's CLOCK_REALTIME minus the host's for a `deploy/stack run --esc-in-uml` run
-    (deploy/uml/clock_probe.py's load), or 0 when the bus was not in a guest of its own. Subtract
-    it from the frames' times to compare them with host events."""
-    import sys
-    from pathlib import Path
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "deploy" / "uml"))
-    import clock_probe
-    clocks = clock_probe.load(run_dir)
-    return clocks["guest_minus_host_ns"] if clocks else 0
+        shutil.copyfile(self.spool, self.path)
 
 
 def shifted(transfers, by_ns):

@@ -237,7 +237,7 @@ int cmd_arm(dds::Participant& p, bool arm, double timeout_s) {
 /// `pendantctl session`: one operator participant kept alive, commands from stdin, one per line:
 /// `arm`, `disarm`, `controller NAME`. Prints `ready` once connected to the stack, then for each
 /// command its usual answer followed by `done <verb> <status> <write CLOCK_MONOTONIC ns>`, and ends
-/// at end of input (or `quit`). For scripts that time commands (deploy/stack's --event) and for an
+/// at end of input (or `quit`). For scripts that time commands (the launcher's --event) and for an
 /// operator who wants a disarm that does not wait for DDS discovery.
 int cmd_session(dds::Participant& p, double timeout_s) {
   Operator op(p);

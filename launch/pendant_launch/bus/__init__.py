@@ -32,8 +32,10 @@ class Provider:
     name = "none"
     iface = "none"
     has_can = False
+    timing_allowance_ms = 0  # scheduling allowance timing bounds add on this bus (printed beside)
     bus_side_first = False  # its bus side must be up before the native processes start
     frames_elsewhere = False  # plant_sim does not see the frames: a timed run captures them
+    bus_side_here = True  # the processes placed on the bus run on this host (signals reach them)
 
     def plant_iface(self):
         """The interface plant_sim's simulated ESCs listen on (none: it takes the thrust reports)."""
@@ -66,8 +68,9 @@ class Provider:
         """Called once the processes placed on the bus are up."""
 
     def finish(self, out_dir):
-        """Called after the run, before the processes stop: what the bus side leaves for the
-        analysis (e.g. frames and times moved onto this host's clocks)."""
+        """Called after the run, before the processes stop. A bus side on another clock leaves
+        OUT/bus_clock.json: {"frames_to_host_realtime_ns": add it to the candump log's kernel
+        timestamps to get this host's CLOCK_REALTIME, "uncertainty_ns"} (frames_offset_ns)."""
 
     def collect(self, out_dir):
         """Called after every process stopped: leaves plant_sim's traces in out_dir on this host's
@@ -76,11 +79,6 @@ class Provider:
 
     def teardown(self):
         """Called last (also after a failure)."""
-
-    def frames_offset_ns(self, run_dir):
-        """Add to the kernel timestamps (CLOCK_REALTIME) in this run's candump log to get this
-        host's CLOCK_REALTIME."""
-        return 0
 
     def beside_bus(self, argv, env, seconds):
         """Popen of argv where the bus side runs (a reference measurement, e.g. ddsperf's pong)."""
@@ -161,3 +159,14 @@ def resolve(spec, esc_vendor="cyclonedds", domain=None):
             raise ValueError(f"--bus guest: {reason}")
         return guest.GuestBus(domain)
     raise ValueError(f"--bus: '{spec}': must be one of {CHOICES}")
+
+
+def frames_offset_ns(run_dir):
+    """(offset, uncertainty) ns from a run folder's bus_clock.json; (0, 0): the frames carry this
+    host's clock."""
+    import json
+    try:
+        j = json.loads((Path(run_dir) / "bus_clock.json").read_text())
+    except (OSError, ValueError):
+        return 0, 0
+    return j["frames_to_host_realtime_ns"], j["uncertainty_ns"]

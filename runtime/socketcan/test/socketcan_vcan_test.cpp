@@ -1,4 +1,4 @@
-// CAN_RAW on vcan0 (run through deploy/with-vcan: native vcan or user-mode-linux).
+// CAN_RAW on vcan0 (run through launch/with-bus: native vcan or a guest).
 #include <gtest/gtest.h>
 #include <linux/can.h>
 #include <linux/can/error.h>

@@ -35,6 +35,7 @@ CLOCK_PROBE = HERE / "clock_probe.py"
 PYTHON = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else sys.executable
 UML_KERNEL = os.environ.get("PENDANT_UML_KERNEL", "/usr/bin/linux.uml")
 ESC_OUTPUT_NODE = 10
+ALLOWANCE_MS = float(os.environ.get("PENDANT_GUEST_ALLOWANCE_MS", "40"))
 
 
 def unavailable_reason():
@@ -75,7 +76,11 @@ class GuestBus(Provider):
     iface = "vcan0"
     has_can = True
     bus_side_first = True
+    # The guest is one emulated CPU on a shared host, at times not run for tens of ms: timing
+    # bounds add this on the guest bus (and inside with-vcan's guest, which exports the same).
+    timing_allowance_ms = ALLOWANCE_MS
     frames_elsewhere = True
+    bus_side_here = False
 
     def __init__(self, domain=None):
         if domain is None:
@@ -189,10 +194,16 @@ class GuestBus(Provider):
         probe(self.guest_ip, Path(out_dir) / "guest_clock_start.json")
 
     def finish(self, out_dir):
+        from . import clock_probe
         try:
             probe(self.guest_ip, Path(out_dir) / "guest_clock_end.json")
         except (RuntimeError, subprocess.TimeoutExpired) as e:
             log(f"end clock probe: {e}")
+        clocks = clock_probe.load(str(out_dir))
+        if clocks:  # the frames carry the guest kernel's CLOCK_REALTIME
+            (Path(out_dir) / "bus_clock.json").write_text(json.dumps({
+                "frames_to_host_realtime_ns": -clocks["guest_minus_host_ns"],
+                "uncertainty_ns": clocks["realtime_uncertainty_ns"]}))
 
     def beside_bus(self, argv, env, seconds):
         return subprocess.Popen(self.guest_argv(argv, seconds + 60),
@@ -204,11 +215,6 @@ class GuestBus(Provider):
                 "the rest native)")
 
     # ------------------------------------------------------------------ after the run
-    def frames_offset_ns(self, run_dir):
-        from . import clock_probe
-        clocks = clock_probe.load(str(run_dir))
-        return -clocks["guest_minus_host_ns"] if clocks else 0
-
     def collect(self, out_dir):
         """Writes plant_sim's trace_can.csv from the guest's candump and moves esc_output's report
         times (trace_thrusts.csv, the guest's CLOCK_MONOTONIC) onto the host's CLOCK_MONOTONIC, so

@@ -8,7 +8,7 @@
                                                        on the host: N probes 5 ms apart; prints
                                                        and writes the estimate as JSON
 
-Why: with `deploy/stack run --esc-in-uml` the CAN frames are stamped by the guest's kernel while the
+Why: on the guest bus (__init__.py) the CAN frames are stamped by the guest's kernel while the
 events (SIGSTOP, the operator's disarm) are stamped on the host. UML starts its realtime clock from
 the host's and advances it with the host's monotonic clock, so the two should agree to within
 microseconds; this measures it instead of assuming it (it was -1.2 to -1.7 ms here). The guest's
@@ -75,7 +75,7 @@ def query(host, port, count, out):
 
 
 def load(run_dir):
-    """The probes `deploy/stack run --esc-in-uml` left in run_dir (guest_clock_start.json before
+    """The probes the guest bus (__init__.py) left in run_dir (guest_clock_start.json before
     arming, guest_clock_end.json after the run), combined: each offset is the mean of the two, the
     guest's realtime - monotonic the start probe's, and each uncertainty the larger half round trip
     plus half the drift between the probes. None when the run had no guest of its own."""

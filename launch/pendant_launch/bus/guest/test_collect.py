@@ -18,7 +18,7 @@ from test_analysis import RATE, US, make_trace  # noqa: E402
 
 class CollectTest(unittest.TestCase):
     def test_guest_bus_import(self):
-        """A --esc-in-uml run: the CAN frames come from candump in a guest (its CLOCK_REALTIME, us
+        """A guest-bus run: the CAN frames come from candump in a guest (its CLOCK_REALTIME, us
         resolution) and esc_output's reports carry the guest's CLOCK_MONOTONIC. After the import
         the analysis must give exactly the figures of the same trace taken on the host."""
         mono_off = 5_000_000_000_000 * US - 123_000  # guest monotonic - host monotonic (ns)
