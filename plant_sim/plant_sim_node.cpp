@@ -77,8 +77,9 @@ void PlantSimNode::add_options(CLI::App& app) {
       "--disturbance", disturbance_cli_,
       "t_s,duration_s,Fx,Fy,Fz,Mx,My,Mz: a body wrench over simulated time (repeatable)");
   app.add_option("--seed", seed_, "sensor noise seed (overrides services.plant_sim.seed)");
-  app.add_option("--out", out_dir_,
-                 "write plant.json, timeseries.csv and the latency trace (trace_*.csv) here at exit");
+  app.add_option(
+      "--out", out_dir_,
+      "write plant.json, timeseries.csv and the latency trace (trace_*.csv) here at exit");
   app.add_flag(
       "--start-on-arm", start_on_arm_,
       "hold the initial state until armed (an arm command, or esc_output reporting armed)");

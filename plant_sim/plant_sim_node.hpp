@@ -19,11 +19,12 @@
 //
 // At shutdown it writes into --out: plant.json (core/metrics figures of the true state, the
 // controller swaps it saw, its counters), timeseries.csv (500 Hz), and the raw latency trace that
-// the launcher's analysis joins (launch/pendant_launch/analysis.py; trace_*.csv): every attitude sample (seq,
-// sample and publish time), every RawCommand transfer seen on the bus (transfer id, kernel receive
-// time of its first and last frame) and every MotorThrusts report with its header's upstream hop
-// trace (the publish time of the sensor sample, measurement, estimate and command it answers:
-// idl/header.idl), which gives the per-hop breakdown without a reader of the intermediate topics.
+// the launcher's analysis joins (launch/pendant_launch/analysis.py; trace_*.csv): every attitude
+// sample (seq, sample and publish time), every RawCommand transfer seen on the bus (transfer id,
+// kernel receive time of its first and last frame) and every MotorThrusts report with its header's
+// upstream hop trace (the publish time of the sensor sample, measurement, estimate and command it
+// answers: idl/header.idl), which gives the per-hop breakdown without a reader of the intermediate
+// topics.
 //
 // --can none: no bus (DDS-only latency runs on a kernel without CAN); the ESC nodes are not
 // simulated and the thrusts esc_output reports on MotorThrusts act on the model directly.
@@ -127,7 +128,8 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   bool last_reachable_ = true;
   std::array<double, allocation::kMaxRotors> reported_thrust_n_{};  ///< --can none: what acts
 
-  // raw latency trace (launch/pendant_launch/analysis.py): preallocated for max_duration_s, stops recording when full
+  // raw latency trace (launch/pendant_launch/analysis.py): preallocated for max_duration_s, stops
+  // recording when full
   struct TraceRecord {
     std::uint64_t seq;
     std::uint64_t source_seq;

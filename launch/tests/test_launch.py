@@ -5,13 +5,14 @@ Expected values follow from launch/stack.yaml, deploy/config/*.yaml and the docu
 import argparse
 import sys
 import tempfile
+import time
 import unittest
 from pathlib import Path
 
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from pendant_launch import bus, config, scenario, stack  # noqa: E402
+from pendant_launch import bus, config, scenario, stack, supervisor  # noqa: E402
 
 VALUES = {"platform": "ma", "controller": "pdplus", "dds": "cyclonedds", "bus_iface": "vcan0",
           "plant_iface": "none", "out": "/o", "standby": False, "no_plant": False, "initial": None}
@@ -117,6 +118,41 @@ class Scenario(unittest.TestCase):
         self.assertEqual(sorted(names(scenario.start_order("random", procs, 3))), ["a", "b", "c"])
         with self.assertRaisesRegex(ValueError, "--start-order"):
             scenario.start_order("a,b", procs)
+
+
+class Supervisor(unittest.TestCase):
+    """Restart=on-failure as systemd: a failed process restarts after the back-off, a clean exit
+    and a stop by the supervisor are final, a process that ignores SIGTERM is killed."""
+
+    def test_restart_on_failure_only(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            flag = {"stop": False}
+            failing = supervisor.Process("failing", ["sh", "-c", "exit 3"], {}, tmp)
+            clean = supervisor.Process("clean", ["true"], {}, tmp)
+            final = supervisor.Process("final", ["sh", "-c", "exit 4"], {}, tmp, restart=False)
+            for p in (failing, clean, final):
+                p.start(flag)
+            self.assertTrue(supervisor.supervise_until([failing, clean], time.monotonic() + 1.4,
+                                                       flag))
+            self.assertFalse(supervisor.supervise_until([final], time.monotonic() + 5, flag))
+            self.assertGreaterEqual(failing.restarts, 1)  # 0.5 s back-off: one or two restarts
+            self.assertLessEqual(failing.restarts, 3)
+            self.assertEqual(clean.restarts, 0)
+            self.assertEqual(clean.poll(), 0)
+            self.assertIn("exit 3", (Path(tmp) / "failing.log").read_text())
+
+    def test_stop_kills_what_ignores_sigterm(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            p = supervisor.Process("stubborn", ["sh", "-c", "trap '' TERM; sleep 30"], {}, tmp,
+                                   stop_timeout=0.5)
+            p.start()
+            time.sleep(0.2)
+            t0 = time.monotonic()
+            p.stop()
+            self.assertFalse(p.running())
+            self.assertLess(time.monotonic() - t0, 5.0)
+            self.assertEqual(p.poll(), -9)  # a stop by the supervisor is final: no restart
+            self.assertEqual(p.restarts, 0)
 
 
 class BusOption(unittest.TestCase):
