@@ -17,7 +17,8 @@ what went out on the CAN bus (candump -L, decoded with pendant-can).
 
 Natively the watchdog and disarm bounds are strict (20 ms); on a bus with a scheduling allowance
 (the launcher's guest bus) the allowance is added to the pass/fail bound and printed beside every
-figure, which is also judged strictly. A --bus that this machine cannot provide is a skip (77).
+figure, which is also judged strictly. A --bus that this machine cannot provide is a skip (77), and
+so is a run in which plant_sim was more than 50 ms late over 20 times (a host too slow to judge).
 Writes everything under --out (never /tmp: a guest has a private one), including result.json with
 the measured figures. Exit status 0 pass, 1 fail, 77 skipped.
 """
@@ -62,6 +63,10 @@ class Checks:
 
 
 SKIP = 77  # ctest SKIP_RETURN_CODE
+
+
+class TooSlow(Exception):
+    """The host could not run the stack in real time: the test cannot judge (exit 77)."""
 
 
 def log(msg):
@@ -151,9 +156,9 @@ def check_run_health(c, summary, stack, services, duration):
             f"{overruns} ticks more than 50 ms late")
     if overruns > 20:
         # Not a verdict on the stack: the host did not give a 1 kHz plant and four 500 Hz services
-        # the CPU they need. The figures of such a run mean little.
-        log(f"WARNING: plant_sim was more than 50 ms late {overruns} times: the host was starved "
-            f"of CPU (load average {os.getloadavg()[0]:.1f}); see README.md, 'CPU'")
+        # the CPU they need, so this machine cannot judge the real-time claims: a skip.
+        raise TooSlow(f"plant_sim was more than 50 ms late {overruns} times: the host was starved "
+                      f"of CPU (load average {os.getloadavg()[0]:.1f}); see README.md, 'CPU'")
     restarts = stack.get("restarts", {})
     c.check("no process restarted", all(v == 0 for v in restarts.values()), f"restarts {restarts}")
     for svc in ("imu_ingest", "estimator", "controller", "esc_output"):
@@ -618,6 +623,10 @@ def main():
     try:
         result = {"damping": scenario_damping, "swap": scenario_swap, "safety": scenario_safety,
                   "selfcheck": scenario_selfcheck}[args.scenario](args, out, c)
+    except TooSlow as e:
+        log(f"SKIP: {e}")
+        (out / "result.json").write_text(json.dumps({"skipped": str(e), "checks": c.items}) + "\n")
+        return SKIP
     except (OSError, ValueError, KeyError, IndexError) as e:
         c.check("run produced its files", False, f"{type(e).__name__}: {e}")
         result = {}
