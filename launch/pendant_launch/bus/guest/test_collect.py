@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Unit test of the guest bus's collect(): a trace taken on the host, re-expressed as the guest
-would leave it (candump frames with the guest's CLOCK_REALTIME, esc_output's reports on the guest's
-CLOCK_MONOTONIC, the clock probes), must give exactly the host trace's figures after collect()."""
+"""Unit tests of the guest bus: its link addressing per DDS domain, and collect(): a trace taken
+on the host, re-expressed as the guest would leave it (candump frames with the guest's
+CLOCK_REALTIME, esc_output's reports on the guest's CLOCK_MONOTONIC, the clock probes), must give
+exactly the host trace's figures after collect()."""
 import json
 import sys
 import tempfile
@@ -14,6 +15,20 @@ sys.path.insert(0, str(LAUNCH / "tests"))
 from pendant_launch import analysis as analyze  # noqa: E402
 from pendant_launch.bus.guest import GuestBus  # noqa: E402
 from test_analysis import RATE, US, make_trace  # noqa: E402
+
+
+class LinkTest(unittest.TestCase):
+    def test_one_link_per_domain_and_both_sides_bound(self):
+        g = GuestBus(160)  # 160 % 250 + 1
+        self.assertEqual((g.device, g.host_ip, g.guest_ip),
+                         ("pendant-tap161", "10.231.161.1", "10.231.161.2"))
+        self.assertEqual(GuestBus(249).index, 250)
+        self.assertEqual(GuestBus(250).index, 1)
+        env = g.host_env()
+        self.assertIn('<NetworkInterface address="10.231.161.1"/>', env["CYCLONEDDS_URI"])
+        self.assertEqual((env["PENDANT_FASTDDS_INTERFACE"], env["PENDANT_FASTDDS_TRANSPORT"]),
+                         ("10.231.161.1", "udp"))
+        self.assertEqual((g.iface, g.plant_iface(), g.has_can), ("vcan0", "none", True))
 
 
 class CollectTest(unittest.TestCase):
