@@ -127,16 +127,16 @@ def cmd_supervise(args, desc):
     opts = RunOptions(**spec["options"])
     flag = supervisor.stop_flag_on_signals()
     st = Stack(opts, d, spec["log_dir"], plant_out=spec["plant_out"])
-    procs = st.build(restart_plant=True)  # every unit Restart=on-failure
-    bus = st.bus
+    bus, procs = st.bus, []
     extra = {"bus": bus.name, "can": bus.describe(), "dds": opts.dds, "bin": opts.bin,
              "domain": os.environ.get("PENDANT_DOMAIN", "0"),
              "operator_vendor": stack.vendor_of(st.desc, opts.dds, "controller"),
              "config": str(st.config)}
     try:
         bus.setup(d)
-        if opts.capture:
+        if opts.capture:  # before the processes: a provider may run it beside the bus side
             st.capture = bus.capture(d / "candump.log")
+        procs = st.build(restart_plant=True)  # every unit Restart=on-failure
         supervisor.start_all(procs, bus, d, flag)
         supervisor.serve(procs, bus, d, flag, extra)
         bus.finish(d)

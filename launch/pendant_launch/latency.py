@@ -21,7 +21,6 @@ import signal
 import statistics
 import subprocess
 import threading
-import time
 from pathlib import Path
 
 from . import analysis, bus as buses, stack, supervisor

@@ -140,20 +140,20 @@ def run(opts, stop_flag=None):
     out = Path(opts.out).resolve()
     events = parse_events(opts)
     st = Stack(opts, out, out / "logs", plant_out=out)
-    procs = st.build(restart_plant=False)
-    for t_s, action in events:
-        target = next((p for p in procs if p.name == action.partition("=")[2]), None)
-        if action.split("=")[0] in SIGNALS and (target is None or not target.signals_reach):
-            raise ValueError(f"--event {t_s}:{action}: no process here to signal "
-                             f"({st.bus.name} bus)")
     bus = st.bus
     log(f"{opts.platform} / {opts.controller} on {opts.dds}, bus {bus.describe()}")
-    ok, done, session, helpers = True, [], None, []
+    ok, done, session, helpers, procs = True, [], None, [], []
     try:
         bus.setup(out)
+        if opts.capture or bus.frames_elsewhere:  # before the processes: a provider may run it
+            st.capture = bus.capture(out / "candump.log")  # beside the bus side
+        procs = st.build(restart_plant=False)
+        for t_s, action in events:
+            target = next((p for p in procs if p.name == action.partition("=")[2]), None)
+            if action.split("=")[0] in SIGNALS and (target is None or not target.signals_reach):
+                raise ValueError(f"--event {t_s}:{action}: no process here to signal "
+                                 f"({bus.name} bus)")
         helpers = [start(st) for start in opts.beside]
-        if opts.capture or bus.frames_elsewhere:
-            st.capture = bus.capture(out / "candump.log")
         start_all(procs, bus, out, stop_flag, start_order(opts.start_order, procs, opts.start_seed),
                   opts.start_delay)
         env = st.operator_env()

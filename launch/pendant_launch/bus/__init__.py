@@ -121,15 +121,24 @@ class SocketCan(Provider):
         self.name = "vcan" if create else f"can:{iface}"
 
     def setup(self, run_dir):
-        if not Path(f"/sys/class/net/{self.iface}").exists():
+        if link_flags(self.iface) is None:
             if not (self.create and vcan_available()):
                 raise RuntimeError(f"--bus {self.name}: no interface {self.iface} on this kernel")
         subprocess.run(["ip", "link", "set", self.iface, "up"], stderr=subprocess.DEVNULL)
 
 
+def link_flags(iface):
+    """The interface's flags in this network namespace (`ip`, not /sys: sysfs may show another
+    namespace's), or None when it does not exist."""
+    r = subprocess.run(["ip", "-o", "link", "show", "dev", iface], capture_output=True, text=True)
+    if r.returncode != 0 or "<" not in r.stdout:
+        return None
+    return r.stdout.split("<", 1)[1].split(">", 1)[0].split(",")
+
+
 def vcan_available():
     """vcan0 exists, or this kernel can make it (CAN support and root)."""
-    if Path("/sys/class/net/vcan0").exists():
+    if link_flags("vcan0") is not None:
         return True
     ok = subprocess.run(["modprobe", "vcan"], stderr=subprocess.DEVNULL).returncode == 0
     return ok and subprocess.run(["ip", "link", "add", "dev", "vcan0", "type", "vcan"],

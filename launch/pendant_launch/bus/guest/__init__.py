@@ -26,7 +26,7 @@ import sys
 import time
 from pathlib import Path
 
-from .. import Provider
+from .. import Provider, link_flags
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]
@@ -107,7 +107,7 @@ class GuestBus(Provider):
         return "none"  # plant_sim stays native and applies esc_output's thrust reports
 
     def setup(self, run_dir):
-        if Path(f"/sys/class/net/{self.device}").exists():
+        if link_flags(self.device) is not None:
             return
         dev = self.device
         for argv in (["ip", "tuntap", "add", "dev", dev, "mode", "tap"],
@@ -125,10 +125,7 @@ class GuestBus(Provider):
             self.created = False
 
     def carrier(self):
-        try:
-            return Path(f"/sys/class/net/{self.device}/carrier").read_text().strip() == "1"
-        except OSError:  # no carrier yet reads as EINVAL on some kernels
-            return False
+        return "LOWER_UP" in (link_flags(self.device) or [])
 
     def guest_argv(self, argv, seconds):
         return [str(WITH_VCAN), "--tap", self.device, "--guest-ip", self.guest_ip, "--timeout",
