@@ -8,7 +8,7 @@ it after its back-off and it takes control back. On a CAN bus (--bus auto|vcan|c
 the commands are esc_output's RawCommand transfers in a candump -L of the bus; with --bus none
 they are esc_output's MotorThrusts reports as pendant_stack_recorder receives them on DDS.
 
-First the machine is measured: in the second before the kill the loop must have put 450 of its
+First the machine is measured: in the second before the kill the loop must have put 400 of its
 500 commands out, none of them zero, with no gap longer than 10 ms; otherwise the host (or the
 guest) is too slow to judge a 10 ms claim and the test exits 77 (skipped), printing the figures.
 Then, asserted:
@@ -114,7 +114,7 @@ def main():
     base = canlog.longest_gap_ns(transfers, k - 1000 * MS, k - 100 * MS, lambda t: not t.zero)
     figures.update({"live_commands_in_the_second_before_kill": live, "zeros_before_kill": z_before,
                     "baseline_longest_gap_ms": base / MS})
-    if live < 450 or z_before or base > GAP_NS + allowance:
+    if live < 400 or z_before or base > GAP_NS + allowance:
         print(f"SKIP: this machine cannot judge a {GAP_NS / MS:g} ms failover: in the second "
               f"before the kill {live} non-zero commands (500 at 500 Hz), {z_before} zero ones, "
               f"longest gap {base / MS:.1f} ms (uptime: {os.getloadavg()[0]:.1f} load)")

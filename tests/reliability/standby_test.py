@@ -7,7 +7,7 @@ A real esc_output (pt) gets commands from two `pendant_fault_injector --steady` 
 0 (primary) and channel 1 (hot standby), which answer the same 500 Hz source samples. KILL_AT s
 after arming the primary is killed with SIGKILL.
 
-First the machine is measured: in the second before the kill the primary must have put 450 of its
+First the machine is measured: in the second before the kill the primary must have put 400 of its
 500 commands on the bus, none of them zero, with no gap longer than 10 ms (+ the allowance below);
 otherwise this host (or guest) is too slow to judge a 10 ms claim and the test exits 77 (skipped)
 with the figures. Then, asserted:
@@ -108,7 +108,7 @@ def main():
                                  lambda t: not t.zero)
     figures.update({"live_commands_in_the_second_before_kill": live, "zeros_before_kill": z_before,
                     "baseline_longest_gap_ms": base / MS, "allowance_ms": allowance / MS})
-    if live < 450 or z_before or base > GAP_NS + allowance:
+    if live < 400 or z_before or base > GAP_NS + allowance:
         print(f"SKIP: this machine cannot judge a {GAP_NS / MS:g} ms failover: in the second "
               f"before the kill {live} non-zero commands (500 at 500 Hz), {z_before} zero ones, "
               f"longest gap {base / MS:.1f} ms (load {os.getloadavg()[0]:.1f})")
