@@ -182,7 +182,7 @@ def main():
         results.append(res)
 
     try:
-        summary = json.loads((plant_out / "summary.json").read_text())
+        summary = json.loads((plant_out / "plant.json").read_text())  # plant_sim's own figures
         nf = summary.get("plant_counters", {}).get("non_finite_state", 1)
         trips = summary.get("plant_counters", {}).get("esc_watchdog_trips")
     except (OSError, ValueError):
