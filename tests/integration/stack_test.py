@@ -197,7 +197,7 @@ def decode_can(args, out):
     completed it, a line that cannot be parsed follows every frame in the input: the decoder
     answers it with "line N: unparsed", so the transfers printed before that marker completed on
     frame N // 2 + 1."""
-    lines = (out / "candump.log").read_text().splitlines()
+    lines = (out / "run" / "candump.log").read_text().splitlines()
     frames = []  # (t_ns, line)
     pat = re.compile(r"^\((\d+)\.(\d+)\)\s+\S+\s+\S+#\S*$")
     for line in lines:
@@ -532,7 +532,7 @@ def scenario_selfcheck(args, out, c):
             rt = t + offset
             for frame in enc.split():
                 lines.append(f"({rt // 10**9}.{(rt % 10**9) // 1000:06d}) vcan0 {frame}")
-        (case_dir / "candump.log").write_text("\n".join(lines) + "\n")
+        (run / "candump.log").write_text("\n".join(lines) + "\n")
         (case_dir / "recorder" / "clock.json").write_text(json.dumps(
             {"realtime_minus_monotonic_ns_start": offset, "realtime_minus_monotonic_ns_end": offset}))
         (case_dir / "recorder" / "arm.csv").write_text(
