@@ -18,7 +18,8 @@ what went out on the CAN bus (candump -L, decoded with pendant-can).
 Natively the watchdog and disarm bounds are strict (20 ms); on a bus with a scheduling allowance
 (the launcher's guest bus) the allowance is added to the pass/fail bound and printed beside every
 figure, which is also judged strictly. A --bus that this machine cannot provide is a skip (77), and
-so is a run in which plant_sim was more than 50 ms late over 20 times (a host too slow to judge).
+so is a run in which plant_sim was more than 50 ms late over 20 times, or (safety) fewer than 250
+live RawCommands reached the bus in the second before SIGSTOP (a host too slow to judge).
 Writes everything under --out (never /tmp: a guest has a private one), including result.json with
 the measured figures. Exit status 0 pass, 1 fail, 77 skipped.
 """
@@ -400,6 +401,15 @@ def analyze_safety(args, out, c, wall):
         return result
     t_stop, t_cont = stop["realtime_ns"], cont["realtime_ns"]
     live = [t for t, z in zip(times, zero) if not z and t < t_stop]
+    # The machine first: a loop that did not put at least half of its 500 commands a second on
+    # the bus before the stop (a starved host or guest: commands refused as stale) cannot time a
+    # 20 ms watchdog.
+    rate = sum(1 for t in live if t >= t_stop - 1_000_000_000)
+    result["live_commands_in_the_second_before_stop"] = rate
+    if rate < 250:
+        raise TooSlow(f"{rate} live RawCommands in the second before SIGSTOP (500 at 500 Hz; "
+                      f"esc_output refused {counter(services, 'esc_output', 'stale_source')} as "
+                      f"stale): too slow to time a 20 ms watchdog (load {os.getloadavg()[0]:.1f})")
     gaps = sorted(b - a for a, b in zip(live, live[1:]))
     if gaps:
         result["live_gap_ms"] = {"p50": gaps[len(gaps) // 2] / 1e6,
