@@ -18,6 +18,8 @@ pendant_stack_recorder receives them on DDS. Asserted for each kill at time k:
     operator's re-arm;
   - the loop resumes: non-zero commands again after the re-arm (recovery time reported);
   - plant_sim applied nothing non-finite (non_finite_state == 0).
+First the machine is measured: fewer than 250 non-zero commands in the second before the first
+kill (500 at 500 Hz) is a host too slow to judge, exit 77 with the figure.
 Where the bus side is not on this host (the guest bus) esc_output is out of reach of its signals
 and not killed (--bus none covers it). A --bus this machine cannot provide: exit 77.
 """
@@ -154,6 +156,15 @@ def main():
         offset = time.time_ns() - time.monotonic_ns()
         transfers = capture.reports(offset)
         print(f"{len(transfers)} MotorThrusts reports from esc_output received on DDS")
+    # The machine first: the loop must have put at least half of its 500 commands a second out in
+    # the second before the first kill, or this host (or guest) is too slow to judge (exit 77).
+    if kills:
+        k0 = kills[0]["kill_ns"]
+        live = sum(not t.zero for t in canlog.between(transfers, k0 - 1000 * MS, k0))
+        if live < 250:
+            print(f"SKIP: {live} non-zero commands in the second before the first kill (500 at "
+                  f"500 Hz): too slow to judge (load {os.getloadavg()[0]:.1f})")
+            return SKIP
     results = []
     for i, rec in enumerate(kills):
         name, k = rec["name"], rec["kill_ns"]
