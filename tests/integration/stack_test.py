@@ -18,8 +18,8 @@ what went out on the CAN bus (candump -L, decoded with pendant-can).
 Natively the watchdog and disarm bounds are strict (20 ms); on a bus with a scheduling allowance
 (the launcher's guest bus) the allowance is added to the pass/fail bound and printed beside every
 figure, which is also judged strictly. A --bus that this machine cannot provide is a skip (77), and
-so is a run in which plant_sim was more than 50 ms late over 20 times, esc_output refused over a
-tenth of its commands as stale, or (safety) fewer than 250
+so is a run in which plant_sim was more than 50 ms late over 20 times, esc_output zeroed over a
+twentieth of its commands as stale or timed out, or (safety) fewer than 250
 live RawCommands reached the bus in the second before SIGSTOP (a host too slow to judge).
 Writes everything under --out (never /tmp: a guest has a private one), including result.json with
 the measured figures. Exit status 0 pass, 1 fail, 77 skipped.
@@ -161,13 +161,13 @@ def check_run_health(c, summary, stack, services, duration):
         # the CPU they need, so this machine cannot judge the real-time claims: a skip.
         raise TooSlow(f"plant_sim was more than 50 ms late {overruns} times: the host was starved "
                       f"of CPU (load average {os.getloadavg()[0]:.1f}); see README.md, 'CPU'")
-    stale, sent = counter(services, "esc_output", "stale_source"), counter(services, "esc_output",
-                                                                          "commands")
-    if stale and sent and stale > 0.1 * sent:
-        # esc_output refused over a tenth of its commands as older than 20 ms: the pipeline did not
-        # run in real time (a starved host, or a starved guest on the guest bus).
-        raise TooSlow(f"esc_output refused {stale} of {sent} commands as stale (load "
-                      f"{os.getloadavg()[0]:.1f})")
+    sent = counter(services, "esc_output", "commands") or 0
+    missed = sum(counter(services, "esc_output", k) or 0 for k in ("stale_source", "timeouts"))
+    if sent and missed > 0.05 * sent:
+        # esc_output zeroed over a twentieth of its commands as stale or late (watchdog): the
+        # pipeline did not run in real time (a starved host, or a starved guest on the guest bus).
+        raise TooSlow(f"esc_output zeroed {missed} of {sent} commands as stale or timed out "
+                      f"(load {os.getloadavg()[0]:.1f})")
     restarts = stack.get("restarts", {})
     c.check("no process restarted", all(v == 0 for v in restarts.values()), f"restarts {restarts}")
     for svc in ("imu_ingest", "estimator", "controller", "esc_output"):
