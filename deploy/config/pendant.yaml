@@ -33,7 +33,7 @@ control:                     # LQR weights and PD+ gains (core/control/include/p
     # The paper's experimental gains (section V-B: Kp = [25, 25, 0.35], Kd = [10, 10, 0.13] for x, y,
     # psi). The simulation gains (preset: default, Kp = diag(400, 400, 100), Kd = 2 sqrt(Kp)) assume
     # no delay: their yaw loop (Kd / Izz ~ 290 rad/s) goes unstable with the few milliseconds of
-    # sensor-to-motor latency a real stack has (a few ms).
+    # sensor-to-motor latency a real stack has.
     preset: paper_experiment
 
 esc_output:                  # watchdog: zero thrust when commands stop or their source is stale

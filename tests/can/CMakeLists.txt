@@ -1,5 +1,5 @@
 # CAN tests on vcan0 (label `can`): every one runs through launch/with-bus (VCAN), natively where
-# the kernel has CAN and in the guest bus's virtual machine otherwise (launch/with-bus), so none is ever skipped.
+# the kernel has CAN and in the guest bus's virtual machine otherwise, so none is ever skipped.
 add_executable(pendant_esc_host esc_host.cpp)
 target_link_libraries(pendant_esc_host PRIVATE pendant::esc_sim pendant::socketcan CLI11::CLI11
   nlohmann_json::nlohmann_json pendant::warnings)
