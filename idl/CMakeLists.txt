@@ -1,7 +1,7 @@
 # idl: every message the stack exchanges (pendant::wire in IDL, pendant::msg in C++).
 # At build time, from the same files:
 #   - idlc (Cyclone DDS, C)          -> build/idl/cyclone_gen    (default extensibility final)
-#   - fastddsgen (Fast DDS, C++)     -> build/idl/fastdds_gen    (never -typeobject: see facts/dds.md)
+#   - fastddsgen (Fast DDS, C++)     -> build/idl/fastdds_gen    (never -typeobject: docs/dds-interop.md)
 #   - gen/pendant_idlgen.py          -> build/idl/neutral        (neutral structs, diff, random_fill,
 #                                                                 converters, Traits<T>)
 # Nothing generated is committed. Generated code is compiled without pendant::warnings.
@@ -87,5 +87,6 @@ add_library(pendant::msg ALIAS pendant_msg)
 target_include_directories(pendant_msg PUBLIC ${nt_dir}/include ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pendant_msg PUBLIC CycloneDDS::ddsc fastrtps fastcdr)
 
-pendant_add_gtest(NAME msg_generated_test SOURCES test/msg_generated_test.cpp LINK pendant::msg pendant::allocation_guard
+pendant_add_gtest(NAME msg_generated_test SOURCES test/msg_generated_test.cpp test/wire_bytes_test.cpp
+                  test/wire_bytes_cyclone.cpp LINK pendant::msg pendant::allocation_guard
                   LABELS unit)

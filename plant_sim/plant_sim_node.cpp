@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "pendant/config/number_list.hpp"
 #include "pendant/ingest/frames.hpp"
 #include "pendant/model/model_config.hpp"
 #include "pendant/rt/clock.hpp"
@@ -23,41 +24,6 @@ namespace {
 
 constexpr std::uint64_t kOverrunNs = 50'000'000;  // later than this: slip the schedule
 constexpr double kPaperInitialQ[5] = {0.15, 0.2, 0.2, 0.0, 0.0};  // paper, section V-A
-
-std::vector<double> parse_list(const std::string& text, std::size_t expected,
-                               const std::string& what) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || !std::isfinite(v)) {
-      throw config::ConfigError(what + ": '" + text + "': '" + item + "' is not a finite number");
-    }
-    out.push_back(v);
-  }
-  if (out.size() != expected) {
-    throw config::ConfigError(what + ": '" + text + "': needs " + std::to_string(expected) +
-                              " comma-separated numbers");
-  }
-  return out;
-}
-
-std::uint64_t realtime_minus_monotonic_ns() noexcept {
-  timespec rt{}, mono{};
-  clock_gettime(CLOCK_REALTIME, &rt);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  return (static_cast<std::uint64_t>(rt.tv_sec) * 1'000'000'000ull +
-          static_cast<std::uint64_t>(rt.tv_nsec)) -
-         (static_cast<std::uint64_t>(mono.tv_sec) * 1'000'000'000ull +
-          static_cast<std::uint64_t>(mono.tv_nsec));
-}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -115,11 +81,11 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   const std::vector<double> q0 =
       initial_cli_.empty()
           ? plant.get_vector("initial_q", {std::begin(kPaperInitialQ), std::end(kPaperInitialQ)}, 5)
-          : parse_list(initial_cli_, 5, "--initial");
+          : config::parse_number_list(initial_cli_, "--initial", 5);
   for (int i = 0; i < 5; ++i) x_(i) = q0[static_cast<std::size_t>(i)];
   const double max_duration = plant.get_positive("max_duration_s", 600.0);
   for (const auto& d : disturbance_cli_) {
-    const auto v = parse_list(d, 8, "--disturbance");
+    const auto v = config::parse_number_list(d, "--disturbance", 8);
     Disturbance dist;
     dist.start_s = v[0];
     dist.duration_s = v[1];
@@ -284,7 +250,7 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
   while (thrust_report_.take(m)) {
     // esc_output saying "armed" starts the run too: the operator's arm command is written once and
     // may be gone before this reader matched its writer.
-    if (m.arm_state == 1 && !started_) started_ = true;
+    if (m.arm_state == msg::ArmState::ARM_ARMED && !started_) started_ = true;
     last_reachable_ = m.reachable;
     for (std::size_t i = 0; i < reported_thrust_n_.size(); ++i) {
       const double f = i < m.count ? m.thrust[i] : 0.0;
@@ -293,19 +259,18 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
     const auto& h = m.header;
     record(trace_thrusts_,
            ThrustRecord{TraceRecord{h.seq, h.source_seq, h.source_timestamp_sample, h.timestamp},
-                        m.zero_reason, std::min<std::uint32_t>(h.upstream_count, 4),
+                        static_cast<std::uint32_t>(m.zero_reason), std::min<std::uint32_t>(h.upstream_count, 4),
                         h.upstream_published});
   }
 }
 
 void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
   if (!can_) return;
-  const std::uint64_t realtime_offset = realtime_minus_monotonic_ns();
   socketcan::RxFrame rx;
   while (can_->receive(rx, 0)) {
     ++frames_rx_;
     for (auto& esc : escs_) esc->on_frame(rx.frame, now_ns);
-    const std::uint64_t rx_mono = rx.timestamp_ns != 0 ? rx.timestamp_ns - realtime_offset : now_ns;
+    const std::uint64_t rx_mono = rx.timestamp_ns != 0 ? rx.timestamp_ns : now_ns;  // MONOTONIC
     dronecan::Transfer t;
     // Fed with the kernel receive time, so t.timestamp_ns is the first frame's receive time.
     const auto r = observer_.feed(rx.frame, rx_mono, t);

@@ -3,6 +3,7 @@
 // which is the mix the controller produces during a strong transient.
 //
 //   pendant-bench-allocation [--calls N] [--out FILE.json]
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/allocation/allocator.hpp"
 
 #include <CLI/CLI.hpp>
@@ -24,10 +25,8 @@ using pendant::model::PlatformKind;
 
 namespace {
 
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const auto idx = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1));
-  return v[idx];
+double percentile(const std::vector<double>& v, double q) {  // q in [0, 1]
+  return pendant::metrics::percentile(v, q * 100.0);
 }
 
 }  // namespace

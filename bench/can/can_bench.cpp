@@ -2,7 +2,7 @@
 //  1. encode cost per RawCommand (serialise + frame) for 4, 6 and 8 ESCs, and decode cost;
 //  2. vcan send -> receive latency at 500 Hz: one socket sends a 4-ESC command every 2 ms
 //     (absolute-time pacing), another socket in a second thread receives it. Reported: user
-//     space to user space (CLOCK_REALTIME before send() -> after recvmsg()) and send -> kernel
+//     space to user space (CLOCK_MONOTONIC before send() -> after recvmsg()) and send -> kernel
 //     receive timestamp (SO_TIMESTAMPNS). Mode (native-vcan / uml-vcan) from PENDANT_CAN_MODE,
 //     which deploy/with-vcan exports: UML figures are not those of a real kernel.
 #include <sys/utsname.h>
@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/dronecan/codec.hpp"
 #include "pendant/dronecan/decoder.hpp"
 #include "pendant/rt/clock.hpp"
@@ -31,12 +32,7 @@ namespace sc = pendant::socketcan;
 
 namespace {
 
-std::uint64_t now_ns(clockid_t clock) {
-  timespec t{};
-  clock_gettime(clock, &t);
-  return static_cast<std::uint64_t>(t.tv_sec) * 1'000'000'000u +
-         static_cast<std::uint64_t>(t.tv_nsec);
-}
+using pendant::rt::monotonic_ns;
 
 struct Summary {
   double median, p99, max, min, mean;
@@ -47,12 +43,8 @@ Summary summarize(std::vector<double> v) {
   s.n = v.size();
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
-  auto pct = [&](double p) {
-    return v[std::min(v.size() - 1,
-                      static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
-  };
-  s.median = pct(0.5);
-  s.p99 = pct(0.99);
+  s.median = pendant::metrics::percentile_sorted(v, 50);
+  s.p99 = pendant::metrics::percentile_sorted(v, 99);
   s.max = v.back();
   s.min = v.front();
   double sum = 0;
@@ -72,9 +64,9 @@ template <typename F>
 Summary time_per_call(F&& f, int batches, int reps) {
   std::vector<double> per_call;
   for (int b = 0; b < batches; ++b) {
-    const std::uint64_t t0 = now_ns(CLOCK_MONOTONIC);
+    const std::uint64_t t0 = monotonic_ns();
     for (int i = 0; i < reps; ++i) f(i);
-    per_call.push_back(static_cast<double>(now_ns(CLOCK_MONOTONIC) - t0) / reps);
+    per_call.push_back(static_cast<double>(monotonic_ns() - t0) / reps);
   }
   return summarize(per_call);
 }
@@ -161,7 +153,7 @@ int main(int argc, char** argv) {
         dc::Transfer t;
         while (!stop) {
           if (!rx.receive(f, 10)) continue;
-          const std::uint64_t t_user = now_ns(CLOCK_REALTIME);
+          const std::uint64_t t_user = monotonic_ns();
           if (dec.feed(f.frame, 0, t).outcome != dc::FeedResult::kComplete) continue;
           // Sequence number k is carried in cmd[1] (14 bits) + cmd[2] (high part).
           const auto k = static_cast<std::size_t>(t.raw_command.cmd[1]) |
@@ -176,7 +168,7 @@ int main(int argc, char** argv) {
       });
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       const auto period = static_cast<std::uint64_t>(1e9 / rate_hz);
-      const std::uint64_t start = now_ns(CLOCK_MONOTONIC) + 1'000'000;
+      const std::uint64_t start = monotonic_ns() + 1'000'000;
       dc::FrameBatch batch;
       dc::RawCommand cmd;
       cmd.count = 4;
@@ -184,11 +176,11 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < count; ++k) {
         const std::uint64_t due = start + k * period;
         pendant::rt::sleep_until_ns(due);
-        late_us.push_back(static_cast<double>(now_ns(CLOCK_MONOTONIC) - due) * 1e-3);
+        late_us.push_back(static_cast<double>(monotonic_ns() - due) * 1e-3);
         cmd.cmd[1] = static_cast<std::int16_t>(k & 0x1FFF);
         cmd.cmd[2] = static_cast<std::int16_t>(k >> 13);
         dc::encode(cmd, {16, 10, static_cast<std::uint8_t>(k)}, batch);
-        sent_ns[k].store(now_ns(CLOCK_REALTIME), std::memory_order_release);
+        sent_ns[k].store(monotonic_ns(), std::memory_order_release);
         tx.send_transfer(batch.view());
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));

@@ -15,6 +15,7 @@
 
 #include <sys/utsname.h>
 
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/control/controller.hpp"
 
 namespace pc = pendant::control;
@@ -27,10 +28,8 @@ struct Stats {
 };
 Stats stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  const auto at = [&](double p) {
-    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
-  };
-  return {at(0.5), at(0.9), at(0.99), v.back()};
+  const auto at = [&](double p) { return pendant::metrics::percentile_sorted(v, p); };
+  return {at(50), at(90), at(99), v.back()};
 }
 
 std::string cpu_model() {

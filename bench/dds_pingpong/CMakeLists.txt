@@ -4,7 +4,7 @@ if(NOT PENDANT_BUILD_BENCHMARKS)
 endif()
 add_executable(pendant_dds_pingpong dds_pingpong.cpp)
 target_link_libraries(pendant_dds_pingpong PRIVATE pendant::dds CLI11::CLI11
-                      nlohmann_json::nlohmann_json pendant::warnings)
+                      nlohmann_json::nlohmann_json pendant::metrics pendant::warnings)
 
 # `cmake --build <build> --target run_dds_pingpong` runs every pairing and ddsperf, writes
 # <build>/bench_results/dds_pingpong.json.

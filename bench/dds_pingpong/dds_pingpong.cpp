@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pendant/metrics/percentile.hpp"
+#include "pendant/rt/clock.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/msg/diagnostics.hpp"
 
@@ -40,11 +42,8 @@ int pong(const dds::ParticipantOptions& o, dds::StopOnSignal& stop) {
   return 0;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(i, v.size() - 1)];
+double percentile(const std::vector<double>& v, double q) {  // q in [0, 1]; 0 when empty
+  return v.empty() ? 0.0 : pendant::metrics::percentile(v, q * 100.0);
 }
 
 int ping(const dds::ParticipantOptions& o, dds::StopOnSignal& stop, double rate, std::size_t count,
@@ -75,7 +74,7 @@ int ping(const dds::ParticipantOptions& o, dds::StopOnSignal& stop, double rate,
   auto next = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < count + warmup && !stop.requested(); ++i) {
     s.header.seq = i;
-    s.header.timestamp = dds::now_ns();
+    s.header.timestamp = pendant::rt::monotonic_ns();
     w.write(s);
     bool got = false;
     const auto give_up = std::chrono::steady_clock::now() + 200ms;
@@ -85,7 +84,7 @@ int ping(const dds::ParticipantOptions& o, dds::StopOnSignal& stop, double rate,
         if (back.header.seq == i) got = true;  // older replies (after a loss) are ignored
       }
     }
-    const double us = static_cast<double>(dds::now_ns() - s.header.timestamp) / 1e3;
+    const double us = static_cast<double>(pendant::rt::monotonic_ns() - s.header.timestamp) / 1e3;
     if (i >= warmup) {
       if (got) {
         rtt_us.push_back(us);

@@ -16,6 +16,7 @@
 
 #include <sys/utsname.h>
 
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/estimation/ekf.hpp"
 #include "pendant/sensors/sensor_simulator.hpp"
 
@@ -70,10 +71,8 @@ struct Stats {
 };
 Stats stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  const auto at = [&](double p) {
-    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
-  };
-  return {at(0.5), at(0.9), at(0.99), v.back()};
+  const auto at = [&](double p) { return pendant::metrics::percentile_sorted(v, p); };
+  return {at(50), at(90), at(99), v.back()};
 }
 
 std::string cpu_model() {

@@ -6,7 +6,7 @@
   <Domain Id="any">
     <Internal>
       <!-- Without a key hash Fast DDS readers ignore a Cyclone writer's graceful dispose/unregister
-           for the whole lease (10 s); with it, about 180 ms (facts/dds.md). -->
+           for the whole lease (10 s); with it, about 180 ms (docs/dds-interop.md). -->
       <GenerateKeyhash>true</GenerateKeyhash>
     </Internal>
   </Domain>

@@ -61,7 +61,7 @@
 
   <!-- Wrench commands: exclusive ownership between competing controllers. MANUAL_BY_TOPIC liveliness with a
        50 ms lease asserted by writing is the only setting that fails over fast on both vendors
-       (facts/dds.md: 50-53 ms); writers must write faster than every 50 ms. The deadline equals
+       (docs/dds-interop.md: 50-53 ms); writers must write faster than every 50 ms. The deadline equals
        the lease: a Fast DDS reader also hands ownership over on a missed deadline, and a shorter
        one (10 ms tried) made ownership flap whenever the 2-core machine stalled the writer. -->
   <data_writer profile_name="command">

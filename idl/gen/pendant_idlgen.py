@@ -112,7 +112,7 @@ def parse(path, known):
         m = re.fullmatch(r"(@final\s+)?struct\s+([A-Za-z_]\w*)\s*\{", line)
         if m:
             if not (final or m.group(1)):
-                err(lineno, f"struct {m.group(2)} must be @final (see shared facts: appendable types "
+                err(lineno, f"struct {m.group(2)} must be @final (docs/dds-interop.md: appendable types "
                             "fail silently between vendors)")
             cur = Struct(m.group(2), pending_topic, pending_comment)
             pending_comment, pending_topic, final = [], None, False
@@ -155,6 +155,32 @@ def parse(path, known):
     if f.modules != ["pendant", "wire"]:
         err(1, "declarations must be in module pendant::wire")
     return f
+
+
+def wire_enums(idl_dir=None):
+    """{EnumName: {ENUMERATOR: wire value}} of every IDL file in idl_dir (default: this file's
+    idl/), for Python tools that read the stack's CSV traces, which hold enums as their wire
+    values (an IDL enum is a uint32 numbered from 0 in declaration order)."""
+    idl_dir = idl_dir or os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    known, out, done = {}, {}, set()
+
+    def load(stem):  # includes first: a type is declared before its use
+        if stem in done:
+            return
+        done.add(stem)
+        path = os.path.join(idl_dir, stem + ".idl")
+        with open(path, encoding="utf-8") as fh:
+            for inc in re.findall(r'^\s*#include\s+"(\w+)\.idl"', fh.read(), re.M):
+                load(inc)
+        parse(path, known)
+
+    for name in sorted(os.listdir(idl_dir)):
+        if name.endswith(".idl"):
+            load(name[:-4])
+    for d in known.values():
+        if isinstance(d, Enum):
+            out[d.name] = {v: i for i, (v, _) in enumerate(d.values)}
+    return out
 
 
 def neutral_type(t, known):

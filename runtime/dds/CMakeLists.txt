@@ -8,7 +8,7 @@ add_library(pendant_dds src/dds.cpp src/qos_profile.cpp src/cyclone_backend.cpp
             src/fastdds_backend.cpp)
 add_library(pendant::dds ALIAS pendant_dds)
 target_include_directories(pendant_dds PUBLIC include)
-target_link_libraries(pendant_dds PUBLIC pendant::msg PRIVATE CycloneDDS::ddsc fastrtps tinyxml2::tinyxml2
+target_link_libraries(pendant_dds PUBLIC pendant::msg pendant::clock PRIVATE CycloneDDS::ddsc fastrtps tinyxml2::tinyxml2
                       CLI11::CLI11 Threads::Threads pendant::warnings)
 target_compile_definitions(pendant_dds PRIVATE
                            PENDANT_SOURCE_QOS_DIR="${CMAKE_SOURCE_DIR}/deploy/dds")

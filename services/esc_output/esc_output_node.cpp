@@ -10,6 +10,7 @@
 #include "pendant/rt/clock.hpp"
 #include "pendant/service/message_header.hpp"
 #include "pendant/service/platform_option.hpp"
+#include "wire_enums.hpp"
 
 namespace pendant::esc_output {
 
@@ -188,8 +189,8 @@ void EscOutputNode::report(const actuation::EscOutput& out,
   m.reachable = out.reachable;
   for (int i = 0; i < 6; ++i)
     m.achieved_wrench_b[static_cast<std::size_t>(i)] = out.achieved_wrench_b(i);
-  m.arm_state = static_cast<std::uint32_t>(logic_->arm_state());
-  m.zero_reason = static_cast<std::uint32_t>(out.zero_reason);
+  m.arm_state = to_wire(logic_->arm_state());
+  m.zero_reason = to_wire(out.zero_reason);
   thrusts_.write(m);
   if (out.zero_reason == ZeroReason::kNone || out.zero_reason == ZeroReason::kDisarmed) {
     health().set_degraded(false);

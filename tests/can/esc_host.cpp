@@ -9,6 +9,7 @@
 #include <iostream>
 #include <vector>
 
+#include "pendant/rt/clock.hpp"
 #include "pendant/esc_sim/esc_node.hpp"
 #include "pendant/socketcan/socketcan.hpp"
 
@@ -19,12 +20,7 @@ void on_signal(int) {
   g_stop = 1;
 }
 
-std::uint64_t monotonic_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<std::uint64_t>(t.tv_sec) * 1'000'000'000u +
-         static_cast<std::uint64_t>(t.tv_nsec);
-}
+using pendant::rt::monotonic_ns;
 
 struct SocketSink final : pendant::esc_sim::FrameSink {
   explicit SocketSink(pendant::socketcan::SocketCan& c) : can(c) {}

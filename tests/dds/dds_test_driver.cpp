@@ -4,7 +4,8 @@
 //
 //   interop-pub / interop-sub   every topic type, random-filled samples, every field compared
 //   reliable-pub / reliable-sub N samples on a reliable keep-all topic, all received in order
-//   deadline-pub / deadline-sub writer stops; requested/offered deadline missed must fire
+//   deadline-pub / deadline-sub none missed while the writer is on time; then it stops and both
+//                               requested and offered deadline missed must fire
 //   latejoin-pub / latejoin-sub transient-local state: a late reader gets the last value only
 //   own-writer / own-reader     exclusive ownership: reader prints every change of owner
 #include <CLI/CLI.hpp>
@@ -12,12 +13,14 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <thread>
 #include <tuple>
 
+#include "pendant/rt/clock.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/dds/qos_profile.hpp"
 #include "pendant/msg/all.hpp"
@@ -221,7 +224,7 @@ int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
   std::size_t refused = 0;
   for (std::size_t i = 0; i < c.count; ++i) {
     s.header.seq = i;
-    s.header.timestamp = dds::now_ns();
+    s.header.timestamp = pendant::rt::monotonic_ns();
     s.request_id = 1000 + i;
     // A KEEP_ALL writer refuses (after max_blocking_time) while its history is full of samples
     // not yet acknowledged; the application retries. Every accepted sample must arrive, in order.
@@ -274,19 +277,35 @@ int deadline_pub(const Common& c, const dds::StopOnSignal& stop) {
     say("FAIL: no reader matched");
     return 1;
   }
+  const std::uint64_t deadline_ns = 20'000'000;  // the sensor profile's (deploy/dds/*.xml)
   msg::Velocity v{};
-  for (std::uint64_t i = 0; i < 100; ++i) {  // 1 s at 100 Hz, the velocity sensor's rate
+  // 1 s at 100 Hz, the velocity sensor's rate, on an absolute schedule. A write later than the
+  // deadline after the one before (this process not run: a loaded machine) is a late write; only
+  // such a write may explain a missed deadline while writing.
+  std::uint64_t late_writes = 0, longest_gap_ns = 0, last = 0;
+  const std::uint64_t start = pendant::rt::monotonic_ns();
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    pendant::rt::sleep_until_ns(start + i * 10'000'000);
     v.header.seq = i;
-    v.header.timestamp = v.header.timestamp_sample = dds::now_ns();
+    v.header.timestamp = v.header.timestamp_sample = pendant::rt::monotonic_ns();
     w.write(v);
-    std::this_thread::sleep_for(10ms);
+    if (i > 0) {
+      const std::uint64_t gap = v.header.timestamp - last;
+      longest_gap_ns = std::max(longest_gap_ns, gap);
+      if (gap > deadline_ns) ++late_writes;
+    }
+    last = v.header.timestamp;
   }
   const auto before = w.status().offered_deadline_missed;
-  say("stopped writing; offered deadline missed so far %u", before);
+  say("stopped writing; offered deadline missed while writing on time: %u (late writes %llu, "
+      "longest gap %.1f ms)",
+      before, static_cast<unsigned long long>(late_writes), static_cast<double>(longest_gap_ns) * 1e-6);
   std::this_thread::sleep_for(300ms);
   const auto after = w.status().offered_deadline_missed;
   say("offered deadline missed after 300 ms of silence: %u", after);
-  return after > before ? 0 : 1;
+  if (before > late_writes) say("FAIL: a deadline was missed while the writer was on time");
+  if (after <= before) say("FAIL: no offered deadline missed after the writer stopped");
+  return (before <= late_writes && after > before) ? 0 : 1;
 }
 
 int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
@@ -301,17 +320,33 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
   msg::Velocity v{};
   std::size_t n = 0;
   auto last = Clock::now();
+  auto last_loop = Clock::now();
+  // While samples flow, a requested deadline may only be missed where the stream really stopped
+  // for longer than the deadline: a gap between samples (a late writer) or this reader not run
+  // for that long (a loaded machine). Each such stall may explain one miss, nothing else may.
+  std::uint32_t on_time_missed = 0;
+  std::size_t stalls = 0;
   const auto end = Clock::now() + c.timeout();
   // Receive until the stream has been silent for 5 deadline periods.
   while (Clock::now() < end && !stop.requested()) {
     ws.wait(5ms);
+    const auto now = Clock::now();
+    if (n > 0 && now - last_loop > deadline) ++stalls;  // this reader was not run
+    last_loop = now;
+    bool got = false;
     while (r.take(v)) {
+      if (n > 0 && now - last > deadline) ++stalls;  // the stream paused
       ++n;
-      last = Clock::now();
+      last = now;
+      got = true;
     }
+    if (got) on_time_missed = r.status().requested_deadline_missed;
     if (n > 0 && Clock::now() - last > 5 * deadline) break;
   }
   const auto at_stop = r.status().requested_deadline_missed;
+  say("requested deadline missed while samples flowed: %u (stalls longer than the deadline: %zu)",
+      on_time_missed, stalls);
+  if (on_time_missed > stalls) say("FAIL: a deadline was missed while the writer was on time");
   // 10 more deadline periods of silence: the status must keep firing, about once per period.
   std::this_thread::sleep_for(10 * deadline);
   const auto later = r.status().requested_deadline_missed;
@@ -323,7 +358,7 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
       static_cast<long long>(
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline).count()));
   // Lower bound: at least 3 of the ~10 expected in that window (scheduling on a loaded machine).
-  return (n > 0 && at_stop >= 1 && later >= at_stop + 3) ? 0 : 1;
+  return (n > 0 && on_time_missed <= stalls && at_stop >= 1 && later >= at_stop + 3) ? 0 : 1;
 }
 
 // ---- transient-local late joiner ----
@@ -381,7 +416,7 @@ int own_writer(const Common& c, const dds::StopOnSignal& stop, std::int32_t stre
   const auto end = Clock::now() + c.timeout();
   while (!stop.requested() && Clock::now() < end) {
     s.header.seq++;
-    s.header.timestamp = s.header.timestamp_sample = dds::now_ns();
+    s.header.timestamp = s.header.timestamp_sample = pendant::rt::monotonic_ns();
     w.write(s);  // writing asserts MANUAL_BY_TOPIC liveliness
     if (!announced && w.status().matched_readers > 0) {
       say("writer %d matched", strength);
@@ -423,7 +458,7 @@ int own_reader(const Common& c, const dds::StopOnSignal& stop) {
       ++samples;
       if (s.controller_instance != owner) {
         owner = s.controller_instance;
-        say("OWNER %u %llu stalls %u", owner, static_cast<unsigned long long>(dds::now_ns()),
+        say("OWNER %u %llu stalls %u", owner, static_cast<unsigned long long>(pendant::rt::monotonic_ns()),
             stalls());
       }
     }
@@ -454,8 +489,8 @@ int main(int argc, char** argv) {
   add("interop-sub", "receive and compare them field by field");
   add("reliable-pub", "write --count samples on a reliable keep-all topic");
   add("reliable-sub", "check all arrive, in order");
-  add("deadline-pub", "write at 100 Hz for 1 s, then stop");
-  add("deadline-sub", "check requested-deadline-missed fires after the writer stops");
+  add("deadline-pub", "write at 100 Hz for 1 s, then stop; no offered-deadline-missed while on time");
+  add("deadline-sub", "no requested-deadline-missed while samples flow; it fires after they stop");
   add("latejoin-pub", "write --count states (transient local), then wait for SIGTERM");
   add("latejoin-sub", "check a late reader gets exactly the last state");
   auto* ow = add("own-writer", "write wrench commands at --rate Hz with --strength until killed");

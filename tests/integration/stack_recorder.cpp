@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "pendant/rt/clock.hpp"
 #include "pendant/config/config_node.hpp"
 #include "pendant/control/control_config.hpp"
 #include "pendant/control/controller.hpp"
@@ -36,32 +37,13 @@ namespace {
 
 using namespace pendant;
 
-std::uint64_t clock_ns(clockid_t id) {
-  timespec ts{};
-  clock_gettime(id, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ull +
-         static_cast<std::uint64_t>(ts.tv_nsec);
-}
+using rt::clock_ns;
+using rt::ClockOffset;
 
-/// CLOCK_REALTIME - CLOCK_MONOTONIC, from the tightest of a few bracketing reads (error <= half
-/// the bracket, which is reported too).
-struct ClockOffset {
-  std::int64_t offset_ns = 0;
-  std::int64_t uncertainty_ns = std::numeric_limits<std::int64_t>::max();
-};
+/// CLOCK_REALTIME - CLOCK_MONOTONIC from the tightest of 20 brackets (error <= the uncertainty,
+/// which is reported too).
 ClockOffset realtime_minus_monotonic() {
-  ClockOffset best;
-  for (int i = 0; i < 20; ++i) {
-    const std::uint64_t m0 = clock_ns(CLOCK_MONOTONIC);
-    const std::uint64_t r = clock_ns(CLOCK_REALTIME);
-    const std::uint64_t m1 = clock_ns(CLOCK_MONOTONIC);
-    const auto half = static_cast<std::int64_t>(m1 - m0) / 2;
-    if (half < best.uncertainty_ns) {
-      best.uncertainty_ns = half;
-      best.offset_ns = static_cast<std::int64_t>(r) - static_cast<std::int64_t>(m0 + (m1 - m0) / 2);
-    }
-  }
-  return best;
+  return rt::realtime_minus_monotonic(20);
 }
 
 struct CommandRow {
@@ -237,7 +219,8 @@ int main(int argc, char** argv) {
       o << '\n';
       for (const auto& r : thrust_rows) {
         o << r.recv_ns << ',' << r.m.header.timestamp_sample << ',' << r.m.header.source_seq << ','
-          << r.m.arm_state << ',' << r.m.zero_reason << ',' << (r.m.reachable ? 1 : 0) << ','
+          << static_cast<std::uint32_t>(r.m.arm_state) << ','  // wire values (idl/actuation.idl)
+          << static_cast<std::uint32_t>(r.m.zero_reason) << ',' << (r.m.reachable ? 1 : 0) << ','
           << r.m.count;
         write_vector(o, r.m.thrust.data(), 8);
         o << '\n';

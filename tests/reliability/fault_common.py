@@ -92,7 +92,10 @@ def thrust_reports(path, offset_ns=0):
     """thrusts.csv (pendant_stack_recorder) -> [ThrustReport] in receipt order; zero when esc_output
     gave a zero reason (disarmed, watchdog, stale, ...). Times are the recorder's CLOCK_MONOTONIC
     receipt times + offset_ns (CLOCK_REALTIME - CLOCK_MONOTONIC to compare with time.time_ns())."""
+    sys.path.insert(0, str(ROOT / "idl" / "gen"))
+    from pendant_idlgen import wire_enums  # the CSV holds MotorThrusts.zero_reason's wire value
+    zero_none = wire_enums()["ZeroReason"]["ZERO_NONE"]
     with open(path, newline="") as f:
-        return [ThrustReport(int(r["recv_ns"]) + offset_ns, int(r["zero_reason"]) != 0)
+        return [ThrustReport(int(r["recv_ns"]) + offset_ns, int(r["zero_reason"]) != zero_none)
                 for r in csv.DictReader(f)]
 

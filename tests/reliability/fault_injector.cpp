@@ -50,12 +50,7 @@ namespace {
 namespace msg = pendant::msg;
 using namespace std::chrono_literals;
 
-std::uint64_t clock_ns(clockid_t id) {
-  timespec ts{};
-  clock_gettime(id, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ull +
-         static_cast<std::uint64_t>(ts.tv_nsec);
-}
+using pendant::rt::clock_ns;
 
 struct Event {
   std::string name;

@@ -32,6 +32,7 @@
 #include <string>
 #include <thread>
 
+#include "pendant/rt/clock.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/msg/all.hpp"
 
@@ -40,12 +41,7 @@ namespace {
 namespace msg = pendant::msg;
 using namespace std::chrono_literals;
 
-std::uint64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ull +
-         static_cast<std::uint64_t>(ts.tv_nsec);
-}
+using pendant::rt::monotonic_ns;
 
 template <std::size_t N>
 std::string text(const std::array<char, N>& a) {
@@ -74,16 +70,16 @@ class Injector {
 
   /// Runs one phase: `att`/`vel` publish good samples; `bad` injects the bad ones.
   void phase(const std::string& name, double seconds, bool att, bool vel, bool bad) {
-    const std::uint64_t end = mono_ns() + static_cast<std::uint64_t>(seconds * 1e9);
-    std::uint64_t next = mono_ns();
-    while (mono_ns() < end) {
-      const std::uint64_t now = mono_ns();
+    const std::uint64_t end = monotonic_ns() + static_cast<std::uint64_t>(seconds * 1e9);
+    std::uint64_t next = monotonic_ns();
+    while (monotonic_ns() < end) {
+      const std::uint64_t now = monotonic_ns();
       ++slot_;
       if (att) send_attitude(now, bad && slot_ % 10 == 0);
       if (vel && slot_ % 5 == 0) send_velocity(now, bad && slot_ % 25 == 0);
       poll();
       next += 2'000'000;  // 500 Hz
-      if (next < mono_ns()) next = mono_ns();
+      if (next < monotonic_ns()) next = monotonic_ns();
       timespec ts{};
       ts.tv_sec = static_cast<time_t>(next / 1'000'000'000ull);
       ts.tv_nsec = static_cast<long>(next % 1'000'000'000ull);

@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "pendant/config/number_list.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/msg/all.hpp"
 #include "pendant/rt/clock.hpp"
@@ -75,14 +76,6 @@ void sleep_polling(StackView& view, std::chrono::milliseconds d) {
   }
 }
 
-std::vector<double> parse_numbers(const std::string& text) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(std::stod(item));
-  return out;
-}
-
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> out;
   std::stringstream ss(text);
@@ -120,7 +113,7 @@ class ArmLink {
     cmd.request_id = new_request_id();
     cmd.arm = arm;
     if (written_ns != nullptr) *written_ns = cmd.header.timestamp;
-    const std::uint32_t wanted = arm ? 1u : 0u;  // MotorThrusts.arm_state: 0 disarmed, 1 armed
+    const msg::ArmState wanted = arm ? msg::ArmState::ARM_ARMED : msg::ArmState::ARM_DISARMED;
     const auto end = std::chrono::steady_clock::now() + timeout;
     auto next_write = std::chrono::steady_clock::now();
     while (std::chrono::steady_clock::now() < end) {
@@ -276,11 +269,11 @@ int cmd_session(dds::Participant& p, double timeout_s) {
 
 int cmd_disturb(dds::Participant& p, const std::string& wrench_text, double duration_s, bool step,
                 double timeout_s) {
-  const auto w = parse_numbers(wrench_text);
-  if (w.size() != 6) {
-    std::fprintf(stderr,
-                 "pendantctl: --wrench needs 6 numbers Fx,Fy,Fz,Mx,My,Mz (N, N m), got %zu\n",
-                 w.size());
+  std::vector<double> w;
+  try {
+    w = config::parse_number_list(wrench_text, "--wrench (Fx,Fy,Fz,Mx,My,Mz in N, N m)", 6);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "pendantctl: %s\n", e.what());
     return 2;
   }
   auto writer = p.create_writer<msg::DisturbanceCommand>("event");

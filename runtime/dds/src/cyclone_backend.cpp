@@ -45,7 +45,7 @@ struct Qos {
     dds_qset_liveliness(q, kind, to_dds(p.lease_duration));
     dds_qset_ownership(q, p.ownership == P::Ownership::kExclusive ? DDS_OWNERSHIP_EXCLUSIVE
                                                                   : DDS_OWNERSHIP_SHARED);
-    // Final types: XCDR1 on the wire, which Fast DDS 2.9 understands (facts/dds.md).
+    // Final types: XCDR1 on the wire, which Fast DDS 2.9 understands (docs/dds-interop.md).
     const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
     dds_qset_data_representation(q, 1, &xcdr1);
   }

@@ -158,13 +158,6 @@ std::filesystem::path find_qos_dir() {
       std::string(detail::kFastDdsProfiles) + " and " + std::string(detail::kCycloneProfiles));
 }
 
-std::uint64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL +
-         static_cast<std::uint64_t>(ts.tv_nsec);
-}
-
 // ---- Participant ----
 
 Participant::Participant(const ParticipantOptions& options) {

@@ -110,7 +110,7 @@ TEST(DdsQos, BothVendorFilesDefineTheSameProfiles) {
     EXPECT_NO_THROW(cyclone.writer(name)) << name;
     EXPECT_NO_THROW(cyclone.reader(name)) << name;
   }
-  // The command profile is what fast failover relies on (facts/dds.md).
+  // The command profile is what fast failover relies on (docs/dds-interop.md).
   const auto& cmd = cyclone.writer("command");
   EXPECT_EQ(cmd.ownership, dds::QosProfile::Ownership::kExclusive);
   EXPECT_EQ(cmd.liveliness, dds::QosProfile::Liveliness::kManualByTopic);

@@ -1,5 +1,7 @@
 #include "pendant/socketcan/socketcan.hpp"
 
+#include "pendant/rt/clock.hpp"
+
 #include <fcntl.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -179,6 +181,11 @@ void SocketCan::handle_error_frame(std::uint32_t can_id, const std::uint8_t* dat
   }
 }
 
+std::uint64_t realtime_to_monotonic_ns(std::uint64_t realtime_ns) noexcept {
+  if (realtime_ns == 0) return 0;
+  return realtime_ns - static_cast<std::uint64_t>(rt::realtime_minus_monotonic().offset_ns);
+}
+
 bool SocketCan::receive(RxFrame& out, int timeout_ms) noexcept {
   for (;;) {
     can_frame f{};
@@ -234,7 +241,7 @@ bool SocketCan::receive(RxFrame& out, int timeout_ms) noexcept {
     out.frame.id = f.can_id & CAN_EFF_MASK;
     out.frame.len = f.len;
     std::memcpy(out.frame.data, f.data, 8);
-    out.timestamp_ns = ts;
+    out.timestamp_ns = realtime_to_monotonic_ns(ts);
     ++counters_.rx_frames;
     return true;
   }

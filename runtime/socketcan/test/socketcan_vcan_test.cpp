@@ -18,14 +18,16 @@ namespace sc = pendant::socketcan;
 namespace dc = pendant::dronecan;
 
 namespace {
-std::uint64_t realtime_ns() {
+std::uint64_t monotonic_ns() {  // read here, not through the clock module under test
   timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
+  clock_gettime(CLOCK_MONOTONIC, &t);
   return static_cast<std::uint64_t>(t.tv_sec) * 1'000'000'000u +
          static_cast<std::uint64_t>(t.tv_nsec);
 }
 }  // namespace
 
+// The kernel's receive stamp, converted to CLOCK_MONOTONIC, lies between the send and the return
+// of receive() on CLOCK_MONOTONIC read directly.
 TEST(SocketCanVcan, FrameArrivesWithKernelTimestamp) {
   sc::SocketCan tx = sc::SocketCan::open("vcan0");
   sc::SocketCan rx = sc::SocketCan::open("vcan0");
@@ -34,11 +36,11 @@ TEST(SocketCanVcan, FrameArrivesWithKernelTimestamp) {
   f.len = 8;
   const std::uint8_t bytes[8] = {0x00, 0x03, 0xa0, 0x3f, 0xf7, 0xc0, 0x20, 0xc0};
   std::memcpy(f.data, bytes, 8);
-  const std::uint64_t before = realtime_ns();
+  const std::uint64_t before = monotonic_ns();
   ASSERT_EQ(tx.send(f), sc::SendResult::kSent);
   sc::RxFrame r;
   ASSERT_TRUE(rx.receive(r, 2000));
-  const std::uint64_t after = realtime_ns();
+  const std::uint64_t after = monotonic_ns();
   EXPECT_EQ(r.frame.id, 0x1004060Au);
   ASSERT_EQ(r.frame.len, 8);
   EXPECT_EQ(std::memcmp(r.frame.data, bytes, 8), 0);

@@ -4,13 +4,6 @@
 
 namespace pendant::cantest {
 
-std::uint64_t monotonic_ns() noexcept {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<std::uint64_t>(t.tv_sec) * 1'000'000'000u +
-         static_cast<std::uint64_t>(t.tv_nsec);
-}
-
 dronecan::RawCommand sequence_command(std::uint64_t k, std::size_t n_escs) noexcept {
   dronecan::RawCommand c;
   c.count = static_cast<std::uint8_t>(n_escs);

@@ -11,11 +11,12 @@
 
 #include "pendant/dronecan/decoder.hpp"
 #include "pendant/esc_sim/esc_node.hpp"
+#include "pendant/rt/clock.hpp"
 #include "pendant/socketcan/socketcan.hpp"
 
 namespace pendant::cantest {
 
-std::uint64_t monotonic_ns() noexcept;
+using rt::monotonic_ns;
 
 /// Command k of a stream for n ESCs: ESC i gets (k * 13 + i * 997) mod 8192 (covers the range).
 dronecan::RawCommand sequence_command(std::uint64_t k, std::size_t n_escs) noexcept;

@@ -1,5 +1,6 @@
 // pendant-offline: the closed loop of issue 3 section 5, written to DIR/summary.json,
 // DIR/timeseries.csv and, with --plot, PNG figures drawn by plot_offline.py (/usr/bin/python3).
+#include "pendant/config/number_list.hpp"
 #include "pendant/allocation/allocator.hpp"
 #include "pendant/config/config_node.hpp"
 #include "pendant/control/control_config.hpp"
@@ -35,28 +36,8 @@ using nlohmann::json;
 namespace {
 
 pendant::model::Vector5d parse_initial(const std::string& text) {
-  pendant::model::Vector5d q;
-  std::stringstream in(text);
-  std::string item;
-  int i = 0;
-  while (std::getline(in, item, ',')) {
-    if (i >= 5)
-      throw std::invalid_argument("--initial: " + text + ": expected 5 numbers q1,q2,q3,q4,q5");
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || !std::isfinite(v)) {
-      throw std::invalid_argument("--initial: " + text + ": '" + item + "' is not a finite number");
-    }
-    q(i++) = v;
-  }
-  if (i != 5)
-    throw std::invalid_argument("--initial: " + text + ": expected 5 numbers q1,q2,q3,q4,q5");
-  return q;
+  const auto v = pendant::config::parse_number_list(text, "--initial (q1,q2,q3,q4,q5 rad)", 5);
+  return pendant::model::Vector5d(v.data());
 }
 
 template <typename V>

@@ -260,7 +260,4 @@ class StopOnSignal {
   std::unique_ptr<Impl> impl_;
 };
 
-/// CLOCK_MONOTONIC in ns: the time base of every timestamp in the messages.
-std::uint64_t now_ns() noexcept;
-
 }  // namespace pendant::dds

@@ -3,7 +3,8 @@
 // - Transmit never blocks: the socket is non-blocking and a frame the kernel will not take
 //   (ENOBUFS: device queue full, EAGAIN: socket buffer full) is dropped and counted. A control
 //   loop must never queue stale commands; the next cycle sends a fresh one.
-// - Receive carries the kernel receive timestamp (SO_TIMESTAMPNS, CLOCK_REALTIME, ns).
+// - Receive carries the kernel receive timestamp (SO_TIMESTAMPNS), turned from the kernel's
+//   CLOCK_REALTIME into the stack's CLOCK_MONOTONIC here, the one place that converts it.
 // - Error frames are received (CAN_RAW_ERR_FILTER) and summarised in BusState; bus-off is latched
 //   until a "restarted" error frame arrives.
 // Opening/configuring throws std::runtime_error naming the interface, the call and errno's text;
@@ -39,8 +40,15 @@ struct Options {
 
 struct RxFrame {
   CanFrame frame;
-  std::uint64_t timestamp_ns = 0;  ///< kernel receive time, CLOCK_REALTIME; 0 if unavailable
+  /// Kernel receive time, ns CLOCK_MONOTONIC (converted from the kernel's CLOCK_REALTIME stamp at
+  /// receive()); 0 if the kernel gave none.
+  std::uint64_t timestamp_ns = 0;
 };
+
+/// A kernel CLOCK_REALTIME stamp (SO_TIMESTAMPNS, candump -L) on CLOCK_MONOTONIC, with the clocks'
+/// offset measured now (right for stamps of the last moments: a wall-clock step in between moves
+/// it). 0 stays 0 (no stamp). Noexcept, no allocation.
+std::uint64_t realtime_to_monotonic_ns(std::uint64_t realtime_ns) noexcept;
 
 struct Counters {
   std::uint64_t tx_frames = 0;

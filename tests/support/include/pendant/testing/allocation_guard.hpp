@@ -1,7 +1,10 @@
 // Counts heap allocations made by the current thread, for tests that assert a control step does
 // not allocate (Drake's LimitMalloc idea). Linking pendant::allocation_guard replaces the global
 // operator new/delete of the test binary; the counter is per thread, so gtest's own allocations on
-// other threads do not interfere.
+// other threads do not interfere. It sees every operator new (plain, array, aligned, nothrow: what
+// the standard library's containers, strings, std::function and make_shared use), not malloc:
+// Eigen's dynamic-size matrices allocate with malloc, so code under such an assertion uses fixed-
+// size Eigen types. allocation_guard_test shows each kind counted once.
 //
 //   pendant::testing::AllocationGuard guard;   // starts counting
 //   controller.step(...);
