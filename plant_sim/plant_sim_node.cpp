@@ -259,8 +259,8 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
     const auto& h = m.header;
     record(trace_thrusts_,
            ThrustRecord{TraceRecord{h.seq, h.source_seq, h.source_timestamp_sample, h.timestamp},
-                        static_cast<std::uint32_t>(m.zero_reason), std::min<std::uint32_t>(h.upstream_count, 4),
-                        h.upstream_published});
+                        static_cast<std::uint32_t>(m.zero_reason),
+                        std::min<std::uint32_t>(h.upstream_count, 4), h.upstream_published});
   }
 }
 

@@ -138,8 +138,8 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   };
   struct ThrustRecord {  ///< a MotorThrusts report
     TraceRecord header;
-    std::uint32_t zero_reason;  ///< msg::ZeroReason's wire value, as the trace CSV holds it
-    std::uint32_t upstream_count;           ///< entries of upstream in use (header.upstream_count)
+    std::uint32_t zero_reason;     ///< msg::ZeroReason's wire value, as the trace CSV holds it
+    std::uint32_t upstream_count;  ///< entries of upstream in use (header.upstream_count)
     std::array<std::uint64_t, 4> upstream;  ///< header.upstream_published, ns CLOCK_MONOTONIC
   };
   struct CanRecord {

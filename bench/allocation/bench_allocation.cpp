@@ -3,8 +3,8 @@
 // which is the mix the controller produces during a strong transient.
 //
 //   pendant-bench-allocation [--calls N] [--out FILE.json]
-#include "pendant/metrics/percentile.hpp"
 #include "pendant/allocation/allocator.hpp"
+#include "pendant/metrics/percentile.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>

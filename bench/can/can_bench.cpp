@@ -21,9 +21,9 @@
 #include <thread>
 #include <vector>
 
-#include "pendant/metrics/percentile.hpp"
 #include "pendant/dronecan/codec.hpp"
 #include "pendant/dronecan/decoder.hpp"
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/rt/clock.hpp"
 #include "pendant/socketcan/socketcan.hpp"
 

@@ -15,8 +15,8 @@
 
 #include <sys/utsname.h>
 
-#include "pendant/metrics/percentile.hpp"
 #include "pendant/control/controller.hpp"
+#include "pendant/metrics/percentile.hpp"
 
 namespace pc = pendant::control;
 namespace pm = pendant::model;

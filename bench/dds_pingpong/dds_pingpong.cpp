@@ -15,10 +15,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pendant/metrics/percentile.hpp"
-#include "pendant/rt/clock.hpp"
 #include "pendant/dds/dds.hpp"
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/msg/diagnostics.hpp"
+#include "pendant/rt/clock.hpp"
 
 namespace {
 

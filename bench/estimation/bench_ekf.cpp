@@ -16,8 +16,8 @@
 
 #include <sys/utsname.h>
 
-#include "pendant/metrics/percentile.hpp"
 #include "pendant/estimation/ekf.hpp"
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/sensors/sensor_simulator.hpp"
 
 namespace pe = pendant::estimation;

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include <dds/dds.h>
-#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include "pendant/msg/all.hpp"
 
@@ -74,7 +74,7 @@ TEST(WireBytes, BothVendorsWriteTheSameBytesForEveryTopic) {
 TEST(WireBytes, EnumsAreFourByteEnumeratorValues) {
   namespace msg = pendant::msg;
   msg::MotorThrusts m{};
-  m.arm_state = msg::ArmState::ARM_FAILSAFE;                  // third enumerator: 2
+  m.arm_state = msg::ArmState::ARM_FAILSAFE;                 // third enumerator: 2
   m.zero_reason = msg::ZeroReason::ZERO_NON_FINITE_COMMAND;  // sixth: 5
   for (const auto& bytes : {cyclone_bytes(m), fastdds_bytes(m)}) {
     ASSERT_GE(bytes.size(), 8U);

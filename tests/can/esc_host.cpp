@@ -9,8 +9,8 @@
 #include <iostream>
 #include <vector>
 
-#include "pendant/rt/clock.hpp"
 #include "pendant/esc_sim/esc_node.hpp"
+#include "pendant/rt/clock.hpp"
 #include "pendant/socketcan/socketcan.hpp"
 
 namespace {

@@ -20,10 +20,10 @@
 #include <thread>
 #include <tuple>
 
-#include "pendant/rt/clock.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/dds/qos_profile.hpp"
 #include "pendant/msg/all.hpp"
+#include "pendant/rt/clock.hpp"
 
 namespace {
 
@@ -299,7 +299,8 @@ int deadline_pub(const Common& c, const dds::StopOnSignal& stop) {
   const auto before = w.status().offered_deadline_missed;
   say("stopped writing; offered deadline missed while writing on time: %u (late writes %llu, "
       "longest gap %.1f ms)",
-      before, static_cast<unsigned long long>(late_writes), static_cast<double>(longest_gap_ns) * 1e-6);
+      before, static_cast<unsigned long long>(late_writes),
+      static_cast<double>(longest_gap_ns) * 1e-6);
   std::this_thread::sleep_for(300ms);
   const auto after = w.status().offered_deadline_missed;
   say("offered deadline missed after 300 ms of silence: %u", after);
@@ -458,8 +459,8 @@ int own_reader(const Common& c, const dds::StopOnSignal& stop) {
       ++samples;
       if (s.controller_instance != owner) {
         owner = s.controller_instance;
-        say("OWNER %u %llu stalls %u", owner, static_cast<unsigned long long>(pendant::rt::monotonic_ns()),
-            stalls());
+        say("OWNER %u %llu stalls %u", owner,
+            static_cast<unsigned long long>(pendant::rt::monotonic_ns()), stalls());
       }
     }
     stalls();
@@ -489,7 +490,8 @@ int main(int argc, char** argv) {
   add("interop-sub", "receive and compare them field by field");
   add("reliable-pub", "write --count samples on a reliable keep-all topic");
   add("reliable-sub", "check all arrive, in order");
-  add("deadline-pub", "write at 100 Hz for 1 s, then stop; no offered-deadline-missed while on time");
+  add("deadline-pub",
+      "write at 100 Hz for 1 s, then stop; no offered-deadline-missed while on time");
   add("deadline-sub", "no requested-deadline-missed while samples flow; it fires after they stop");
   add("latejoin-pub", "write --count states (transient local), then wait for SIGTERM");
   add("latejoin-sub", "check a late reader gets exactly the last state");

@@ -24,7 +24,6 @@
 #include <string>
 #include <vector>
 
-#include "pendant/rt/clock.hpp"
 #include "pendant/config/config_node.hpp"
 #include "pendant/control/control_config.hpp"
 #include "pendant/control/controller.hpp"
@@ -32,6 +31,7 @@
 #include "pendant/model/model_config.hpp"
 #include "pendant/model/platform.hpp"
 #include "pendant/msg/all.hpp"
+#include "pendant/rt/clock.hpp"
 
 namespace {
 

@@ -32,9 +32,9 @@
 #include <string>
 #include <thread>
 
-#include "pendant/rt/clock.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/msg/all.hpp"
+#include "pendant/rt/clock.hpp"
 
 namespace {
 
@@ -80,10 +80,7 @@ class Injector {
       poll();
       next += 2'000'000;  // 500 Hz
       if (next < monotonic_ns()) next = monotonic_ns();
-      timespec ts{};
-      ts.tv_sec = static_cast<time_t>(next / 1'000'000'000ull);
-      ts.tv_nsec = static_cast<long>(next % 1'000'000'000ull);
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      pendant::rt::sleep_until_ns(next);
     }
     // The health reports that arrived up to here describe this phase: it lasts >= 1 s and they
     // come at 4 Hz, so the newest is at most ~250 ms old (publishing continued meanwhile).

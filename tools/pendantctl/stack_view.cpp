@@ -50,7 +50,8 @@ bool StackView::poll() {
   msg::MotorThrusts m;
   while (thrust_reader_.take(m)) {
     thrusts_ = m;
-    if (m.zero_reason == msg::ZeroReason::ZERO_NONE) add_age("4 esc_output", m.header);  // keepalive zeros have no sample
+    if (m.zero_reason == msg::ZeroReason::ZERO_NONE)
+      add_age("4 esc_output", m.header);  // keepalive zeros have no sample
     any = true;
   }
   msg::Measurement meas;

@@ -13,8 +13,8 @@ TEST(Percentile, LinearBetweenClosestRanksAsNumpy) {
   EXPECT_DOUBLE_EQ(percentile({10, 7, 4, 3, 2, 1}, 50), 3.5);
   // [1, 2, 3, 4]: rank = p/100 * 3
   EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 0), 1.0);
-  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 50), 2.5);   // rank 1.5
-  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 90), 3.7);   // rank 2.7
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 50), 2.5);  // rank 1.5
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 90), 3.7);  // rank 2.7
   EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 100), 4.0);
   // [15, 20, 35, 40, 50], p40: rank 1.6 -> 20 + 0.6 * 15 = 29
   EXPECT_DOUBLE_EQ(percentile({15, 20, 35, 40, 50}, 40), 29.0);

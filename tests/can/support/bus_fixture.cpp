@@ -21,8 +21,7 @@ SendStats send_stream(socketcan::SocketCan& can, std::size_t n_escs, double rate
   dronecan::FrameBatch batch;
   for (std::uint64_t k = 0; k < count; ++k) {
     const std::uint64_t due = start + k * period;
-    timespec ts{static_cast<time_t>(due / 1'000'000'000u), static_cast<long>(due % 1'000'000'000u)};
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    rt::sleep_until_ns(due);
     const double late_ms =
         static_cast<double>(static_cast<std::int64_t>(monotonic_ns() - due)) * 1e-6;
     if (late_ms > s.max_late_ms) s.max_late_ms = late_ms;

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdlib>
 #include <functional>
-#include <array>
 #include <memory>
 #include <new>
 #include <string>
@@ -88,7 +88,7 @@ TEST(AllocationGuard, CountsAllocationsNotLiveBlocksAndNothingWithoutThem) {
   }
   EXPECT_EQ(g.allocations(), 5U);
   std::vector<double> v;
-  v.reserve(10);  // 1
+  v.reserve(10);                                // 1
   for (int i = 0; i < 10; ++i) v.push_back(i);  // within capacity: none
   EXPECT_EQ(g.allocations(), 6U);
 }

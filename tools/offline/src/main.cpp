@@ -1,8 +1,8 @@
 // pendant-offline: the closed loop of issue 3 section 5, written to DIR/summary.json,
 // DIR/timeseries.csv and, with --plot, PNG figures drawn by plot_offline.py (/usr/bin/python3).
-#include "pendant/config/number_list.hpp"
 #include "pendant/allocation/allocator.hpp"
 #include "pendant/config/config_node.hpp"
+#include "pendant/config/number_list.hpp"
 #include "pendant/control/control_config.hpp"
 #include "pendant/control/controller.hpp"
 #include "pendant/control/lqr.hpp"

@@ -30,7 +30,7 @@ inline std::uint64_t realtime_ns() noexcept {
 
 /// CLOCK_REALTIME - CLOCK_MONOTONIC now, and how well it is known.
 struct ClockOffset {
-  std::int64_t offset_ns = 0;       ///< realtime - monotonic, ns
+  std::int64_t offset_ns = 0;        ///< realtime - monotonic, ns
   std::uint64_t uncertainty_ns = 0;  ///< half the monotonic bracket around the realtime read
 };
 
