@@ -104,8 +104,8 @@ def pair(t, name, extra_pub=(), extra_sub=(), sub_first=True, timeout=25):
     else:
         pub = t.start("pub " + a.writer, f"{name}-pub", a.writer, *extra_pub)
         sub = t.start("sub " + a.reader, f"{name}-sub", a.reader, *extra_sub)
-    if name == "reliable":
-        # The writer starts once the reader has matched it (dds_test_driver.cpp, reliable_pub).
+    if name in ("reliable", "deadline"):
+        # The writer starts once the reader has matched it (dds_test_driver.cpp, wait_for_go).
         if sub.expect("reader matched", 20) is None:
             pub.stop()
             sub.stop()

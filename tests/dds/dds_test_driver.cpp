@@ -202,6 +202,14 @@ int interop_sub(const Common& c, const dds::StopOnSignal& stop) {
 
 // ---- reliable: N of N in order ----
 
+/// Waits for the harness's "go" on stdin (sent once the reader reports its match).
+bool wait_for_go(const Common& c) {
+  pollfd in{STDIN_FILENO, POLLIN, 0};
+  char go[8] = {};
+  return ::poll(&in, 1, static_cast<int>(c.timeout_s * 1000)) == 1 &&
+         ::read(STDIN_FILENO, go, 3) > 0 && std::strncmp(go, "go", 2) == 0;
+}
+
 int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
   dds::Participant p(c.options);
   auto w = p.create_writer<msg::DisturbanceCommand>("event");
@@ -213,10 +221,7 @@ int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
   // volatile reader drops what was written before that (seen once across vendors on a loaded
   // host: 0 of 2000). The harness says "go" on stdin once the reader reports its match.
   say("writer matched; waiting for go");
-  pollfd in{STDIN_FILENO, POLLIN, 0};
-  char go[8] = {};
-  if (::poll(&in, 1, static_cast<int>(c.timeout_s * 1000)) != 1 ||
-      ::read(STDIN_FILENO, go, 3) <= 0 || std::strncmp(go, "go", 2) != 0) {
+  if (!wait_for_go(c)) {
     say("FAIL: no go from the harness (the reader never matched this writer)");
     return 1;
   }
@@ -270,6 +275,12 @@ int reliable_sub(const Common& c, const dds::StopOnSignal& stop) {
 
 // ---- deadline ----
 
+/// Deadline periods wholly inside `span_ns`: how many deadline misses a stall that long can
+/// explain.
+std::uint64_t periods_in(std::uint64_t span_ns, std::uint64_t deadline_ns) {
+  return span_ns / deadline_ns;
+}
+
 int deadline_pub(const Common& c, const dds::StopOnSignal& stop) {
   dds::Participant p(c.options);
   auto w = p.create_writer<msg::Velocity>("sensor");
@@ -277,36 +288,44 @@ int deadline_pub(const Common& c, const dds::StopOnSignal& stop) {
     say("FAIL: no reader matched");
     return 1;
   }
+  say("writer matched; waiting for go");  // as reliable_pub: discovery is asymmetric
+  if (!wait_for_go(c)) {
+    say("FAIL: no go from the harness (the reader never matched this writer)");
+    return 1;
+  }
   const std::uint64_t deadline_ns = 20'000'000;  // the sensor profile's (deploy/dds/*.xml)
   msg::Velocity v{};
-  // 1 s at 100 Hz, the velocity sensor's rate, on an absolute schedule. A write later than the
-  // deadline after the one before (this process not run: a loaded machine) is a late write; only
-  // such a write may explain a missed deadline while writing.
-  std::uint64_t late_writes = 0, longest_gap_ns = 0, last = 0;
+  // 1 s at 100 Hz, the velocity sensor's rate, on an absolute schedule. The vendor stamps a write
+  // somewhere between our reading of the clock before it and after it, so the longest the stream
+  // can have paused before write i is (after write i) - (before write i-1). Only such pauses
+  // (this process not run on a loaded machine) may explain a missed deadline while writing: one
+  // per whole deadline period inside them.
+  std::uint64_t explained = 0, longest_ns = 0, before_prev = 0;
   const std::uint64_t start = pendant::rt::monotonic_ns();
   for (std::uint64_t i = 0; i < 100; ++i) {
     pendant::rt::sleep_until_ns(start + i * 10'000'000);
+    const std::uint64_t before = pendant::rt::monotonic_ns();
     v.header.seq = i;
-    v.header.timestamp = v.header.timestamp_sample = pendant::rt::monotonic_ns();
+    v.header.timestamp = v.header.timestamp_sample = before;
     w.write(v);
+    const std::uint64_t after = pendant::rt::monotonic_ns();
     if (i > 0) {
-      const std::uint64_t gap = v.header.timestamp - last;
-      longest_gap_ns = std::max(longest_gap_ns, gap);
-      if (gap > deadline_ns) ++late_writes;
+      longest_ns = std::max(longest_ns, after - before_prev);
+      explained += periods_in(after - before_prev, deadline_ns);
     }
-    last = v.header.timestamp;
+    before_prev = before;
   }
-  const auto before = w.status().offered_deadline_missed;
-  say("stopped writing; offered deadline missed while writing on time: %u (late writes %llu, "
-      "longest gap %.1f ms)",
-      before, static_cast<unsigned long long>(late_writes),
-      static_cast<double>(longest_gap_ns) * 1e-6);
+  const auto on_time = w.status().offered_deadline_missed;
+  explained += periods_in(pendant::rt::monotonic_ns() - before_prev, deadline_ns);
+  say("stopped writing; offered deadline missed while writing: %u (pauses explain %llu; longest "
+      "possible pause %.1f ms)",
+      on_time, static_cast<unsigned long long>(explained), static_cast<double>(longest_ns) * 1e-6);
   std::this_thread::sleep_for(300ms);
   const auto after = w.status().offered_deadline_missed;
   say("offered deadline missed after 300 ms of silence: %u", after);
-  if (before > late_writes) say("FAIL: a deadline was missed while the writer was on time");
-  if (after <= before) say("FAIL: no offered deadline missed after the writer stopped");
-  return (before <= late_writes && after > before) ? 0 : 1;
+  if (on_time > explained) say("FAIL: a deadline was missed while the writer was on time");
+  if (after <= on_time) say("FAIL: no offered deadline missed after the writer stopped");
+  return (on_time <= explained && after > on_time) ? 0 : 1;
 }
 
 int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
@@ -316,38 +335,44 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
       dds::QosProfiles::load(dds::find_qos_dir() / "cyclonedds_profiles.xml", true)
           .reader("sensor");
   const auto deadline = profile.deadline.value_or(1s);
+  const auto deadline_ns = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(deadline).count());
   dds::WaitSet ws(p);
   ws.attach(r);
   msg::Velocity v{};
   std::size_t n = 0;
-  auto last = Clock::now();
-  auto last_loop = Clock::now();
-  // While samples flow, a requested deadline may only be missed where the stream really stopped
-  // for longer than the deadline: a gap between samples (a late writer) or this reader not run
-  // for that long (a loaded machine). Each such stall may explain one miss, nothing else may.
+  bool announced = false;
+  // While samples flow, a requested deadline may only be missed where the stream really paused:
+  // between two samples as this reader saw them (a late writer), or while this reader was not run
+  // (a loaded machine); one miss per whole deadline period inside such a pause, nothing else.
+  std::uint64_t explained = 0;
   std::uint32_t on_time_missed = 0;
-  std::size_t stalls = 0;
+  std::uint64_t last = 0, last_loop = 0;
   const auto end = Clock::now() + c.timeout();
   // Receive until the stream has been silent for 5 deadline periods.
   while (Clock::now() < end && !stop.requested()) {
     ws.wait(5ms);
-    const auto now = Clock::now();
-    if (n > 0 && now - last_loop > deadline) ++stalls;  // this reader was not run
+    if (!announced && r.status().matched_writers > 0) {
+      say("reader matched");  // the harness tells the writer to start
+      announced = true;
+    }
+    const std::uint64_t now = pendant::rt::monotonic_ns();
+    if (n > 0) explained += periods_in(now - last_loop, deadline_ns);  // this reader not run
     last_loop = now;
     bool got = false;
     while (r.take(v)) {
-      if (n > 0 && now - last > deadline) ++stalls;  // the stream paused
+      if (n > 0) explained += periods_in(now - last, deadline_ns);  // the stream paused
       ++n;
       last = now;
       got = true;
     }
     if (got) on_time_missed = r.status().requested_deadline_missed;
-    if (n > 0 && Clock::now() - last > 5 * deadline) break;
+    if (n > 0 && now - last > 5 * deadline_ns) break;
   }
   const auto at_stop = r.status().requested_deadline_missed;
-  say("requested deadline missed while samples flowed: %u (stalls longer than the deadline: %zu)",
-      on_time_missed, stalls);
-  if (on_time_missed > stalls) say("FAIL: a deadline was missed while the writer was on time");
+  say("requested deadline missed while samples flowed: %u (pauses explain %llu)", on_time_missed,
+      static_cast<unsigned long long>(explained));
+  if (on_time_missed > explained) say("FAIL: a deadline was missed while the writer was on time");
   // 10 more deadline periods of silence: the status must keep firing, about once per period.
   std::this_thread::sleep_for(10 * deadline);
   const auto later = r.status().requested_deadline_missed;
@@ -359,7 +384,7 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
       static_cast<long long>(
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline).count()));
   // Lower bound: at least 3 of the ~10 expected in that window (scheduling on a loaded machine).
-  return (n > 0 && on_time_missed <= stalls && at_stop >= 1 && later >= at_stop + 3) ? 0 : 1;
+  return (n > 0 && on_time_missed <= explained && at_stop >= 1 && later >= at_stop + 3) ? 0 : 1;
 }
 
 // ---- transient-local late joiner ----

@@ -72,7 +72,7 @@ struct ParticipantOptions {
   /// Fast DDS only: the one IPv4 address (dotted quad) whose interface UDP uses, for discovery and
   /// data alike; empty: every interface. Needs UDP only. Cyclone's counterpart is
   /// `<NetworkInterface address=...>` in CYCLONEDDS_URI. Used where a host talks to a guest over
-  /// one link (deploy/stack --esc-in-uml). From PENDANT_FASTDDS_INTERFACE.
+  /// one link (the launcher's guest bus). From PENDANT_FASTDDS_INTERFACE.
   std::string fastdds_interface;
 
   /// vendor, domain and transport from the environment (PENDANT_DDS, PENDANT_DOMAIN,
