@@ -342,12 +342,13 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
   msg::Velocity v{};
   std::size_t n = 0;
   bool announced = false;
-  // While samples flow, a requested deadline may only be missed where the stream really paused:
-  // between two samples as this reader saw them (a late writer), or while this reader was not run
-  // (a loaded machine); one miss per whole deadline period inside such a pause, nothing else.
+  // While samples flow, a requested deadline may only be missed where the stream really paused
+  // between two samples as this reader took them (a late writer, or this reader not run on a
+  // loaded machine: either way the gap between takes holds the pause); one miss per whole deadline
+  // period inside such a gap, nothing else.
   std::uint64_t explained = 0;
   std::uint32_t on_time_missed = 0;
-  std::uint64_t last = 0, last_loop = 0;
+  std::uint64_t last = 0;
   const auto end = Clock::now() + c.timeout();
   // Receive until the stream has been silent for 5 deadline periods.
   while (Clock::now() < end && !stop.requested()) {
@@ -357,11 +358,9 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
       announced = true;
     }
     const std::uint64_t now = pendant::rt::monotonic_ns();
-    if (n > 0) explained += periods_in(now - last_loop, deadline_ns);  // this reader not run
-    last_loop = now;
     bool got = false;
     while (r.take(v)) {
-      if (n > 0) explained += periods_in(now - last, deadline_ns);  // the stream paused
+      if (n > 0 && !got) explained += periods_in(now - last, deadline_ns);  // gap before this take
       ++n;
       last = now;
       got = true;
