@@ -4,7 +4,8 @@
 //
 //   interop-pub / interop-sub   every topic type, random-filled samples, every field compared
 //   reliable-pub / reliable-sub N samples on a reliable keep-all topic, all received in order
-//   deadline-pub / deadline-sub writer stops; requested/offered deadline missed must fire
+//   deadline-pub / deadline-sub none missed while the writer is on time; then it stops and both
+//                               requested and offered deadline missed must fire
 //   latejoin-pub / latejoin-sub transient-local state: a late reader gets the last value only
 //   own-writer / own-reader     exclusive ownership: reader prints every change of owner
 #include <CLI/CLI.hpp>
@@ -12,6 +13,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
@@ -21,6 +23,7 @@
 #include "pendant/dds/dds.hpp"
 #include "pendant/dds/qos_profile.hpp"
 #include "pendant/msg/all.hpp"
+#include "pendant/rt/clock.hpp"
 
 namespace {
 
@@ -199,6 +202,14 @@ int interop_sub(const Common& c, const dds::StopOnSignal& stop) {
 
 // ---- reliable: N of N in order ----
 
+/// Waits for the harness's "go" on stdin (sent once the reader reports its match).
+bool wait_for_go(const Common& c) {
+  pollfd in{STDIN_FILENO, POLLIN, 0};
+  char go[8] = {};
+  return ::poll(&in, 1, static_cast<int>(c.timeout_s * 1000)) == 1 &&
+         ::read(STDIN_FILENO, go, 3) > 0 && std::strncmp(go, "go", 2) == 0;
+}
+
 int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
   dds::Participant p(c.options);
   auto w = p.create_writer<msg::DisturbanceCommand>("event");
@@ -210,10 +221,7 @@ int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
   // volatile reader drops what was written before that (seen once across vendors on a loaded
   // host: 0 of 2000). The harness says "go" on stdin once the reader reports its match.
   say("writer matched; waiting for go");
-  pollfd in{STDIN_FILENO, POLLIN, 0};
-  char go[8] = {};
-  if (::poll(&in, 1, static_cast<int>(c.timeout_s * 1000)) != 1 ||
-      ::read(STDIN_FILENO, go, 3) <= 0 || std::strncmp(go, "go", 2) != 0) {
+  if (!wait_for_go(c)) {
     say("FAIL: no go from the harness (the reader never matched this writer)");
     return 1;
   }
@@ -221,7 +229,7 @@ int reliable_pub(const Common& c, const dds::StopOnSignal& stop) {
   std::size_t refused = 0;
   for (std::size_t i = 0; i < c.count; ++i) {
     s.header.seq = i;
-    s.header.timestamp = dds::now_ns();
+    s.header.timestamp = pendant::rt::monotonic_ns();
     s.request_id = 1000 + i;
     // A KEEP_ALL writer refuses (after max_blocking_time) while its history is full of samples
     // not yet acknowledged; the application retries. Every accepted sample must arrive, in order.
@@ -267,6 +275,12 @@ int reliable_sub(const Common& c, const dds::StopOnSignal& stop) {
 
 // ---- deadline ----
 
+/// Deadline periods wholly inside `span_ns`: how many deadline misses a stall that long can
+/// explain.
+std::uint64_t periods_in(std::uint64_t span_ns, std::uint64_t deadline_ns) {
+  return span_ns / deadline_ns;
+}
+
 int deadline_pub(const Common& c, const dds::StopOnSignal& stop) {
   dds::Participant p(c.options);
   auto w = p.create_writer<msg::Velocity>("sensor");
@@ -274,19 +288,44 @@ int deadline_pub(const Common& c, const dds::StopOnSignal& stop) {
     say("FAIL: no reader matched");
     return 1;
   }
-  msg::Velocity v{};
-  for (std::uint64_t i = 0; i < 100; ++i) {  // 1 s at 100 Hz, the velocity sensor's rate
-    v.header.seq = i;
-    v.header.timestamp = v.header.timestamp_sample = dds::now_ns();
-    w.write(v);
-    std::this_thread::sleep_for(10ms);
+  say("writer matched; waiting for go");  // as reliable_pub: discovery is asymmetric
+  if (!wait_for_go(c)) {
+    say("FAIL: no go from the harness (the reader never matched this writer)");
+    return 1;
   }
-  const auto before = w.status().offered_deadline_missed;
-  say("stopped writing; offered deadline missed so far %u", before);
+  const std::uint64_t deadline_ns = 20'000'000;  // the sensor profile's (deploy/dds/*.xml)
+  msg::Velocity v{};
+  // 1 s at 100 Hz, the velocity sensor's rate, on an absolute schedule. The vendor stamps a write
+  // somewhere between our reading of the clock before it and after it, so the longest the stream
+  // can have paused before write i is (after write i) - (before write i-1). Only such pauses
+  // (this process not run on a loaded machine) may explain a missed deadline while writing: one
+  // per whole deadline period inside them.
+  std::uint64_t explained = 0, longest_ns = 0, before_prev = 0;
+  const std::uint64_t start = pendant::rt::monotonic_ns();
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    pendant::rt::sleep_until_ns(start + i * 10'000'000);
+    const std::uint64_t before = pendant::rt::monotonic_ns();
+    v.header.seq = i;
+    v.header.timestamp = v.header.timestamp_sample = before;
+    w.write(v);
+    const std::uint64_t after = pendant::rt::monotonic_ns();
+    if (i > 0) {
+      longest_ns = std::max(longest_ns, after - before_prev);
+      explained += periods_in(after - before_prev, deadline_ns);
+    }
+    before_prev = before;
+  }
+  const auto on_time = w.status().offered_deadline_missed;
+  explained += periods_in(pendant::rt::monotonic_ns() - before_prev, deadline_ns);
+  say("stopped writing; offered deadline missed while writing: %u (pauses explain %llu; longest "
+      "possible pause %.1f ms)",
+      on_time, static_cast<unsigned long long>(explained), static_cast<double>(longest_ns) * 1e-6);
   std::this_thread::sleep_for(300ms);
   const auto after = w.status().offered_deadline_missed;
   say("offered deadline missed after 300 ms of silence: %u", after);
-  return after > before ? 0 : 1;
+  if (on_time > explained) say("FAIL: a deadline was missed while the writer was on time");
+  if (after <= on_time) say("FAIL: no offered deadline missed after the writer stopped");
+  return (on_time <= explained && after > on_time) ? 0 : 1;
 }
 
 int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
@@ -296,22 +335,43 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
       dds::QosProfiles::load(dds::find_qos_dir() / "cyclonedds_profiles.xml", true)
           .reader("sensor");
   const auto deadline = profile.deadline.value_or(1s);
+  const auto deadline_ns = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(deadline).count());
   dds::WaitSet ws(p);
   ws.attach(r);
   msg::Velocity v{};
   std::size_t n = 0;
-  auto last = Clock::now();
+  bool announced = false;
+  // While samples flow, a requested deadline may only be missed where the stream really paused
+  // between two samples as this reader took them (a late writer, or this reader not run on a
+  // loaded machine: either way the gap between takes holds the pause); one miss per whole deadline
+  // period inside such a gap, nothing else.
+  std::uint64_t explained = 0;
+  std::uint32_t on_time_missed = 0;
+  std::uint64_t last = 0;
   const auto end = Clock::now() + c.timeout();
   // Receive until the stream has been silent for 5 deadline periods.
   while (Clock::now() < end && !stop.requested()) {
     ws.wait(5ms);
-    while (r.take(v)) {
-      ++n;
-      last = Clock::now();
+    if (!announced && r.status().matched_writers > 0) {
+      say("reader matched");  // the harness tells the writer to start
+      announced = true;
     }
-    if (n > 0 && Clock::now() - last > 5 * deadline) break;
+    const std::uint64_t now = pendant::rt::monotonic_ns();
+    bool got = false;
+    while (r.take(v)) {
+      if (n > 0 && !got) explained += periods_in(now - last, deadline_ns);  // gap before this take
+      ++n;
+      last = now;
+      got = true;
+    }
+    if (got) on_time_missed = r.status().requested_deadline_missed;
+    if (n > 0 && now - last > 5 * deadline_ns) break;
   }
   const auto at_stop = r.status().requested_deadline_missed;
+  say("requested deadline missed while samples flowed: %u (pauses explain %llu)", on_time_missed,
+      static_cast<unsigned long long>(explained));
+  if (on_time_missed > explained) say("FAIL: a deadline was missed while the writer was on time");
   // 10 more deadline periods of silence: the status must keep firing, about once per period.
   std::this_thread::sleep_for(10 * deadline);
   const auto later = r.status().requested_deadline_missed;
@@ -323,7 +383,7 @@ int deadline_sub(const Common& c, const dds::StopOnSignal& stop) {
       static_cast<long long>(
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline).count()));
   // Lower bound: at least 3 of the ~10 expected in that window (scheduling on a loaded machine).
-  return (n > 0 && at_stop >= 1 && later >= at_stop + 3) ? 0 : 1;
+  return (n > 0 && on_time_missed <= explained && at_stop >= 1 && later >= at_stop + 3) ? 0 : 1;
 }
 
 // ---- transient-local late joiner ----
@@ -381,7 +441,7 @@ int own_writer(const Common& c, const dds::StopOnSignal& stop, std::int32_t stre
   const auto end = Clock::now() + c.timeout();
   while (!stop.requested() && Clock::now() < end) {
     s.header.seq++;
-    s.header.timestamp = s.header.timestamp_sample = dds::now_ns();
+    s.header.timestamp = s.header.timestamp_sample = pendant::rt::monotonic_ns();
     w.write(s);  // writing asserts MANUAL_BY_TOPIC liveliness
     if (!announced && w.status().matched_readers > 0) {
       say("writer %d matched", strength);
@@ -423,8 +483,8 @@ int own_reader(const Common& c, const dds::StopOnSignal& stop) {
       ++samples;
       if (s.controller_instance != owner) {
         owner = s.controller_instance;
-        say("OWNER %u %llu stalls %u", owner, static_cast<unsigned long long>(dds::now_ns()),
-            stalls());
+        say("OWNER %u %llu stalls %u", owner,
+            static_cast<unsigned long long>(pendant::rt::monotonic_ns()), stalls());
       }
     }
     stalls();
@@ -454,8 +514,9 @@ int main(int argc, char** argv) {
   add("interop-sub", "receive and compare them field by field");
   add("reliable-pub", "write --count samples on a reliable keep-all topic");
   add("reliable-sub", "check all arrive, in order");
-  add("deadline-pub", "write at 100 Hz for 1 s, then stop");
-  add("deadline-sub", "check requested-deadline-missed fires after the writer stops");
+  add("deadline-pub",
+      "write at 100 Hz for 1 s, then stop; no offered-deadline-missed while on time");
+  add("deadline-sub", "no requested-deadline-missed while samples flow; it fires after they stop");
   add("latejoin-pub", "write --count states (transient local), then wait for SIGTERM");
   add("latejoin-sub", "check a late reader gets exactly the last state");
   auto* ow = add("own-writer", "write wrench commands at --rate Hz with --strength until killed");
