@@ -44,6 +44,11 @@ import math
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "idl" / "gen"))
+from pendant_idlgen import wire_enums  # noqa: E402  the traces hold MotorThrusts.zero_reason's wire value
+
+ZERO_NONE = wire_enums()["ZeroReason"]["ZERO_NONE"]
+
 HOPS = ("ingest", "estimator", "controller", "esc_output", "can")
 END_MARGIN_NS = 200_000_000  # samples this close to plant_sim's stop may be in flight: not counted
 MATCH_WINDOW_NS = 100_000_000  # a command later than this is not the answer to the sample
@@ -95,7 +100,7 @@ def join(run_dir, rate_hz):
     for row in thrusts:
         seq, source_seq, source_ts, published, zero_reason = row[:5]
         count, up = (row[5], row[6:]) if len(row) > 5 else (0, [])  # a run from before the trace
-        if zero_reason != 0 or attitude_ts.get(source_seq) != source_ts or source_seq in report:
+        if zero_reason != ZERO_NONE or attitude_ts.get(source_seq) != source_ts or source_seq in report:
             continue
         report[source_seq] = published
         if count == CHAIN_DEPTH and up[0] == attitude_pub[source_seq]:
@@ -116,7 +121,7 @@ def join(run_dir, rate_hz):
         # transfer id received before it was published: esc_output sends, then reports.
         for seq, source_seq, source_ts, published, zero_reason, *_ in sorted(thrusts,
                                                                                key=lambda r: r[3]):
-            if zero_reason != 0:
+            if zero_reason != ZERO_NONE:
                 continue
             frames = by_tid.get(source_seq % 32, [])
             i = bisect.bisect_right(frames, (published + REPORT_SLACK_NS, 1 << 62)) - 1
