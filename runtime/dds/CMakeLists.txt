@@ -5,7 +5,7 @@ find_package(fastrtps REQUIRED)
 find_package(tinyxml2 REQUIRED)
 
 add_library(pendant_dds src/dds.cpp src/qos_profile.cpp src/cyclone_backend.cpp
-            src/fastdds_backend.cpp)
+            src/fastdds_backend.cpp src/security.cpp)
 add_library(pendant::dds ALIAS pendant_dds)
 target_include_directories(pendant_dds PUBLIC include)
 target_link_libraries(pendant_dds PUBLIC pendant::msg PRIVATE CycloneDDS::ddsc fastrtps tinyxml2::tinyxml2

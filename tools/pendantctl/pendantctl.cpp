@@ -438,6 +438,7 @@ int main(int argc, char** argv) {
   app.fallthrough();                    // --dds/--timeout may also follow the subcommand
   dds::ParticipantOptions dds_options;  // add_cli_options reads the environment
   dds_options.name = "pendantctl";
+  dds_options.security.identity = "operator";  // in secure mode (deploy/security/README.md)
   dds::add_cli_options(app, dds_options);
   double timeout_s = 5.0;
   app.add_option("--timeout", timeout_s, "seconds to wait for the stack to answer")

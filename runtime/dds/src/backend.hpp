@@ -38,6 +38,11 @@ std::shared_ptr<ParticipantBackend> make_cyclone_participant(const ParticipantOp
 std::shared_ptr<ParticipantBackend> make_fastdds_participant(const ParticipantOptions& options,
                                                              const std::filesystem::path& qos_dir);
 
+/// Appended to a failed secure participant's error.
+inline constexpr const char* kSecurityHint =
+    "; with DDS Security on, the vendor rejected the identity, governance or permissions (see its "
+    "log above; `deploy/pendant security check DIR` verifies the signatures)";
+
 inline constexpr std::string_view kCycloneProfiles = "cyclonedds_profiles.xml";
 inline constexpr std::string_view kCycloneConfig = "cyclonedds.xml";
 inline constexpr std::string_view kFastDdsProfiles = "fastdds_profiles.xml";

@@ -236,12 +236,15 @@ class CycloneParticipant final : public ParticipantBackend {
     ensure_domain(o.domain, qos_dir);
     dds_qos_t* q = dds_create_qos();
     dds_qset_entity_name(q, o.name.c_str());
+    for (const auto& [name, value] : security_properties(o.security, o.name, Vendor::kCycloneDds))
+      dds_qset_prop(q, name.c_str(), value.c_str());
     participant_ = dds_create_participant(o.domain, q, nullptr);
     dds_delete_qos(q);
     if (participant_ < 0) {
       fail("creating a participant on domain " + std::to_string(o.domain), participant_,
            "check CYCLONEDDS_URI / deploy/dds/cyclonedds.xml and that a network interface "
-           "(at least lo with multicast) is up");
+           "(at least lo with multicast) is up" +
+               std::string(o.security.enabled() ? kSecurityHint : ""));
     }
   }
   ~CycloneParticipant() override { dds_delete(participant_); }

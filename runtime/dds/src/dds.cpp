@@ -72,6 +72,7 @@ ParticipantOptions ParticipantOptions::from_env(std::string name) {
     check_ipv4_address("PENDANT_FASTDDS_INTERFACE", i);
     o.fastdds_interface = i;  // with shm the participant refuses it (fastdds_backend.cpp)
   }
+  o.security = SecurityOptions::from_env();
   return o;
 }
 
@@ -125,6 +126,7 @@ void add_cli_options(CLI::App& app, ParticipantOptions& options) {
          },
          "Fast DDS: the IPv4 address of the one interface UDP uses (default: all)")
       ->envname("PENDANT_FASTDDS_INTERFACE");
+  add_security_cli_options(app, options.security);
 }
 
 namespace {

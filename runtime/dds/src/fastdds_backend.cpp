@@ -268,13 +268,16 @@ class FastParticipant final : public ParticipantBackend {
       }
       pqos.transport().user_transports.push_back(udp);
     }
+    for (const auto& [name, value] : security_properties(o.security, o.name, Vendor::kFastDds))
+      pqos.properties().properties().emplace_back(name, value);
     participant_ = factory->create_participant(o.domain, pqos);
     if (!participant_) {
       throw std::runtime_error("Fast DDS: creating a participant on domain " +
                                std::to_string(o.domain) +
                                " failed (see the Fast DDS error above); check the network, or try "
                                "PENDANT_FASTDDS_TRANSPORT=udp if shared memory (shm) was asked for "
-                               "where it is unavailable");
+                               "where it is unavailable" +
+                               std::string(o.security.enabled() ? kSecurityHint : ""));
     }
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

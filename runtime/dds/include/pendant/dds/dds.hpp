@@ -38,6 +38,7 @@
 #include <string>
 #include <string_view>
 
+#include "pendant/dds/security.hpp"
 #include "pendant/msg/type_ops.hpp"
 
 namespace CLI {
@@ -74,6 +75,9 @@ struct ParticipantOptions {
   /// `<NetworkInterface address=...>` in CYCLONEDDS_URI. Used where a host talks to a guest over
   /// one link (deploy/stack --esc-in-uml). From PENDANT_FASTDDS_INTERFACE.
   std::string fastdds_interface;
+  /// DDS Security (pendant/dds/security.hpp): off unless a folder is given. From
+  /// PENDANT_SECURITY_DIR and PENDANT_SECURITY_IDENTITY.
+  SecurityOptions security;
 
   /// vendor, domain and transport from the environment (PENDANT_DDS, PENDANT_DOMAIN,
   /// PENDANT_FASTDDS_TRANSPORT, PENDANT_FASTDDS_INTERFACE); throws std::invalid_argument naming

@@ -1,0 +1,28 @@
+# tests/security: DDS Security on the command path (issue 20) and the vehicle/ground split over a
+# lossy link. Whole-stack real-time runs like tests/integration: not in sanitizer builds (their
+# bounds assume release-speed processes), serialised with the other stack runs.
+if(NOT PENDANT_BUILD_TESTS OR PENDANT_SANITIZE)
+  return()
+endif()
+
+add_executable(pendant_security_probe security_probe.cpp)
+target_link_libraries(pendant_security_probe PRIVATE pendant::dds pendant::service
+                      nlohmann_json::nlohmann_json CLI11::CLI11 pendant::warnings)
+
+find_program(PENDANT_SECURITY_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
+if(NOT PENDANT_SECURITY_PYTHON)
+  find_program(PENDANT_SECURITY_PYTHON NAMES python3 REQUIRED)
+endif()
+set(_bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
+
+# Settling bound: tests/integration's for pt/lqr (the offline settling time plus 2 s for the stack).
+pendant_add_test(NAME security_stack_cyclonedds
+  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py
+          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --probe $<TARGET_FILE:pendant_security_probe>
+          --out ${_out}/security_stack_cyclonedds --dds cyclonedds --settle-bound 6.0
+  LABELS integration security TIMEOUT 240)
+if(TEST security_stack_cyclonedds)
+  set_tests_properties(security_stack_cyclonedds PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=190"
+    RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+endif()

@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""The secured stack against outside participants (issue 20, item 4).
+
+  security_test.py --root SRC --bin DIR --probe pendant_security_probe --out DIR --dds V
+                   --settle-bound S [--duration S]
+
+Makes a security folder (deploy/security/pendant-security init) and a foreign authority's, runs the
+whole stack secure (`deploy/stack run --secure --can none`: DDS only, natively) and beside it four
+pendant_security_probe participants for the whole run, each reading every status and command topic
+and trying to disarm/arm, switch the controller and take the wrench channel with a stronger
+exclusive-ownership writer:
+  outsider   no credentials at all
+  foreign    a complete identity from another authority (operator of a foreign CA)
+  recorder   a valid identity of the stack whose permissions allow reading, not writing
+  imu_ingest a valid identity allowed to read sensors only (and no command topic)
+Checks: the operator's pendantctl (deploy/stack's own: wait --ready, the arm session, snapshot)
+works; the loop damps within --settle-bound with no restart and the controller the run started
+with still active; the outsider and the foreign participant match nothing and read nothing; every
+write the recorder tries and every read the imu_ingest identity has no permission for is refused
+at creation, while each reads what it is allowed to (the positive control that the probe does
+receive where permitted). Exit 0 pass, 1 fail.
+"""
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+SECURITY_TOOL = Path("deploy") / "security" / "pendant-security"
+COMMAND_WRITES = ["write pendant/commands/arm", "write pendant/commands/controller_switch",
+                  "write pendant/control/wrench"]
+
+
+def log(msg):
+    print(f"[security_test] {msg}", flush=True)
+
+
+class Checks:
+    def __init__(self):
+        self.items = []
+
+    def check(self, name, ok, detail):
+        self.items.append({"check": name, "ok": bool(ok), "detail": detail})
+        print(f"[security_test] {'PASS' if ok else 'FAIL'} {name}: {detail}", flush=True)
+        return ok
+
+    @property
+    def ok(self):
+        return bool(self.items) and all(i["ok"] for i in self.items)
+
+
+def make_folders(root, out, dds):
+    tool = root / SECURITY_TOOL
+    sec, foreign = out / "security", out / "foreign"
+    for d, extra in ((sec, []), (foreign, ["--identities", "operator"])):
+        subprocess.run([sys.executable, str(tool), "init", str(d), "--dds", dds, "--force",
+                        "--name", d.name] + extra, check=True)
+    return sec, foreign
+
+
+def start_probe(args, out, name, security_dir, identity):
+    env = dict(os.environ, PENDANT_DDS=args.dds)
+    env.pop("PENDANT_SECURITY_DIR", None)
+    env.pop("PENDANT_SECURITY_IDENTITY", None)
+    if security_dir is not None:
+        env["PENDANT_SECURITY_DIR"] = str(security_dir)
+        env["PENDANT_SECURITY_IDENTITY"] = identity
+    f = open(out / f"probe_{name}.json", "w")
+    err = open(out / f"probe_{name}.log", "w")
+    p = subprocess.Popen([args.probe, "--attack", "--seconds", str(args.duration + 120)], env=env,
+                         stdout=f, stderr=err, stdin=subprocess.DEVNULL)
+    return name, p, f, err
+
+
+def stop_probe(out, probe):
+    name, p, f, err = probe
+    p.send_signal(signal.SIGTERM)
+    try:
+        p.wait(20)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait()
+    f.close()
+    err.close()
+    try:
+        return json.loads((out / f"probe_{name}.json").read_text())
+    except ValueError:
+        return None
+
+
+def entities(result):
+    return {e["what"]: e for e in (result or {}).get("entities", [])}
+
+
+def check_outside(c, name, result):
+    """Nothing matched, nothing read, for every reader and writer the probe made."""
+    if result is None:
+        c.check(f"{name}: probe reported", False, "no JSON from the probe (see its log)")
+        return
+    if result["participant"].get("refused"):
+        c.check(f"{name}: isolated", True, f"participant refused: {result['participant']['error']}")
+        return
+    es = entities(result)
+    read = {w: e.get("samples", 0) for w, e in es.items() if w.startswith("read ")}
+    matched = {w: e.get("matched", 0) for w, e in es.items()}
+    c.check(f"{name}: reads nothing", all(v == 0 for v in read.values()), f"samples {read}")
+    c.check(f"{name}: matches no reader or writer of the stack",
+            all(v == 0 for v in matched.values()), f"matched {matched}")
+
+
+def check_permissions(c, name, result, refused, allowed_reads):
+    if result is None or result["participant"].get("refused"):
+        c.check(f"{name}: participant created", False, json.dumps(result))
+        return
+    es = entities(result)
+    for what in refused:
+        e = es.get(what, {})
+        c.check(f"{name}: '{what}' refused", e.get("refused") is True,
+                e.get("error", f"not refused: matched {e.get('matched')}, {e.get('samples')} samples"))
+    for what in allowed_reads:
+        e = es.get(what, {})
+        c.check(f"{name}: '{what}' permitted and receiving", not e.get("refused") and
+                e.get("samples", 0) > 0, f"{e.get('samples')} samples, matched {e.get('matched')}"
+                + (f", error {e.get('error')}" if e.get("refused") else ""))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--root", required=True)
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--probe", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds"])
+    ap.add_argument("--duration", type=float, default=12.0)
+    ap.add_argument("--settle-bound", type=float, required=True)
+    args = ap.parse_args()
+    root, out = Path(args.root).resolve(), Path(args.out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    c = Checks()
+    sec, foreign = make_folders(root, out, args.dds)
+    probes = [start_probe(args, out, "outsider", None, None),
+              start_probe(args, out, "foreign", foreign, "operator"),
+              start_probe(args, out, "recorder", sec, "recorder"),
+              start_probe(args, out, "imu_ingest", sec, "imu_ingest")]
+    argv = [sys.executable, str(root / "deploy" / "stack"), "run", "--bin", args.bin,
+            "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--can", "none",
+            "--duration", str(args.duration), "--out", str(out / "run"), "--secure", str(sec)]
+    log("running: " + " ".join(argv))
+    t0 = time.monotonic()
+    try:
+        rc = subprocess.run(argv, env=dict(os.environ, PENDANT_CAN_MODE="none (DDS only)"),
+                            timeout=args.duration + 150).returncode
+    except subprocess.TimeoutExpired:
+        rc = 124
+    wall = time.monotonic() - t0
+    results = {p[0]: stop_probe(out, p) for p in probes}
+
+    c.check("secure stack run (the operator's pendantctl: wait --ready, arm session, snapshot)",
+            rc == 0, f"deploy/stack run exit {rc} after {wall:.1f} s")
+    run = out / "run"
+    summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    stack = json.loads((run / "stack.json").read_text()) if (run / "stack.json").exists() else {}
+    snap = json.loads((run / "services.json").read_text()) if (run / "services.json").exists() else {}
+    restarts = stack.get("restarts", {})
+    c.check("no process restarted", bool(restarts) and all(v == 0 for v in restarts.values()),
+            f"restarts {restarts}")
+    ran = summary.get("duration_s", 0.0)
+    c.check("plant_sim ran from the arm to the end (no disarm reached it)",
+            ran >= 0.8 * args.duration, f"{ran:.2f} s simulated of {args.duration:.1f} s")
+    settle = summary.get("settling_time_s")
+    c.check("the loop damps", settle is not None and settle <= args.settle_bound,
+            f"settling time {settle} s (bound {args.settle_bound} s; every |q_i| < 0.01 rad from "
+            f"then on), max |q_i| {summary.get('max_abs_q_rad')}")
+    active = snap.get("active_controller")
+    c.check("the controller the run started with is still active", active == "lqr",
+            f"active controller {active!r} at the end (the probes asked for pdplus every 100 ms)")
+    esc = snap.get("services", {}).get("esc_output", {}).get("counters", {})
+    c.check("esc_output kept one command channel", esc.get("failovers", 0) == 0,
+            f"failovers {esc.get('failovers')}, active channel {esc.get('active_channel')}")
+
+    check_outside(c, "outsider without credentials", results["outsider"])
+    check_outside(c, "foreign authority's operator", results["foreign"])
+    check_permissions(c, "recorder identity", results["recorder"], COMMAND_WRITES,
+                      ["read pendant/sensors/attitude", "read pendant/estimate",
+                       "read pendant/control/wrench"])
+    check_permissions(c, "imu_ingest identity", results["imu_ingest"],
+                      ["read pendant/control/wrench", "read pendant/estimate",
+                       "read pendant/commands/arm"] + COMMAND_WRITES,
+                      ["read pendant/sensors/attitude"])
+    (out / "result.json").write_text(json.dumps({"ok": c.ok, "checks": c.items,
+                                                 "settling_time_s": settle, "wall_s": wall},
+                                                indent=2))
+    log(f"{'PASS' if c.ok else 'FAIL'} ({sum(i['ok'] for i in c.items)} of {len(c.items)} checks)")
+    return 0 if c.ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
