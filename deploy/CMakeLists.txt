@@ -1,7 +1,7 @@
 # deploy/: what `cmake --install` places besides the binaries: the stack's configuration, the DDS QoS
 # profiles (runtime/dds installs those to <prefix>/share/pendant/dds, where <prefix>/bin/<exe> finds
 # them), systemd units and the CAN bring-up helper.
-#   <prefix>/bin/...                        executables (each target installs itself)
+#   <prefix>/bin/...                        executables (each target installs itself), pendant-security
 #   <sysconf>/pendant/pendant.yaml          the stack's configuration
 #   <sysconf>/default/pendant               site settings for the units (vendor, domain, CAN, platform)
 #   <prefix>/lib/systemd/system/            pendant.target, pendant-sim.target, one unit per process,
@@ -47,3 +47,6 @@ string(REPLACE "@STAGE@" "${CMAKE_CURRENT_BINARY_DIR}/systemd-staged" install_co
 string(REPLACE "@SRC@" "${CMAKE_CURRENT_SOURCE_DIR}" install_code "${install_code}")
 string(REPLACE "@UNITS@" "${units}" install_code "${install_code}")
 install(CODE "${install_code}")
+# The DDS Security tool (deploy/security/README.md): run where the authority's key is kept.
+install(PROGRAMS ${CMAKE_CURRENT_SOURCE_DIR}/security/pendant-security
+        DESTINATION ${CMAKE_INSTALL_BINDIR})

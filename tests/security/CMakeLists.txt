@@ -1,6 +1,11 @@
 # tests/security: DDS Security on the command path (issue 20) and the vehicle/ground split over a
-# lossy link. Whole-stack real-time runs like tests/integration: not in sanitizer builds (their
-# bounds assume release-speed processes), serialised with the other stack runs.
+# lossy link.
+# Unit: the security properties each vendor gets, and the refusals at start (no DDS traffic).
+pendant_add_gtest(NAME dds_security_properties_test SOURCES security_properties_test.cpp
+                  LINK pendant::dds CLI11::CLI11 LABELS unit dds security TIMEOUT 60)
+
+# Whole-stack real-time runs like tests/integration: not in sanitizer builds (their bounds assume
+# release-speed processes), serialised with the other stack runs.
 if(NOT PENDANT_BUILD_TESTS OR PENDANT_SANITIZE)
   return()
 endif()

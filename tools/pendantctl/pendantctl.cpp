@@ -295,6 +295,7 @@ int cmd_disturb(dds::Participant& p, const std::string& wrench_text, double dura
       step ? msg::DisturbanceShape::DISTURBANCE_STEP : msg::DisturbanceShape::DISTURBANCE_IMPULSE;
   for (std::size_t i = 0; i < 6; ++i) cmd.wrench_b[i] = w[i];
   cmd.duration_ns = static_cast<std::uint64_t>(duration_s * 1e9);
+  cmd.start_time = 0;  // on receipt: a time of this host's clock means nothing to plant_sim's host
   writer.write(cmd);
   std::this_thread::sleep_for(200ms);
   std::printf("disturbance sent\n");
@@ -331,6 +332,9 @@ nlohmann::json to_json(const StackView& view) {
     // When the counters were read (ns CLOCK_MONOTONIC of the service's host): services report at
     // a few Hz, so two services' counters differ by up to a report period (bench/soak aligns them).
     s["timestamp_ns"] = e.health.header.timestamp;
+    // When pendantctl received it, on its own host's CLOCK_MONOTONIC: on a ground station the two
+    // clocks are unrelated, so ages are taken from this one only (tools/pendantctl/README.md).
+    s["received_ns"] = e.received_ns;
     s["loop_rate_hz"] = e.health.loop_rate_hz;
     s["loop_period_max_s"] = e.health.loop_period_max_s;
     s["last_error"] = std::string(text_of(e.health.last_error));
