@@ -68,8 +68,8 @@ TEST_F(SecurityFolder, OffWithoutAFolder) {
 }
 
 TEST_F(SecurityFolder, CycloneGetsItsPluginsAndFileUris) {
-  const auto p = as_map(pendant::dds::security_properties(options(), "esc_output",
-                                                          Vendor::kCycloneDds));
+  const auto p =
+      as_map(pendant::dds::security_properties(options(), "esc_output", Vendor::kCycloneDds));
   const std::string id = (dir_ / "identities" / "esc_output").string();
   EXPECT_EQ(p.at("dds.sec.auth.library.path"), "dds_security_auth");
   EXPECT_EQ(p.at("dds.sec.auth.library.init"), "init_authentication");
@@ -85,14 +85,13 @@ TEST_F(SecurityFolder, CycloneGetsItsPluginsAndFileUris) {
 
 TEST_F(SecurityFolder, FastDdsGetsBuiltinPluginsAndAbsoluteFileUris) {
   std::ofstream(dir_ / "dds_vendor") << "fastdds\n";
-  const auto p = as_map(pendant::dds::security_properties(options("operator"), "pendantctl",
-                                                          Vendor::kFastDds));
+  const auto p = as_map(
+      pendant::dds::security_properties(options("operator"), "pendantctl", Vendor::kFastDds));
   const std::string id = (dir_ / "identities" / "operator").string();
   EXPECT_EQ(p.at("dds.sec.auth.plugin"), "builtin.PKI-DH");
   EXPECT_EQ(p.at("dds.sec.access.plugin"), "builtin.Access-Permissions");
   EXPECT_EQ(p.at("dds.sec.crypto.plugin"), "builtin.AES-GCM-GMAC");
-  EXPECT_EQ(p.at("dds.sec.auth.builtin.PKI-DH.identity_certificate"),
-            "file://" + id + "/cert.pem");
+  EXPECT_EQ(p.at("dds.sec.auth.builtin.PKI-DH.identity_certificate"), "file://" + id + "/cert.pem");
   EXPECT_EQ(p.at("dds.sec.auth.builtin.PKI-DH.private_key"), "file://" + id + "/key.pem");
   EXPECT_EQ(p.at("dds.sec.access.builtin.Access-Permissions.permissions"),
             "file://" + id + "/permissions.p7s");
@@ -100,8 +99,8 @@ TEST_F(SecurityFolder, FastDdsGetsBuiltinPluginsAndAbsoluteFileUris) {
 }
 
 TEST_F(SecurityFolder, IdentityDefaultsToTheParticipantName) {
-  const auto p = as_map(pendant::dds::security_properties(options(), "operator",
-                                                          Vendor::kCycloneDds));
+  const auto p =
+      as_map(pendant::dds::security_properties(options(), "operator", Vendor::kCycloneDds));
   EXPECT_NE(p.at("dds.sec.auth.identity_certificate").find("/identities/operator/"),
             std::string::npos);
 }
@@ -144,7 +143,7 @@ TEST_F(SecurityFolder, CommandLineAndEnvironment) {
   pendant::dds::add_cli_options(app, po);
   const char* argv[] = {"x", "--security-identity", "esc_output"};
   app.parse(3, argv);
-  EXPECT_EQ(po.security.dir, dir_);  // from the environment
+  EXPECT_EQ(po.security.dir, dir_);               // from the environment
   EXPECT_EQ(po.security.identity, "esc_output");  // the flag wins
   ::unsetenv("PENDANT_SECURITY_DIR");
   ::unsetenv("PENDANT_SECURITY_IDENTITY");
