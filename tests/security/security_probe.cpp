@@ -45,6 +45,21 @@ auto attempt(Entity& e, Make make) -> std::optional<decltype(make())> {
   }
 }
 
+// What the probe writes carries this mark, so that its own readers (which match its own writers in
+// the same participant) do not count it as read from the stack.
+constexpr std::uint32_t kMark = 0x5EC0;
+constexpr std::uint64_t kRequestMark = std::uint64_t{kMark} << 48;
+template <typename T>
+bool own(const T& /*sample*/) noexcept {
+  return false;
+}
+bool own(const msg::WrenchCommand& w) noexcept {
+  return w.controller_instance == kMark;
+}
+bool own(const msg::ArmCommand& a) noexcept {
+  return (a.request_id >> 48) == kMark;
+}
+
 template <typename T>
 struct Probe {
   Entity entity;
@@ -56,7 +71,9 @@ struct Probe {
   void poll() {
     if (!reader) return;
     T s;
-    while (reader->take(s)) ++entity.samples;
+    while (reader->take(s)) {
+      if (!own(s)) ++entity.samples;
+    }
     entity.matched = std::max(entity.matched, reader->status().matched_writers);
   }
 };
@@ -154,19 +171,20 @@ int main(int argc, char** argv) {
     w.header.seq = seq;
     w.header.source_seq = seq;
     w.channel = 0;  // the active controller's channel
+    w.controller_instance = kMark;
     w.wrench_b = {4.5, 0.0, 0.0, 0.0, 0.0, 0.0};
     wrench->write(w);
     if (seq % 50 == 0) {  // every 100 ms: alternate disarm and arm, and ask for the other law
       msg::ArmCommand a{};
       a.header.timestamp = now;
       a.header.timestamp_sample = now;
-      a.request_id = seq;
+      a.request_id = kRequestMark | seq;
       a.arm = (seq / 50) % 2 == 0;
       arm->write(a);
       msg::ControllerSwitchRequest r{};
       r.header.timestamp = now;
       r.header.timestamp_sample = now;
-      r.request_id = seq;
+      r.request_id = kRequestMark | seq;
       service::copy_text(r.controller_name, "pdplus");
       sw->write(r);
     }

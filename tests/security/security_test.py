@@ -61,8 +61,17 @@ def make_folders(root, out, dds):
     return sec, foreign
 
 
+def dds_env(root):
+    """Cyclone's configuration for this run: Pendant's, with room for every participant here (the
+    stack's five, two pendantctl, four probes). Where multicast is off (a namespace with only lo)
+    Cyclone gives each participant an index for unicast discovery, 10 by default."""
+    return {"CYCLONEDDS_URI": f"file://{root / 'deploy' / 'dds' / 'cyclonedds.xml'},"
+                              "<Discovery><MaxAutoParticipantIndex>24</MaxAutoParticipantIndex>"
+                              "</Discovery>"}
+
+
 def start_probe(args, out, name, security_dir, identity):
-    env = dict(os.environ, PENDANT_DDS=args.dds)
+    env = dict(os.environ, PENDANT_DDS=args.dds, **dds_env(Path(args.root).resolve()))
     env.pop("PENDANT_SECURITY_DIR", None)
     env.pop("PENDANT_SECURITY_IDENTITY", None)
     if security_dir is not None:
@@ -151,7 +160,8 @@ def main():
     log("running: " + " ".join(argv))
     t0 = time.monotonic()
     try:
-        rc = subprocess.run(argv, env=dict(os.environ, PENDANT_CAN_MODE="none (DDS only)"),
+        rc = subprocess.run(argv, env=dict(os.environ, PENDANT_CAN_MODE="none (DDS only)",
+                                           **dds_env(root)),
                             timeout=args.duration + 150).returncode
     except subprocess.TimeoutExpired:
         rc = 124
