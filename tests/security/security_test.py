@@ -21,6 +21,7 @@ at creation, while each reads what it is allowed to (the positive control that t
 receive where permitted). Exit 0 pass, 1 fail.
 """
 import argparse
+import csv
 import json
 import os
 import signal
@@ -115,9 +116,13 @@ def check_outside(c, name, result):
     es = entities(result)
     read = {w: e.get("samples", 0) for w, e in es.items() if w.startswith("read ")}
     matched = {w: e.get("matched", 0) for w, e in es.items()}
-    c.check(f"{name}: reads nothing", all(v == 0 for v in read.values()), f"samples {read}")
-    c.check(f"{name}: matches no reader or writer of the stack",
-            all(v == 0 for v in matched.values()), f"matched {matched}")
+    # Its own reader and writer of one topic (arm, wrench) match each other: at most 1 there.
+    own = {f"{rw} {t}" for rw in ("read", "write")
+           for t in ("pendant/commands/arm", "pendant/control/wrench")}
+    c.check(f"{name}: reads nothing (its own writes, marked, not counted)",
+            all(v == 0 for v in read.values()), f"samples {read}")
+    c.check(f"{name}: matches no reader or writer of the stack (only its own)",
+            all(v <= (1 if w in own else 0) for w, v in matched.items()), f"matched {matched}")
 
 
 def check_permissions(c, name, result, refused, allowed_reads):
@@ -134,6 +139,21 @@ def check_permissions(c, name, result, refused, allowed_reads):
         c.check(f"{name}: '{what}' permitted and receiving", not e.get("refused") and
                 e.get("samples", 0) > 0, f"{e.get('samples')} samples, matched {e.get('matched')}"
                 + (f", error {e.get('error')}" if e.get("refused") else ""))
+
+
+def thrust_reports(trace):
+    """(reports saying disarmed after the first one that followed a command, reports following)."""
+    disarmed = following = 0
+    if not trace.exists():
+        return 0, 0
+    with open(trace, newline="") as f:
+        for r in csv.DictReader(f):
+            reason = int(r["zero_reason"])
+            if reason == 0:
+                following += 1
+            elif reason == 1 and following > 0:  # MotorThrusts.zero_reason 1: disarmed
+                disarmed += 1
+    return disarmed, following
 
 
 def main():
@@ -187,6 +207,11 @@ def main():
     active = snap.get("active_controller")
     c.check("the controller the run started with is still active", active == "lqr",
             f"active controller {active!r} at the end (the probes asked for pdplus every 100 ms)")
+    disarmed, following = thrust_reports(run / "trace_thrusts.csv")
+    c.check("never disarmed after the arm (esc_output's thrust reports)",
+            following > 0 and disarmed == 0,
+            f"{disarmed} reports said disarmed after the first that followed a command; "
+            f"{following} followed commands (the probes sent disarm every 200 ms)")
     esc = snap.get("services", {}).get("esc_output", {}).get("counters", {})
     c.check("esc_output kept one command channel", esc.get("failovers", 0) == 0,
             f"failovers {esc.get('failovers')}, active channel {esc.get('active_channel')}")

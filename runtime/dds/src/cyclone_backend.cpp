@@ -2,6 +2,7 @@
 #include <dds/dds.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -79,6 +80,16 @@ void ensure_domain(std::uint32_t domain, const std::filesystem::path& qos_dir) {
          "check that file's XML");
   }
   created.insert(domain);
+}
+
+/// With DDS Security, Cyclone's background threads (gc, handshakes) use OpenSSL until its domain is
+/// deleted, and OpenSSL frees its tables in an exit handler: a process that exits with the domain
+/// still there crashed in OPENSSL_cleanup (SIGSEGV, seen with pendantctl). Exit handlers run in
+/// reverse order of registration and OpenSSL registers its own when the security plugins load
+/// (creating the first secure participant), so one registered after that shuts Cyclone down first.
+void shut_down_before_openssl() {
+  static std::once_flag once;
+  std::call_once(once, [] { std::atexit([] { dds_delete(DDS_CYCLONEDDS_HANDLE); }); });
 }
 
 /// Sample memory for the C struct of one type (plain, fixed size: no pointers inside).
@@ -240,6 +251,7 @@ class CycloneParticipant final : public ParticipantBackend {
       dds_qset_prop(q, name.c_str(), value.c_str());
     participant_ = dds_create_participant(o.domain, q, nullptr);
     dds_delete_qos(q);
+    if (participant_ >= 0 && o.security.enabled()) shut_down_before_openssl();
     if (participant_ < 0) {
       fail("creating a participant on domain " + std::to_string(o.domain), participant_,
            "check CYCLONEDDS_URI / deploy/dds/cyclonedds.xml and that a network interface "
