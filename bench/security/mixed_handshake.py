@@ -57,6 +57,25 @@ def probe(args, sec, vendor, identity, attack, domain, include_optional, log):
     return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=open(log, "w"), text=True)
 
 
+def read_json_line_block(p, timeout):
+    """The probe's JSON (it flushes it before deleting its participant, which may hang)."""
+    import selectors
+    sel = selectors.DefaultSelector()
+    sel.register(p.stdout, selectors.EVENT_READ)
+    text, depth, end = "", 0, time.monotonic() + timeout
+    while time.monotonic() < end:
+        if not sel.select(timeout=0.5):
+            continue
+        line = p.stdout.readline()
+        if not line:
+            break
+        text += line
+        depth += line.count("{") - line.count("}")
+        if text.strip() and depth == 0:
+            break
+    return text
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default=str(ROOT / "build" / "release" / "bin"))
@@ -88,17 +107,19 @@ def main():
         results = []
         for tag, wv, rv, opt, w, r in cases:
             try:
-                wo, _ = w.communicate(timeout=args.seconds + 60)
-                ro, _ = r.communicate(timeout=args.seconds + 60)
-            except subprocess.TimeoutExpired:
-                w.kill(), r.kill()
-                wo, ro = "", ""
+                wo = read_json_line_block(w, args.seconds + 30)
+                ro = read_json_line_block(r, args.seconds + 30)
+            finally:
+                for p in (w, r):
+                    p.kill()
+                    p.wait()
             try:
                 got = {e["what"]: e for e in json.loads(ro)["entities"]}["read pendant/commands/arm"]
                 sent = {e["what"]: e for e in json.loads(wo)["entities"]}["write pendant/commands/arm"]
                 row = {"case": tag, "operator (writer)": wv, "esc_output (reader)": rv,
                        "IncludeOptionalFields": opt, "arm requests written": sent.get("samples"),
-                       "received": got.get("samples"), "matched": got.get("matched")}
+                       "received": got.get("marked"), "matched": got.get("matched"),
+                       "works": bool(got.get("marked"))}
             except (ValueError, KeyError, TypeError):
                 row = {"case": tag, "operator (writer)": wv, "esc_output (reader)": rv,
                        "IncludeOptionalFields": opt, "error": "probe output unreadable (see logs)"}

@@ -31,6 +31,7 @@ struct Entity {
   bool refused = false;
   std::string error;
   std::uint64_t samples = 0;  // read (readers) or written (writers)
+  std::uint64_t marked = 0;   // read, written by a probe (itself or another one)
   std::int32_t matched = 0;   // the most matched at once
 };
 
@@ -72,7 +73,11 @@ struct Probe {
     if (!reader) return;
     T s;
     while (reader->take(s)) {
-      if (!own(s)) ++entity.samples;
+      if (own(s)) {
+        ++entity.marked;
+      } else {
+        ++entity.samples;
+      }
     }
     entity.matched = std::max(entity.matched, reader->status().matched_writers);
   }
@@ -99,6 +104,7 @@ nlohmann::json to_json(const Entity& e) {
     j["error"] = e.error;
   } else {
     j["samples"] = e.samples;
+    j["marked"] = e.marked;
     j["matched"] = e.matched;
   }
   return j;
@@ -201,5 +207,6 @@ int main(int argc, char** argv) {
   }
   out["entities"] = entities;
   std::printf("%s\n", out.dump(2).c_str());
+  std::fflush(stdout);  // before the participants are deleted (that may take long on Fast DDS)
   return 0;
 }
