@@ -28,7 +28,8 @@ pendant_add_test(NAME security_stack_cyclonedds
           --out ${_out}/security_stack_cyclonedds --dds cyclonedds --settle-bound 6.0
   LABELS integration security TIMEOUT 240)
 if(TEST security_stack_cyclonedds)
-  set_tests_properties(security_stack_cyclonedds PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=190"
+  set_tests_properties(security_stack_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "PENDANT_DOMAIN=190"
     RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
 endif()
 

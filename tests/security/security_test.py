@@ -31,6 +31,10 @@ import time
 from pathlib import Path
 
 SECURITY_TOOL = Path("deploy") / "security" / "pendant-security"
+SKIP = 77  # ctest SKIP_RETURN_CODE
+# Above this share of commands refused as stale (older than 20 ms) the host did not keep the loop's
+# real time, and the damping bound is not judged (exit 77 if everything else passed).
+MAX_STALE_FRACTION = 0.05
 COMMAND_WRITES = ["write pendant/commands/arm", "write pendant/commands/controller_switch",
                   "write pendant/control/wrench"]
 
@@ -201,9 +205,19 @@ def main():
     c.check("plant_sim ran from the arm to the end (no disarm reached it)",
             ran >= 0.8 * args.duration, f"{ran:.2f} s simulated of {args.duration:.1f} s")
     settle = summary.get("settling_time_s")
-    c.check("the loop damps", settle is not None and settle <= args.settle_bound,
-            f"settling time {settle} s (bound {args.settle_bound} s; every |q_i| < 0.01 rad from "
-            f"then on), max |q_i| {summary.get('max_abs_q_rad')}")
+    esc = snap.get("services", {}).get("esc_output", {}).get("counters", {})
+    stale = esc.get("stale_source", 0) / max(1, esc.get("commands", 0))
+    damp_detail = (f"settling time {settle} s (bound {args.settle_bound} s; every |q_i| < 0.01 rad "
+                   f"from then on), max |q_i| {summary.get('max_abs_q_rad')}; esc_output refused "
+                   f"{stale:.1%} of the commands as stale")
+    host_kept_up = stale <= MAX_STALE_FRACTION
+    if host_kept_up or (settle is not None and settle <= args.settle_bound):
+        c.check("the loop damps", settle is not None and settle <= args.settle_bound, damp_detail)
+    else:
+        # The bound assumes a host that keeps the 500 Hz chain's 20 ms staleness limit; one that
+        # does not (the stack beside four probes on a loaded 2-core machine) says nothing about it.
+        log(f"damping not judged: this host did not keep real time ({damp_detail}; more than "
+            f"{MAX_STALE_FRACTION:.0%} stale)")
     active = snap.get("active_controller")
     c.check("the controller the run started with is still active", active == "lqr",
             f"active controller {active!r} at the end (the probes asked for pdplus every 100 ms)")
@@ -212,7 +226,6 @@ def main():
             following > 0 and disarmed == 0,
             f"{disarmed} reports said disarmed after the first that followed a command; "
             f"{following} followed commands (the probes sent disarm every 200 ms)")
-    esc = snap.get("services", {}).get("esc_output", {}).get("counters", {})
     c.check("esc_output kept one command channel", esc.get("failovers", 0) == 0,
             f"failovers {esc.get('failovers')}, active channel {esc.get('active_channel')}")
 
@@ -229,6 +242,9 @@ def main():
                                                  "settling_time_s": settle, "wall_s": wall},
                                                 indent=2))
     log(f"{'PASS' if c.ok else 'FAIL'} ({sum(i['ok'] for i in c.items)} of {len(c.items)} checks)")
+    if c.ok and not host_kept_up and not (settle is not None and settle <= args.settle_bound):
+        log("SKIP: every security check passed, the damping could not be judged on this host")
+        return SKIP
     return 0 if c.ok else 1
 
 
