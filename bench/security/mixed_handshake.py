@@ -54,7 +54,20 @@ def probe(args, sec, vendor, identity, attack, domain, include_optional, log):
     argv = [str(Path(args.bin) / "pendant_security_probe"), "--seconds", str(args.seconds)]
     if attack:
         argv.append("--attack")
-    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=open(log, "w"), text=True)
+    # stdout to a file: Fast DDS prints its log lines there too, around the probe's JSON.
+    return subprocess.Popen(argv, env=env, stdout=open(str(log) + ".out", "w"),
+                            stderr=open(log, "w"), text=True)
+
+
+def probe_json(path):
+    """The probe's JSON document (a "{" line to a "}" line) among the vendor's log lines."""
+    lines = Path(path).read_text().splitlines()
+    try:
+        start = max(i for i, s in enumerate(lines) if s == "{")
+        end = max(i for i, s in enumerate(lines) if s == "}")
+    except ValueError:
+        return ""
+    return "\n".join(lines[start:end + 1])
 
 
 def read_json_line_block(p, timeout):
@@ -106,13 +119,15 @@ def main():
         # Pairs of one round run at once, each on a domain of its own.
         results = []
         for tag, wv, rv, opt, w, r in cases:
-            try:
-                wo = read_json_line_block(w, args.seconds + 30)
-                ro = read_json_line_block(r, args.seconds + 30)
-            finally:
-                for p in (w, r):
+            deadline = time.monotonic() + args.seconds + 30
+            for p in (w, r):
+                try:
+                    p.wait(max(0.1, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:  # a participant's deletion hung: JSON is out
                     p.kill()
                     p.wait()
+            wo = probe_json(out / f"{tag}_writer.log.out")
+            ro = probe_json(out / f"{tag}_reader.log.out")
             try:
                 got = {e["what"]: e for e in json.loads(ro)["entities"]}["read pendant/commands/arm"]
                 sent = {e["what"]: e for e in json.loads(wo)["entities"]}["write pendant/commands/arm"]
