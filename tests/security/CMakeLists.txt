@@ -34,8 +34,8 @@ if(TEST security_stack_cyclonedds)
 endif()
 
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
-# with 77 otherwise). Without security: secure, the ground's pendantctl crashed (SIGSEGV) in 5 of
-# 6 calls once handshakes crossed the lossy link (README.md, "Known problem").
+# with 77 otherwise). Without security: secure, a fresh ground participant's discovery across the
+# lossy link is too slow for its bounds yet (README.md, "Known problem").
 pendant_add_test(NAME multihost_cyclonedds
   COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
           --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/multihost_cyclonedds
