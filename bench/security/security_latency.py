@@ -5,7 +5,7 @@
                                      [--bin build/release/bin] [--out out/security_latency]
                                      [--json bench/results/security_latency.json]
 
-Runs the whole stack closed on plant_sim (`deploy/stack run --can none`: DDS only, natively) in the
+Runs the whole stack closed on plant_sim (`pendant sim --bus none`: DDS only, natively) in the
 order plain, secure, secure, plain (ABBA, --rounds times) and takes from plant_sim's trace, for
 every attitude sample the stack answered, the time from the sample's publish time to the publish
 time of esc_output's MotorThrusts computed from it (four DDS hops: attitude, measurement, estimate,
@@ -60,13 +60,13 @@ def read_trace(path, skip_s=1.0):
 
 def run_once(args, mode, index, security_dir):
     out = Path(args.out) / f"{index:02d}_{mode}"
-    argv = [sys.executable, str(ROOT / "deploy" / "stack"), "run", "--bin", args.bin,
-            "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--can", "none",
-            "--duration", str(args.duration), "--out", str(out)]
+    argv = [sys.executable, "-m", "pendant_launch", "sim", "--bin", args.bin,
+            "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--bus", "none",
+            "--swap-at", "0", "--duration", str(args.duration), "--out", str(out)]
     if mode == "secure":
         argv += ["--secure", str(security_dir)]
     log(f"run {index}: {mode}")
-    env = dict(os.environ, PENDANT_CAN_MODE="none (DDS only)")
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "launch"))
     env.pop("PENDANT_SECURITY_DIR", None)
     rc = subprocess.run(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                         timeout=args.duration + 180).returncode
@@ -133,7 +133,7 @@ def main():
                        "columns": ["run", "security", "samples", "p50 us", "p99 us",
                                    "settling s", "load average"],
                        "rows": per_run}],
-           "notes": ["pt / lqr, deploy/stack run --can none (no CAN hop), "
+           "notes": ["pt / lqr, pendant sim --bus none (no CAN hop), "
                      f"{args.duration:g} s per run, the first second after arming left out",
                      "secure: authentication PKI-DH (EC P-256), access control, AES-GCM on "
                      "the command topics and GMAC signatures on the sensor and estimate topics",

@@ -6,7 +6,7 @@
                     [--ground-cmd CMD]
 
 Topology (made here, removed at the end; root needed, else exit 77):
-  "vehicle" namespace: the whole stack (`deploy/stack up --can none`: services and plant_sim)
+  "vehicle" namespace: the whole stack (`pendant up --bus none`: services and plant_sim)
         veh0 10.77.0.1/24 -- lv  [ "link" namespace: lossy_link.py lv <-> lg ]  lg -- gnd0 10.77.0.2/24
   "ground" namespace: pendantctl as the operator (and --ground-cmd, e.g. a recorder)
 Discovery by multicast across the link (both vendors' defaults; a multicast route on each end).
@@ -187,12 +187,13 @@ def main():
         env["PENDANT_SECURITY_DIR"] = str(sec)  # the ground's copy (operator identity)
     vehicle, ground, link, relay = make_topology(out)
     run_dir, plant = out / "vehicle_run", out / "plant"
-    stack = [sys.executable, str(root / "deploy" / "stack")]
+    stack = [sys.executable, "-m", "pendant_launch"]  # the launcher (launch/README.md)
+    env["PYTHONPATH"] = str(root / "launch")
     aux = []
     marks = []
     try:
         vehicle.run(*stack, "up", "--bin", args.bin, "--platform", "pt", "--controller", "lqr",
-                    "--dds", args.dds, "--can", "none", "--run-dir", str(run_dir),
+                    "--dds", args.dds, "--bus", "none", "--run-dir", str(run_dir),
                     "--plant-out", str(plant), *extra, env=env)
         if args.ground_cmd:
             aux.append(ground.popen("bash", "-c", args.ground_cmd, env=env,

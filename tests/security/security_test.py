@@ -5,7 +5,7 @@
                    --settle-bound S [--duration S]
 
 Makes a security folder (deploy/security/pendant-security init) and a foreign authority's, runs the
-whole stack secure (`deploy/stack run --secure --can none`: DDS only, natively) and beside it four
+whole stack secure (`pendant sim --secure DIR --bus none`: DDS only, natively) and beside it four
 pendant_security_probe participants for the whole run, each reading every status and command topic
 and trying to disarm/arm, switch the controller and take the wrench channel with a stronger
 exclusive-ownership writer:
@@ -13,7 +13,7 @@ exclusive-ownership writer:
   foreign    a complete identity from another authority (operator of a foreign CA)
   recorder   a valid identity of the stack whose permissions allow reading, not writing
   imu_ingest a valid identity allowed to read sensors only (and no command topic)
-Checks: the operator's pendantctl (deploy/stack's own: wait --ready, the arm session, snapshot)
+Checks: the operator's pendantctl (the launcher's own: wait --ready, the arm session, snapshot)
 works; the loop damps within --settle-bound with no restart and the controller the run started
 with still active; the outsider and the foreign participant match nothing and read nothing; every
 write the recorder tries and every read the imu_ingest identity has no permission for is refused
@@ -178,13 +178,14 @@ def main():
               start_probe(args, out, "foreign", foreign, "operator"),
               start_probe(args, out, "recorder", sec, "recorder"),
               start_probe(args, out, "imu_ingest", sec, "imu_ingest")]
-    argv = [sys.executable, str(root / "deploy" / "stack"), "run", "--bin", args.bin,
-            "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--can", "none",
-            "--duration", str(args.duration), "--out", str(out / "run"), "--secure", str(sec)]
+    argv = [sys.executable, "-m", "pendant_launch", "sim", "--bin", args.bin,
+            "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--bus", "none",
+            "--swap-at", "0", "--duration", str(args.duration), "--out", str(out / "run"),
+            "--secure", str(sec)]
     log("running: " + " ".join(argv))
     t0 = time.monotonic()
     try:
-        rc = subprocess.run(argv, env=dict(os.environ, PENDANT_CAN_MODE="none (DDS only)",
+        rc = subprocess.run(argv, env=dict(os.environ, PYTHONPATH=str(root / "launch"),
                                            **dds_env(root)),
                             timeout=args.duration + 150).returncode
     except subprocess.TimeoutExpired:
@@ -193,7 +194,7 @@ def main():
     results = {p[0]: stop_probe(out, p) for p in probes}
 
     c.check("secure stack run (the operator's pendantctl: wait --ready, arm session, snapshot)",
-            rc == 0, f"deploy/stack run exit {rc} after {wall:.1f} s")
+            rc == 0, f"pendant sim exit {rc} after {wall:.1f} s")
     run = out / "run"
     summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
     stack = json.loads((run / "stack.json").read_text()) if (run / "stack.json").exists() else {}
