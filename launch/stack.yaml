@@ -36,3 +36,9 @@ options:
     metavar: Q1,...,Q5
     help: "initial joint angles in rad (default: the paper's)"
     args: {plant_sim: [--initial, "{initial}"]}
+  secure:
+    metavar: DIR
+    const: out/security    # a bare --secure (relative to the repository)
+    help: "DDS Security for every process and the operator's pendantctl, with the folder DIR
+      (default out/security, made by deploy/security/pendant-security when missing); one vendor"
+    env: {all: {PENDANT_SECURITY_DIR: "{secure}"}}

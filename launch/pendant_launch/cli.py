@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import analysis, bus as buses, ctl, stack, supervisor
+from . import analysis, bus as buses, ctl, security, stack, supervisor
 from .scenario import RunOptions, Stack, run, other_law
 from .supervisor import log, read_status
 
@@ -98,6 +98,7 @@ def cmd_up(args, desc):
         return 1
     log_dir = check_out(args.log_dir or d / "logs")
     opts = options(args, desc, d)
+    security.prepare(opts, log)  # refused before the supervisor starts (--dds mixed)
     opts.bus = buses.resolve(opts.bus, stack.vendor_of(desc, opts.dds, "esc_output")).name
     spec = {"options": dataclasses.asdict(opts), "log_dir": str(log_dir),
             "plant_out": str(Path(args.plant_out).resolve()) if args.plant_out else None}
@@ -131,7 +132,7 @@ def cmd_supervise(args, desc):
     extra = {"bus": bus.name, "can": bus.describe(), "dds": opts.dds, "bin": opts.bin,
              "domain": os.environ.get("PENDANT_DOMAIN", "0"),
              "operator_vendor": stack.vendor_of(st.desc, opts.dds, "controller"),
-             "config": str(st.config)}
+             "config": str(st.config), "secure": opts.options.get("secure")}
     try:
         bus.setup(d)
         if opts.capture:  # before the processes: a provider may run it beside the bus side
@@ -175,7 +176,10 @@ def ctl_env(run_dir):
     if status is None:
         return None, None
     bus = buses.resolve(status["bus"], domain=int(status["domain"]))
-    return status["bin"], ctl.env_for(bus, status["operator_vendor"], status.get("config"))
+    env = ctl.env_for(bus, status["operator_vendor"], status.get("config"))
+    if status.get("secure"):  # pendantctl presents the operator identity of this folder
+        env[security.ENV] = status["secure"]
+    return status["bin"], env
 
 
 def cmd_ctl(args, desc):

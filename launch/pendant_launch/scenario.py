@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import bus as buses
-from . import config, ctl, stack
+from . import config, ctl, security, stack
 from .supervisor import Process, log, start_all, stop_all, supervise_until
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -109,11 +109,13 @@ class Stack:
         esc_vendor = stack.vendor_of(self.desc, opts.dds, "esc_output")
         self.bus = buses.resolve(opts.bus, esc_vendor)
         overlays = () if opts.vehicle else (config.SIMULATION,)
+        security.prepare(opts, log)  # --secure: one vendor, the folder (security.py)
         self.config = config.write(out_dir, opts.base_config, overlays, opts.settings)
         values = dict(opts.options, platform=opts.platform, controller=opts.controller,
                       dds=opts.dds, bus_iface=self.bus.iface, plant_iface=self.bus.plant_iface(),
                       out=str(plant_out) if plant_out else None)
         self.specs = stack.processes(self.desc, values, opts.bin)
+        self.common_env = stack.common_env(self.desc, values)
         self.log_dir = Path(log_dir)
         self.log_dir.mkdir(parents=True, exist_ok=True)
         self.procs = []
@@ -130,7 +132,8 @@ class Stack:
         return self.procs
 
     def operator_env(self):
-        return self.env(stack.vendor_of(self.desc, self.opts.dds, "controller"))
+        return dict(self.env(stack.vendor_of(self.desc, self.opts.dds, "controller")),
+                    **self.common_env)
 
 
 def run(opts, stop_flag=None):

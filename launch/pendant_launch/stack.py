@@ -72,14 +72,26 @@ def add_options(parser, desc):
         o = o or {}
         flag = "--" + name.replace("_", "-")
         if o.get("args") or o.get("env"):
+            # const: the value of the bare flag (a path relative to the repository)
+            extra = {"nargs": "?", "const": str(LAUNCH.parent / o["const"])} if "const" in o else {}
             parser.add_argument(flag, dest=f"opt_{name}", default=o.get("default"),
-                                metavar=o.get("metavar", "VALUE"), help=o.get("help"))
+                                metavar=o.get("metavar", "VALUE"), help=o.get("help"), **extra)
         else:
             parser.add_argument(flag, dest=f"opt_{name}", action="store_true", help=o.get("help"))
 
 
 def option_values(args, desc):
     return {name: getattr(args, f"opt_{name}", None) for name in (desc.get("options") or {})}
+
+
+def common_env(desc, values):
+    """The environment the run options give every process (`env: {all: ...}`): a participant that
+    joins the run (the operator's pendantctl) needs it too."""
+    env = {}
+    for oname, o in (desc.get("options") or {}).items():
+        if values.get(oname) not in (None, False):
+            env.update((o or {}).get("env", {}).get("all", {}))
+    return {k: str(v).format(**values) for k, v in env.items()}
 
 
 def expand(templates, values):

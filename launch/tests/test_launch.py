@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from pendant_launch import bus, config, scenario, stack, supervisor  # noqa: E402
+from pendant_launch import bus, config, scenario, security, stack, supervisor  # noqa: E402
 
 VALUES = {"platform": "ma", "controller": "pdplus", "dds": "cyclonedds", "bus_iface": "vcan0",
           "plant_iface": "none", "out": "/o", "standby": False, "no_plant": False, "initial": None}
@@ -62,6 +62,23 @@ class StackDescription(unittest.TestCase):
         s = {p.name: p for p in stack.processes(desc, values, "/b")}
         self.assertEqual(s["imu_ingest"].argv, ["/b/imu_ingest", "--fc", "px4"])
         self.assertEqual(s["controller"].env, {"PENDANT_FC": "px4"})
+
+    def test_secure_reaches_every_process_and_the_operator(self):
+        ap = argparse.ArgumentParser()
+        stack.add_options(ap, self.desc)
+        bare = stack.option_values(ap.parse_args(["--secure"]), self.desc)["secure"]
+        self.assertEqual(Path(bare), stack.LAUNCH.parent / "out" / "security")
+        self.assertIsNone(stack.option_values(ap.parse_args([]), self.desc)["secure"])
+        values = dict(VALUES, secure="/sec")
+        for s in stack.processes(self.desc, values, "/b"):
+            self.assertEqual(s.env, {"PENDANT_SECURITY_DIR": "/sec"}, s.name)
+        self.assertEqual(stack.common_env(self.desc, values), {"PENDANT_SECURITY_DIR": "/sec"})
+        self.assertEqual(stack.common_env(self.desc, VALUES), {})
+
+    def test_secure_refuses_mixed_vendors_before_anything_starts(self):
+        opts = scenario.RunOptions(out="/o", dds="mixed", options={"secure": "/nonexistent"})
+        with self.assertRaisesRegex(ValueError, "--secure with --dds mixed"):
+            security.prepare(opts)
 
     def test_mixed_vendor_map(self):
         s = self.specs(dds="mixed")
