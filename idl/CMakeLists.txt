@@ -13,11 +13,17 @@ find_program(PENDANT_IDLC idlc REQUIRED)
 find_program(PENDANT_FASTDDSGEN fastddsgen REQUIRED)
 find_program(PENDANT_GEN_PYTHON NAMES python3 REQUIRED)
 
-# Dependency order: a file's includes come before it.
-set(PENDANT_IDL_STEMS header sensors measurement estimate control actuation commands diagnostics)
+# Dependency order: a file's includes come before it. px4/: PX4's px4_msgs types (module
+# px4_msgs::msg::dds_, the names the Micro XRCE-DDS Agent puts on the wire; px4/README.md).
+set(PENDANT_IDL_FILES header sensors measurement estimate control actuation commands diagnostics
+    px4/px4_msgs)
+set(PENDANT_IDL_STEMS "")
 set(idl_files "")
-foreach(stem IN LISTS PENDANT_IDL_STEMS)
-  list(APPEND idl_files ${CMAKE_CURRENT_SOURCE_DIR}/${stem}.idl)
+foreach(file IN LISTS PENDANT_IDL_FILES)
+  get_filename_component(stem ${file} NAME)
+  list(APPEND PENDANT_IDL_STEMS ${stem})
+  list(APPEND idl_files ${CMAKE_CURRENT_SOURCE_DIR}/${file}.idl)
+  set(idl_path_${stem} ${CMAKE_CURRENT_SOURCE_DIR}/${file}.idl)
 endforeach()
 
 set(cy_dir ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
@@ -44,7 +50,7 @@ foreach(stem IN LISTS PENDANT_IDL_STEMS)
     OUTPUT ${cy_dir}/${stem}.c ${cy_dir}/${stem}.h
     COMMAND ${CMAKE_COMMAND} -E make_directory ${cy_dir}
     COMMAND ${PENDANT_IDLC} -x final -I ${CMAKE_CURRENT_SOURCE_DIR} -o ${cy_dir}
-            ${CMAKE_CURRENT_SOURCE_DIR}/${stem}.idl
+            ${idl_path_${stem}}
     DEPENDS ${idl_files}
     COMMENT "idlc ${stem}.idl"
     VERBATIM)
@@ -56,7 +62,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${fd_dir}
   COMMAND ${PENDANT_FASTDDSGEN} -replace -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${fd_dir} ${idl_files}
   DEPENDS ${idl_files}
-  COMMENT "fastddsgen idl/*.idl"
+  COMMENT "fastddsgen idl/*.idl idl/px4/*.idl"
   VERBATIM)
 
 add_custom_command(
@@ -87,5 +93,7 @@ add_library(pendant::msg ALIAS pendant_msg)
 target_include_directories(pendant_msg PUBLIC ${nt_dir}/include ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pendant_msg PUBLIC CycloneDDS::ddsc fastrtps fastcdr)
 
+pendant_add_gtest(NAME px4_msgs_wire_test SOURCES test/px4_msgs_wire_test.cpp LINK pendant::msg
+                  LABELS unit)
 pendant_add_gtest(NAME msg_generated_test SOURCES test/msg_generated_test.cpp LINK pendant::msg pendant::allocation_guard
                   LABELS unit)

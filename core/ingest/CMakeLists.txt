@@ -1,6 +1,6 @@
 # pendant::ingest: validation of flight-controller sensor samples and the FC <-> model frame
 # conversion (pure). imu_ingest wires it to DDS.
-add_library(pendant_ingest src/sensor_validator.cpp)
+add_library(pendant_ingest src/sensor_validator.cpp src/px4_clock.cpp src/px4_ingest.cpp)
 add_library(pendant::ingest ALIAS pendant_ingest)
 target_include_directories(pendant_ingest PUBLIC include)
 target_link_libraries(pendant_ingest PUBLIC Eigen3::Eigen PRIVATE pendant::warnings)
@@ -10,5 +10,7 @@ add_library(pendant::ingest_config ALIAS pendant_ingest_config)
 target_include_directories(pendant_ingest_config PUBLIC config/include)
 target_link_libraries(pendant_ingest_config PUBLIC pendant::ingest pendant::config PRIVATE pendant::warnings)
 
+pendant_add_gtest(NAME px4_ingest_test SOURCES test/px4_clock_test.cpp test/px4_ingest_test.cpp
+                  LINK pendant::ingest pendant::ingest_config pendant::allocation_guard LABELS unit)
 pendant_add_gtest(NAME ingest_test SOURCES test/sensor_validator_test.cpp test/frames_test.cpp
                   LINK pendant::ingest pendant::ingest_config pendant::allocation_guard LABELS unit)

@@ -153,4 +153,53 @@
       <ownership><kind>SHARED</kind></ownership>
     </qos>
   </data_reader>
+
+  <!-- PX4 over the Micro XRCE-DDS Agent (rt/fmu/...; deploy/px4/README.md). The agent's writers
+       (PX4's publications) are best effort, transient local, keep last with depth 1 in effect;
+       PX4's readers (its subscriptions) best effort, volatile (PX4's uxrce_dds_client
+       utilities.hpp). No deadline or liveliness: PX4 offers none, and a reader requesting a
+       deadline would not match its writers.
+       px4_out: PX4 -> companion. The companion's reader keeps 10, as "sensor" does (imu_ingest
+       merges a late wake-up's batch by sample time); volatile matches the transient-local writer.
+       px4_in: companion -> PX4. plant_sim's simulated PX4 reads with a short queue. -->
+  <data_writer profile_name="px4_out">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="px4_out">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_reader>
+  <data_writer profile_name="px4_in">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="px4_in">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <ownership><kind>SHARED</kind></ownership>
+    </qos>
+  </data_reader>
 </profiles>

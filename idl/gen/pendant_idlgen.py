@@ -13,8 +13,14 @@ The IDL subset (anything else is an error naming file and line), one declaration
   enum Name {  ENUMERATOR, ...  };
   @final struct Name { [@key] type name[N]?;  // comment ... };
   // @topic: some/topic/name      (just before a struct: makes it a topic type)
-Types: boolean char octet int16 int32 int64 uint16 uint32 uint64 float double, enums and structs of
-this module, one-dimensional fixed arrays. No strings, sequences, unions, optionals: messages are
+Types: boolean char octet int8 uint8 int16 int32 int64 uint16 uint32 uint64 float double, enums and
+structs of this module, one-dimensional fixed arrays.
+
+Modules (FLAVOURS): pendant::wire (Pendant's own messages, C++ pendant::msg::X, on the wire
+"pendant::wire::X") or px4_msgs::msg::dds_ (PX4's messages as the Micro XRCE-DDS Agent writes them,
+idl/px4: IDL struct X_ is C++ pendant::msg::px4::X, on the wire "px4_msgs::msg::dds_::X_").
+px4_msgs topic types are listed in Px4Topics, not AllTopics (their topics depend on the vehicle's
+namespace: runtime/dds px4_topic.hpp). No strings, sequences, unions, optionals: messages are
 fixed-size so no sample allocates.
 """
 import argparse
@@ -24,15 +30,43 @@ import sys
 
 PRIMITIVES = {
     "boolean": "bool", "char": "char", "octet": "std::uint8_t",
+    "int8": "std::int8_t", "uint8": "std::uint8_t",
     "int16": "std::int16_t", "int32": "std::int32_t", "int64": "std::int64_t",
     "uint16": "std::uint16_t", "uint32": "std::uint32_t", "uint64": "std::uint64_t",
     "float": "float", "double": "double",
 }
-INTS = {"octet", "int16", "int32", "int64", "uint16", "uint32", "uint64"}
+INTS = {"octet", "int8", "uint8", "int16", "int32", "int64", "uint16", "uint32", "uint64"}
 
 
 class IdlError(Exception):
     pass
+
+
+class Flavour:
+    """How one IDL module maps to C++ and to each vendor's generated names."""
+
+    def __init__(self, modules, neutral_ns, strip_underscore):
+        self.modules = modules
+        self.scope = "::".join(modules)                  # IDL scope, Fast DDS C++ namespace
+        self.c_prefix = "_".join(modules) + "_"          # idlc C names: scope joined with _
+        self.neutral_ns = neutral_ns                     # namespace of the neutral structs
+        self.strip = strip_underscore                    # px4_msgs: X_ -> X
+
+    def cpp(self, idl_name):
+        return idl_name[:-1] if self.strip and idl_name.endswith("_") else idl_name
+
+    def qualified(self, idl_name):
+        """The neutral type as named from inside namespace pendant::msg."""
+        rel = self.neutral_ns[len("pendant::msg"):].lstrip(":")
+        return (rel + "::" if rel else "") + self.cpp(idl_name)
+
+    def ops_suffix(self, idl_name):
+        rel = self.neutral_ns[len("pendant::msg"):].lstrip(":")
+        return (rel + "_" if rel else "") + self.cpp(idl_name)
+
+
+FLAVOURS = [Flavour(["pendant", "wire"], "pendant::msg", False),
+            Flavour(["px4_msgs", "msg", "dds_"], "pendant::msg::px4", True)]
 
 
 class Member:
@@ -152,13 +186,17 @@ def parse(path, known):
         err(lineno, f"unsupported IDL: {line}")
     if cur:
         err(len(lines), "unterminated declaration")
-    if f.modules != ["pendant", "wire"]:
-        err(1, "declarations must be in module pendant::wire")
-    return f
+    for fl in FLAVOURS:
+        if f.modules == fl.modules:
+            f.flavour = fl
+            return f
+    err(1, "declarations must be in module " + " or ".join(fl.scope for fl in FLAVOURS))
 
 
 def neutral_type(t, known):
-    return PRIMITIVES.get(t, t)
+    if t in PRIMITIVES:
+        return PRIMITIVES[t]
+    return known[t].flavour.cpp(t) if hasattr(known[t], "flavour") else t
 
 
 def cpp_member_type(m, known):
@@ -177,8 +215,11 @@ def gen_header(f, known):
     o.append('#include "pendant/msg/type_ops.hpp"')
     for inc in f.includes:
         o.append(f'#include "pendant/msg/{inc}.hpp"')
-    o.append("\nnamespace pendant::msg {\n")
+    fl = f.flavour
+    o.append(f"\nnamespace {fl.neutral_ns} {{\n")
+    traits = []  # outside pendant::msg they go after the types, into pendant::msg
     for d in f.decls:
+        name = fl.cpp(d.name)
         for c in d.comment:
             o.append("// " + c)
         if isinstance(d, Enum):
@@ -188,36 +229,43 @@ def gen_header(f, known):
             o.append("};")
             o.append(f"inline constexpr std::uint32_t k{d.name}Count = {len(d.values)};\n")
             continue
-        o.append(f"struct {d.name} {{")
+        o.append(f"struct {name} {{")
         for m in d.members:
             c = ("  // " + ("key. " if m.key else "") + m.comment) if (m.comment or m.key) else ""
             o.append(f"  {cpp_member_type(m, known)} {m.name}{{}};{c}")
-        o.append(f"\n  bool operator==(const {d.name}&) const = default;")
+        o.append(f"\n  bool operator==(const {name}&) const = default;")
         o.append("};\n")
         o.append(f"/// Appends to `out` the path of every field where a and b differ (prefix + name).")
-        o.append(f"void diff(const {d.name}& a, const {d.name}& b, const std::string& prefix,"
+        o.append(f"void diff(const {name}& a, const {name}& b, const std::string& prefix,"
                  " std::vector<std::string>& out);")
         o.append(f"/// Fills every field with random values (finite numbers, valid enumerators, "
                  "NUL-terminated printable text).")
-        o.append(f"void random_fill({d.name}& sample, std::mt19937_64& rng);\n")
+        o.append(f"void random_fill({name}& sample, std::mt19937_64& rng);\n")
         if d.topic:
-            o.append("template <>")
-            o.append(f"struct Traits<{d.name}> {{")
-            o.append(f'  static constexpr std::string_view kTopicName = "{d.topic}";')
-            o.append(f'  static constexpr std::string_view kTypeName = "pendant::wire::{d.name}";')
-            o.append("  static const TypeOps& ops();")
-            o.append("};\n")
-    o.append("}  // namespace pendant::msg")
+            t = traits if fl.neutral_ns != "pendant::msg" else o
+            t.append("template <>")
+            t.append(f"struct Traits<{fl.qualified(d.name)}> {{")
+            t.append(f'  static constexpr std::string_view kTopicName = "{d.topic}";')
+            t.append(f'  static constexpr std::string_view kTypeName = "{fl.scope}::{d.name}";')
+            t.append("  static const TypeOps& ops();")
+            t.append("};\n")
+    o.append(f"}}  // namespace {fl.neutral_ns}")
+    if traits:
+        o.append("\nnamespace pendant::msg {\n")
+        o += traits
+        o.append("}  // namespace pendant::msg")
     return "\n".join(o) + "\n"
 
 
 def gen_support(f, known):
+    fl = f.flavour
     o = [f"// Generated by idl/gen/pendant_idlgen.py from idl/{f.stem}.idl. Do not edit.",
-         f'#include "pendant/msg/{f.stem}.hpp"\n', "#include <limits>\n", "namespace pendant::msg {\n"]
+         f'#include "pendant/msg/{f.stem}.hpp"\n', "#include <limits>\n", f"namespace {fl.neutral_ns} {{\n"]
     for d in f.decls:
         if isinstance(d, Enum):
             continue
-        o.append(f"void diff(const {d.name}& a, const {d.name}& b, const std::string& prefix,"
+        name = fl.cpp(d.name)
+        o.append(f"void diff(const {name}& a, const {name}& b, const std::string& prefix,"
                  " std::vector<std::string>& out) {")
         for m in d.members:
             if m.array:
@@ -233,7 +281,7 @@ def gen_support(f, known):
             if m.array:
                 o.append("  }")
         o.append("}\n")
-        o.append(f"void random_fill({d.name}& sample, std::mt19937_64& rng) {{")
+        o.append(f"void random_fill({name}& sample, std::mt19937_64& rng) {{")
         o.append("  [[maybe_unused]] std::uniform_real_distribution<double> real(-1000.0, 1000.0);")
         for m in d.members:
             if m.array:
@@ -261,7 +309,7 @@ def gen_support(f, known):
             if m.array:
                 o.append("  }")
         o.append("}\n")
-    o.append("}  // namespace pendant::msg")
+    o.append(f"}}  // namespace {fl.neutral_ns}")
     return "\n".join(o) + "\n"
 
 
@@ -269,7 +317,9 @@ def gen_vendor(f, known, vendor):
     """Conversions neutral <-> vendor type. Cyclone: C struct pendant_wire_X with plain members.
     Fast DDS: class pendant::wire::X with reference accessors x() and std::array for arrays."""
     cy = vendor == "cyclone"
-    vt = (lambda n: f"pendant_wire_{n}") if cy else (lambda n: f"pendant::wire::{n}")
+    fl = f.flavour
+    vt = (lambda n: f"{fl.c_prefix}{n}") if cy else (lambda n: f"{fl.scope}::{n}")
+    nt = fl.qualified  # neutral type as named from pendant::msg
     acc = (lambda m: m.name) if cy else (lambda m: m.name + "()")
     ns = f"pendant::msg::{vendor}_conv"
     h = [f"// Generated by idl/gen/pendant_idlgen.py from idl/{f.stem}.idl. Do not edit.",
@@ -283,13 +333,13 @@ def gen_vendor(f, known, vendor):
     for d in f.decls:
         if isinstance(d, Enum):
             continue
-        h.append(f"void to_vendor(const {d.name}& in, {vt(d.name)}& out) noexcept;")
-        h.append(f"void from_vendor(const {vt(d.name)}& in, {d.name}& out) noexcept;")
+        h.append(f"void to_vendor(const {nt(d.name)}& in, {vt(d.name)}& out) noexcept;")
+        h.append(f"void from_vendor(const {vt(d.name)}& in, {nt(d.name)}& out) noexcept;")
         for direction in ("to", "from"):
             if direction == "to":
-                c.append(f"void to_vendor(const {d.name}& in, {vt(d.name)}& out) noexcept {{")
+                c.append(f"void to_vendor(const {nt(d.name)}& in, {vt(d.name)}& out) noexcept {{")
             else:
-                c.append(f"void from_vendor(const {vt(d.name)}& in, {d.name}& out) noexcept {{")
+                c.append(f"void from_vendor(const {vt(d.name)}& in, {nt(d.name)}& out) noexcept {{")
             for m in d.members:
                 src_n = m.name if direction == "to" else acc(m)
                 dst_n = acc(m) if direction == "to" else m.name
@@ -302,7 +352,7 @@ def gen_vendor(f, known, vendor):
                 if m.type in known and isinstance(known[m.type], Struct):
                     c.append(f"{ind}{direction}_vendor({s}, {t});")
                 elif m.type in known:  # enum
-                    target = vt(m.type) if direction == "to" else m.type
+                    target = vt(m.type) if direction == "to" else nt(m.type)
                     c.append(f"{ind}{t} = static_cast<{target}>(static_cast<std::uint32_t>({s}));")
                 else:
                     c.append(f"{ind}{t} = {s};")
@@ -315,21 +365,22 @@ def gen_vendor(f, known, vendor):
     c.append("namespace pendant::msg {\n")
     for d in f.decls:
         if isinstance(d, Struct) and d.topic:
-            fn = f"{vendor}_ops_{d.name}"
-            c.append(f"// Used by Traits<{d.name}>::ops() (generated in {f.stem}_ops.cpp).")
+            fn = f"{vendor}_ops_{fl.ops_suffix(d.name)}"
+            dn = nt(d.name)
+            c.append(f"// Used by Traits<{dn}>::ops() (generated in {f.stem}_ops.cpp).")
             c.append(f"void {fn}(TypeOps& ops) {{")
             if cy:
                 c.append(f"  ops.cyclone_descriptor = &{vt(d.name)}_desc;")
                 c.append(f"  ops.to_cyclone = [](const void* n, void* v) noexcept {{ {ns}::to_vendor("
-                         f"*static_cast<const {d.name}*>(n), *static_cast<{vt(d.name)}*>(v)); }};")
+                         f"*static_cast<const {dn}*>(n), *static_cast<{vt(d.name)}*>(v)); }};")
                 c.append(f"  ops.from_cyclone = [](const void* v, void* n) noexcept {{ {ns}::from_vendor("
-                         f"*static_cast<const {vt(d.name)}*>(v), *static_cast<{d.name}*>(n)); }};")
+                         f"*static_cast<const {vt(d.name)}*>(v), *static_cast<{dn}*>(n)); }};")
             else:
-                c.append(f"  ops.new_fastdds_type = []() -> void* {{ return new pendant::wire::{d.name}PubSubType(); }};")
+                c.append(f"  ops.new_fastdds_type = []() -> void* {{ return new {fl.scope}::{d.name}PubSubType(); }};")
                 c.append(f"  ops.to_fastdds = [](const void* n, void* v) noexcept {{ {ns}::to_vendor("
-                         f"*static_cast<const {d.name}*>(n), *static_cast<{vt(d.name)}*>(v)); }};")
+                         f"*static_cast<const {dn}*>(n), *static_cast<{vt(d.name)}*>(v)); }};")
                 c.append(f"  ops.from_fastdds = [](const void* v, void* n) noexcept {{ {ns}::from_vendor("
-                         f"*static_cast<const {vt(d.name)}*>(v), *static_cast<{d.name}*>(n)); }};")
+                         f"*static_cast<const {vt(d.name)}*>(v), *static_cast<{dn}*>(n)); }};")
             c.append("}\n")
     c.append("}  // namespace pendant::msg")
     return "\n".join(h) + "\n", "\n".join(c) + "\n"
@@ -338,17 +389,19 @@ def gen_vendor(f, known, vendor):
 def gen_ops(f):
     o = [f"// Generated by idl/gen/pendant_idlgen.py from idl/{f.stem}.idl. Do not edit.",
          f'#include "pendant/msg/{f.stem}.hpp"\n', "namespace pendant::msg {\n"]
+    fl = f.flavour
     for d in f.decls:
         if isinstance(d, Struct) and d.topic:
-            o.append(f"void cyclone_ops_{d.name}(TypeOps& ops);")
-            o.append(f"void fastdds_ops_{d.name}(TypeOps& ops);")
-            o.append(f"const TypeOps& Traits<{d.name}>::ops() {{")
+            sfx, dn = fl.ops_suffix(d.name), fl.qualified(d.name)
+            o.append(f"void cyclone_ops_{sfx}(TypeOps& ops);")
+            o.append(f"void fastdds_ops_{sfx}(TypeOps& ops);")
+            o.append(f"const TypeOps& Traits<{dn}>::ops() {{")
             o.append("  static const TypeOps kOps = [] {")
             o.append(f"    TypeOps ops{{}};")
-            o.append(f"    ops.type_name = Traits<{d.name}>::kTypeName;")
-            o.append(f"    ops.neutral_size = sizeof({d.name});")
-            o.append(f"    cyclone_ops_{d.name}(ops);")
-            o.append(f"    fastdds_ops_{d.name}(ops);")
+            o.append(f"    ops.type_name = Traits<{dn}>::kTypeName;")
+            o.append(f"    ops.neutral_size = sizeof({dn});")
+            o.append(f"    cyclone_ops_{sfx}(ops);")
+            o.append(f"    fastdds_ops_{sfx}(ops);")
             o.append("    return ops;")
             o.append("  }();")
             o.append("  return kOps;")
@@ -384,7 +437,7 @@ def main():
         print(f"pendant_idlgen: {e}", file=sys.stderr)
         return 1
     inc = os.path.join(args.out, "include", "pendant", "msg")
-    topics = []
+    topics, px4_topics = [], []
     for f in files:
         write_if_changed(os.path.join(inc, f.stem + ".hpp"), gen_header(f, known))
         write_if_changed(os.path.join(args.out, f.stem + "_support.cpp"), gen_support(f, known))
@@ -393,11 +446,15 @@ def main():
             hh, cc = gen_vendor(f, known, v)
             write_if_changed(os.path.join(args.out, v, f"{f.stem}_{v}.hpp"), hh)
             write_if_changed(os.path.join(args.out, v, f"{f.stem}_{v}.cpp"), cc)
-        topics += [d.name for d in f.decls if isinstance(d, Struct) and d.topic]
+        for d in f.decls:
+            if isinstance(d, Struct) and d.topic:
+                (topics if f.flavour is FLAVOURS[0] else px4_topics).append(f.flavour.qualified(d.name))
     allh = ["// Generated by idl/gen/pendant_idlgen.py. Do not edit.", "#pragma once\n", "#include <tuple>\n"]
     allh += [f'#include "pendant/msg/{f.stem}.hpp"' for f in files]
     allh += ["\nnamespace pendant::msg {\n", "/// Every topic type, for tests and tools that iterate over all messages.",
-             "using AllTopics = std::tuple<" + ", ".join(topics) + ">;\n", "}  // namespace pendant::msg"]
+             "using AllTopics = std::tuple<" + ", ".join(topics) + ">;",
+             "/// PX4's topic types (idl/px4), kept apart: their topic names depend on the vehicle.",
+             "using Px4Topics = std::tuple<" + ", ".join(px4_topics) + ">;\n", "}  // namespace pendant::msg"]
     write_if_changed(os.path.join(inc, "all.hpp"), "\n".join(allh) + "\n")
     if args.stamp:
         with open(args.stamp, "w", encoding="utf-8") as fh:

@@ -5,7 +5,7 @@ find_package(fastrtps REQUIRED)
 find_package(tinyxml2 REQUIRED)
 
 add_library(pendant_dds src/dds.cpp src/qos_profile.cpp src/cyclone_backend.cpp
-            src/fastdds_backend.cpp)
+            src/fastdds_backend.cpp src/px4_topic.cpp)
 add_library(pendant::dds ALIAS pendant_dds)
 target_include_directories(pendant_dds PUBLIC include)
 target_link_libraries(pendant_dds PUBLIC pendant::msg PRIVATE CycloneDDS::ddsc fastrtps tinyxml2::tinyxml2
@@ -19,3 +19,5 @@ pendant_add_gtest(NAME dds_api_test SOURCES test/dds_api_test.cpp
                   LINK pendant::dds pendant::allocation_guard LABELS unit dds TIMEOUT 60)
 pendant_add_gtest(NAME dds_stop_signal_test SOURCES test/stop_on_signal_test.cpp
                   LINK pendant::dds LABELS unit dds TIMEOUT 60)
+pendant_add_gtest(NAME px4_topic_test SOURCES test/px4_topic_test.cpp LINK pendant::dds CLI11::CLI11
+                  LABELS unit)

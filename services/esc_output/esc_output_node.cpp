@@ -10,6 +10,7 @@
 #include "pendant/rt/clock.hpp"
 #include "pendant/service/message_header.hpp"
 #include "pendant/service/platform_option.hpp"
+#include "px4_output.hpp"
 
 namespace pendant::esc_output {
 
@@ -25,13 +26,20 @@ void EscOutputNode::add_options(CLI::App& app) {
                  "commands carry, ns (0: one host). A split deployment (esc_output in a "
                  "user-mode-linux guest: deploy/stack measures it) needs it for the staleness "
                  "check: the guest's clock starts at its boot");
+  app.add_option("--output", output_cli_,
+                 "where the motor outputs go: dronecan (the bus, default) or px4 (PX4 offboard "
+                 "ActuatorMotors over uXRCE-DDS); overrides services.esc_output.output")
+      ->check(CLI::IsMember({"dronecan", "px4"}));
+  dds::add_px4_cli_options(app, px4_topics_);
 }
 
 void EscOutputNode::configure_node(const config::ConfigNode& root) {
   const auto platform = service::resolve_platform(root, platform_cli_);
   const auto& svc = service_config();
+  const bool px4 = (output_cli_.empty() ? svc.get_choice("output", "dronecan", {"dronecan", "px4"})
+                                        : output_cli_) == "px4";
   const std::string iface =
-      can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
+      px4 ? "none" : can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
   const int node = svc.get<int>("node_id", node_id_);
   if (node < 1 || node > dronecan::kMaxNodeId)
     svc.fail_at("node_id", "must be a DroneCAN node id 1..127");
@@ -51,6 +59,12 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
     can_.emplace(socketcan::SocketCan::open(iface, can_options));  // throws naming the interface
   }
 
+  if (px4) {
+    Px4OutputParams p;
+    p.heartbeat_hz = svc.get_positive("px4_heartbeat_hz", p.heartbeat_hz);
+    p.max_thrust_n = allocation::make_geometry(platform).max_thrust_n;
+    px4_ = std::make_unique<Px4Output>(participant(), px4_topics_, p);
+  }
   wrench_ = participant().create_reader<msg::WrenchCommand>("command");
   arm_ = participant().create_reader<msg::ArmCommand>("state");
   thrusts_ = participant().create_writer<msg::MotorThrusts>("stream");
@@ -127,6 +141,7 @@ void EscOutputNode::spin_once(dds::WaitSet& waitset) {
     send(out, now);
   }
   drain_can(now);
+  if (px4_) px4_->poll(now);
   if (now - last_telemetry_ns_ >= telemetry_period_ns_) publish_telemetry(now);
 }
 
@@ -143,6 +158,20 @@ void EscOutputNode::on_arm(const msg::ArmCommand& a, std::uint64_t now_ns) noexc
 
 void EscOutputNode::send(const actuation::EscOutput& out, std::uint64_t now_ns,
                          const msg::SampleHeader* command) noexcept {
+  if (px4_) {  // --output px4: the same bookkeeping, another transport
+    const bool ok = px4_->send(out, command, now_ns);
+    if (!ok) {
+      ++frames_dropped_;
+    } else if (out.zero_reason == ZeroReason::kNone) {
+      ++commands_sent_;
+    } else {
+      ++zero_commands_sent_;
+    }
+    last_send_ns_ = now_ns;
+    last_reason_ = out.zero_reason;
+    report(out, command);
+    return;
+  }
   dronecan::RawCommand raw;
   raw.count = static_cast<std::uint8_t>(out.rotor_count);
   for (int i = 0; i < out.rotor_count; ++i)

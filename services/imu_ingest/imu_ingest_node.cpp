@@ -12,13 +12,36 @@ namespace pendant::imu_ingest {
 using ingest::Sensor;
 using ingest::Verdict;
 
+void ImuIngestNode::add_options(CLI::App& app) {
+  app.add_option("--fc", fc_cli_,
+                 "flight controller input: stack (Pendant's sensor topics) or px4 (PX4 over "
+                 "uXRCE-DDS); overrides ingest.source")
+      ->check(CLI::IsMember({"stack", "px4"}));
+  dds::add_px4_cli_options(app, px4_topics_cli_);
+}
+
 void ImuIngestNode::configure_node(const config::ConfigNode& root) {
-  validator_.emplace(ingest::load_ingest_params(root.child("ingest")));
-  attitude_ = participant().create_reader<msg::Attitude>("sensor");
-  velocity_ = participant().create_reader<msg::Velocity>("sensor");
+  const auto ingest_node = root.child("ingest");
+  const auto params = ingest::load_ingest_params(ingest_node);
+  const bool px4 = fc_cli_.empty() ? ingest::load_ingest_source(ingest_node) ==
+                                         ingest::IngestSource::kPx4
+                                   : fc_cli_ == "px4";
+  if (px4) {
+    // Config first, the command line on top (a namespace or version given there wins).
+    const auto c = ingest::load_px4_ingest_config(ingest_node);
+    dds::Px4TopicOptions topics;
+    topics.ns = px4_topics_cli_.ns.empty() ? c.ns : px4_topics_cli_.ns;
+    topics.versions = c.versions;
+    for (const auto& [name, v] : px4_topics_cli_.versions) topics.versions[name] = v;
+    px4_.emplace(participant(), waitset(), params, c, topics);
+  } else {
+    validator_.emplace(params);
+    attitude_ = participant().create_reader<msg::Attitude>("sensor");
+    velocity_ = participant().create_reader<msg::Velocity>("sensor");
+    waitset().attach(attitude_);
+    waitset().attach(velocity_);
+  }
   measurement_ = participant().create_writer<msg::Measurement>("stream");
-  waitset().attach(attitude_);
-  waitset().attach(velocity_);
   auto& h = health();
   h.add_counter("attitude_ok", &accepted_attitude_);
   h.add_counter("velocity_ok", &accepted_velocity_);
@@ -32,10 +55,23 @@ void ImuIngestNode::configure_node(const config::ConfigNode& root) {
   h.add_counter("published", &published_);
   h.add_counter("publish_failed", &publish_failures_);
   h.add_counter("unavailable", &unavailable_events_);
+  if (px4_) {
+    h.add_counter("px4_clock_jumps", &px4_clock_jumps_);
+    h.add_counter("px4_clock_outliers", &px4_clock_outliers_);
+    h.add_counter("px4_resets", &px4_resets_);
+    h.add_counter("px4_refused", &px4_refused_);
+  }
 }
 
 void ImuIngestNode::spin_once(dds::WaitSet& waitset) {
   waitset.wait(std::chrono::milliseconds(20));
+  if (px4_) {
+    px4_->drain(*this);
+    const std::uint64_t now = rt::monotonic_ns();
+    health().tick(now);
+    update_health(now);
+    return;
+  }
   // Both sensors' pending samples go out in sample-time order: the EKF rejects a measurement
   // stamped before its filter time, so after a late wake-up a velocity sample must not follow a
   // newer attitude sample. Batches of at most kPending each (the readers' history depth).
@@ -102,8 +138,8 @@ void ImuIngestNode::on_velocity(const msg::Velocity& in, std::uint64_t now_ns) n
 void ImuIngestNode::publish(msg::Measurement& m) noexcept {
   // Inactive: validate and count, publish nothing (lifecycle.hpp).
   if (state() != rt::LifecycleState::kActive) return;
-  const auto& a = validator_->counters(Sensor::kAttitude);
-  const auto& v = validator_->counters(Sensor::kVelocity);
+  const auto& a = active_validator().counters(Sensor::kAttitude);
+  const auto& v = active_validator().counters(Sensor::kVelocity);
   m.rejected_count = static_cast<std::uint32_t>(a.rejected() + v.rejected());
   m.header.seq = seq_++;
   m.header.timestamp = rt::monotonic_ns();
@@ -115,8 +151,9 @@ void ImuIngestNode::publish(msg::Measurement& m) noexcept {
 }
 
 void ImuIngestNode::update_health(std::uint64_t now_ns) noexcept {
-  const auto& a = validator_->counters(Sensor::kAttitude).by_verdict;
-  const auto& v = validator_->counters(Sensor::kVelocity).by_verdict;
+  const ingest::SensorValidator& validator = active_validator();
+  const auto& a = validator.counters(Sensor::kAttitude).by_verdict;
+  const auto& v = validator.counters(Sensor::kVelocity).by_verdict;
   auto sum = [&](Verdict verdict) {
     const auto i = static_cast<std::size_t>(verdict);
     return a[i] + v[i];
@@ -131,8 +168,15 @@ void ImuIngestNode::update_health(std::uint64_t now_ns) noexcept {
   rejected_stale_ = sum(Verdict::kStale);
   rejected_future_ = sum(Verdict::kFromFuture);
 
-  const bool att = validator_->available(Sensor::kAttitude, now_ns);
-  const bool vel = validator_->available(Sensor::kVelocity, now_ns);
+  if (px4_) {
+    const auto& c = px4_->ingest().counters();
+    px4_clock_jumps_ = px4_->ingest().clock().counters().jumps;
+    px4_clock_outliers_ = px4_->ingest().clock().counters().outliers;
+    px4_resets_ = c.quat_resets + c.odometry_resets;
+    px4_refused_ = c.unsupported_frame + c.rate_rejected;
+  }
+  const bool att = validator.available(Sensor::kAttitude, now_ns);
+  const bool vel = validator.available(Sensor::kVelocity, now_ns);
   if ((attitude_available_ && !att) || (velocity_available_ && !vel)) ++unavailable_events_;
   attitude_available_ = att;
   velocity_available_ = vel;

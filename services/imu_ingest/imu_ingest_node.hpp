@@ -6,21 +6,27 @@
 // as a Measurement whose availability flags (the paper's lambda_i) mark the sensor it carries; the
 // estimator applies it at the sample's own time. A rejected sample is counted and changes nothing.
 // The health report turns degraded while a sensor is unavailable (stale).
+//
+// --fc px4 (ingest.source: px4): the input is PX4's topics instead (px4_source.hpp); the
+// Measurement out is the same.
 #pragma once
 
 #include <array>
 #include <optional>
 #include <string>
 
+#include "pendant/dds/px4_topic.hpp"
 #include "pendant/ingest/sensor_validator.hpp"
 #include "pendant/msg/all.hpp"
 #include "pendant/service/service_node.hpp"
+#include "px4_source.hpp"
 
 namespace pendant::imu_ingest {
 
-class ImuIngestNode final : public service::ServiceNode {
+class ImuIngestNode final : public service::ServiceNode, private Px4Source::Sink {
  public:
   using ServiceNode::ServiceNode;
+  void add_options(CLI::App& app) override;
   void spin_once(dds::WaitSet& waitset) override;
 
  protected:
@@ -29,8 +35,19 @@ class ImuIngestNode final : public service::ServiceNode {
  private:
   void on_attitude(const msg::Attitude& in, std::uint64_t now_ns) noexcept;
   void on_velocity(const msg::Velocity& in, std::uint64_t now_ns) noexcept;
-  void publish(msg::Measurement& m) noexcept;
+  void publish(msg::Measurement& m) noexcept override;
   void update_health(std::uint64_t now_ns) noexcept;
+  const ingest::SensorValidator& active_validator() const noexcept {
+    return px4_ ? px4_->ingest().validator() : *validator_;
+  }
+
+  std::string fc_cli_;                 ///< --fc stack|px4 (overrides ingest.source)
+  dds::Px4TopicOptions px4_topics_cli_;
+  std::optional<Px4Source> px4_;       ///< --fc px4
+  std::uint64_t px4_clock_jumps_ = 0;
+  std::uint64_t px4_clock_outliers_ = 0;
+  std::uint64_t px4_resets_ = 0;       ///< quat_reset_counter + odometry reset_counter changes
+  std::uint64_t px4_refused_ = 0;      ///< unsupported velocity frame, bad angular velocity
 
   std::optional<ingest::SensorValidator> validator_;
   dds::Reader<msg::Attitude> attitude_;
