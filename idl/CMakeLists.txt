@@ -67,6 +67,7 @@ add_custom_command(
 
 add_custom_command(
   OUTPUT ${nt_out} ${cy_conv} ${fd_conv} ${nt_dir}/include/pendant/msg/all.hpp
+         ${nt_dir}/include/pendant/msg/px4_topics.hpp
   COMMAND ${PENDANT_GEN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/pendant_idlgen.py --out ${nt_dir}
           ${idl_files}
   DEPENDS ${idl_files} ${CMAKE_CURRENT_SOURCE_DIR}/gen/pendant_idlgen.py
@@ -93,7 +94,8 @@ add_library(pendant::msg ALIAS pendant_msg)
 target_include_directories(pendant_msg PUBLIC ${nt_dir}/include ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pendant_msg PUBLIC CycloneDDS::ddsc fastrtps fastcdr)
 
-pendant_add_gtest(NAME px4_msgs_wire_test SOURCES test/px4_msgs_wire_test.cpp LINK pendant::msg
+pendant_add_gtest(NAME px4_msgs_wire_test SOURCES test/px4_msgs_wire_test.cpp
+                  test/px4_msgs_wire_cyclone.cpp LINK pendant::msg
                   LABELS unit)
 pendant_add_gtest(NAME msg_generated_test SOURCES test/msg_generated_test.cpp LINK pendant::msg pendant::allocation_guard
                   LABELS unit)

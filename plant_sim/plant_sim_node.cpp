@@ -10,6 +10,7 @@
 
 #include "pendant/ingest/frames.hpp"
 #include "pendant/model/model_config.hpp"
+#include "pendant/motor/motor_model.hpp"
 #include "pendant/rt/clock.hpp"
 #include "pendant/sensors/sensor_config.hpp"
 #include "pendant/service/message_header.hpp"
@@ -91,6 +92,27 @@ void PlantSimNode::add_options(CLI::App& app) {
   app.add_flag(
       "--start-on-arm", start_on_arm_,
       "hold the initial state until armed (an arm command, or esc_output reporting armed)");
+  // --fc px4: a simulated PX4 on uXRCE-DDS (px4_fc.hpp).
+  app.add_option("--fc", fc_cli_,
+                 "flight controller: stack (Pendant's sensor topics, DroneCAN ESCs) or px4 (PX4's "
+                 "uXRCE-DDS topics, offboard ActuatorMotors)")
+      ->check(CLI::IsMember({"stack", "px4"}))
+      ->capture_default_str();
+  app.add_option("--fc-dds", fc_dds_cli_,
+                 "--fc px4: the DDS vendor of the simulated PX4's side (the agent is Fast DDS)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
+      ->capture_default_str();
+  dds::add_px4_cli_options(app, px4_options_.topics);
+  app.add_option("--px4-clock-offset-s", px4_options_.clock_offset_s,
+                 "--fc px4: PX4's clock minus CLOCK_REALTIME, s");
+  app.add_option("--px4-clock-drift-ppm", px4_options_.clock_drift_ppm,
+                 "--fc px4: PX4's clock rate minus CLOCK_MONOTONIC's, ppm")
+      ->check(CLI::Range(-10000.0, 10000.0));
+  app.add_option("--px4-clock-step", px4_clock_step_cli_,
+                 "--fc px4: t_s,step_s: PX4's clock jumps by step_s at run time t_s (repeatable)");
+  app.add_option("--px4-offboard-timeout-s", px4_options_.offboard_timeout_s,
+                 "--fc px4: offboard is lost this long after the last heartbeat (COM_OF_LOSS_T)")
+      ->check(CLI::PositiveNumber);
 }
 
 void PlantSimNode::configure_node(const config::ConfigNode& root) {
@@ -142,16 +164,31 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
     escs_.push_back(std::make_unique<esc_sim::EscNode>(c));  // validates, throws
   }
 
-  const std::string iface =
-      can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
+  const bool px4 = fc_cli_ == "px4";
+  const std::string iface = px4                ? "none"
+                            : can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0")
+                                               : can_cli_;
   if (iface != "none") {
     socketcan::Options can_options;
     can_options.receive_buffer_bytes = 1 << 20;
     can_.emplace(socketcan::SocketCan::open(iface, can_options));
   }
 
-  attitude_ = participant().create_writer<msg::Attitude>("sensor");
-  velocity_ = participant().create_writer<msg::Velocity>("sensor");
+  const double samples_per_s = sensor_params.orientation_rate_hz + sensor_params.velocity_rate_hz;
+  if (px4) {
+    for (const auto& step : px4_clock_step_cli_) {
+      const auto v = parse_list(step, 2, "--px4-clock-step");
+      px4_options_.clock_steps.emplace_back(v[0], v[1]);
+    }
+    px4_options_.vendor = dds::parse_vendor(fc_dds_cli_);
+    px4_.emplace(options().dds, px4_options_, model::rotor_count(platform_),
+                 geometry_->max_thrust_n,
+                 esc.get_positive("time_constant_s", motor::MotorParams{}.time_constant_s),
+                 static_cast<std::size_t>((max_duration + 60.0) * samples_per_s) + 16);
+  } else {
+    attitude_ = participant().create_writer<msg::Attitude>("sensor");
+    velocity_ = participant().create_writer<msg::Velocity>("sensor");
+  }
   arm_ = participant().create_reader<msg::ArmCommand>("state");
   disturbance_ = participant().create_reader<msg::DisturbanceCommand>("event");
   active_ = participant().create_reader<msg::ActiveController>("state");
@@ -160,7 +197,6 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   const auto rows = static_cast<std::size_t>(max_duration * 500.0) + 16;
   rows_.reserve(rows);
   // The trace also covers the time before the start (sensors publish while held): one minute more.
-  const double samples_per_s = sensor_params.orientation_rate_hz + sensor_params.velocity_rate_hz;
   const auto trace_rows = static_cast<std::size_t>((max_duration + 60.0) * samples_per_s) + 16;
   trace_attitude_.reserve(trace_rows);
   trace_thrusts_.reserve(trace_rows + static_cast<std::size_t>((max_duration + 60.0) * 200.0));
@@ -209,8 +245,11 @@ void PlantSimNode::tick(std::uint64_t now_ns) noexcept {
   read_bus(now_ns);
   allocation::ThrustVector thrust(static_cast<Eigen::Index>(escs_.size()));
   std::uint64_t trips = 0;
+  if (px4_) px4_->step(now_ns, tick_s_);
   for (std::size_t i = 0; i < escs_.size(); ++i) {
-    if (can_) {
+    if (px4_) {
+      thrust(static_cast<Eigen::Index>(i)) = px4_->thrust_n(i);  // --fc px4: ActuatorMotors
+    } else if (can_) {
       escs_[i]->poll(now_ns, *this);
       thrust(static_cast<Eigen::Index>(i)) = escs_[i]->thrust_n();
       trips += escs_[i]->watchdog_trips();
@@ -373,6 +412,10 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
   // estimator has converged on the initial state when the run begins.
   const double t_sensor = static_cast<double>(ticks_total_) * tick_s_;
   const sensors::SensorOutput out = sensors_->sample(t_sensor, x_);
+  if (px4_) {
+    publish_px4(now_ns, out);
+    return;
+  }
   if (out.orientation) {
     msg::Attitude a{};
     a.header = service::source_header(now_ns, attitude_seq_++);
@@ -397,6 +440,24 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
     const Eigen::Vector3d v_ned = ingest::flip_yz(out.velocity->v_world_mps);
     v.velocity_ned = {v_ned.x(), v_ned.y(), v_ned.z()};
     if (velocity_.write(v)) ++velocity_published_;
+  }
+}
+
+void PlantSimNode::publish_px4(std::uint64_t now_ns, const sensors::SensorOutput& out) noexcept {
+  const model::Vector5d qd = x_.tail<5>();
+  const Eigen::Vector3d w_b =
+      model_->body_jacobian(model::Vector5d(x_.head<5>())).bottomRows<3>() * qd;
+  const Eigen::Vector3d w_frd =
+      ingest::flip_yz(out.angular_rate ? out.angular_rate->w_body_radps : w_b);
+  if (out.orientation) {
+    last_q_ned_frd_ = ingest::attitude_model_to_fc(out.orientation->q_world_body);
+    px4_->publish_attitude(now_ns, t_s_, last_q_ned_frd_, w_frd);
+    attitude_published_ = px4_->counters().attitude_published;
+  }
+  if (out.velocity) {
+    px4_->publish_odometry(now_ns, t_s_, ingest::flip_yz(out.velocity->v_world_mps),
+                           last_q_ned_frd_, w_frd);
+    velocity_published_ = px4_->counters().odometry_published;
   }
 }
 
@@ -483,6 +544,34 @@ void PlantSimNode::write_report() const {
                       {"p90_us", percentile(lat, 90)},
                       {"p99_us", percentile(lat, 99)},
                       {"max_us", lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end())}};
+  if (px4_) {
+    const auto px4_lat = px4_->latency();
+    std::vector<double> pl;
+    pl.reserve(px4_lat.size());
+    for (const auto& l : px4_lat) pl.push_back(l.second);
+    const auto& c = px4_->counters();
+    j["px4"] = {{"latency",
+                 {{"definition",
+                   "vehicle_attitude published (the simulated agent's write) -> "
+                   "ActuatorMotors naming its timestamp_sample received"},
+                  {"samples", pl.size()},
+                  {"p50_us", percentile(pl, 50)},
+                  {"p90_us", percentile(pl, 90)},
+                  {"p99_us", percentile(pl, 99)},
+                  {"max_us", pl.empty() ? 0.0 : *std::max_element(pl.begin(), pl.end())}}},
+                {"vendor", std::string(dds::to_string(px4_options_.vendor))},
+                {"clock_offset_s", px4_options_.clock_offset_s},
+                {"clock_drift_ppm", px4_options_.clock_drift_ppm},
+                {"attitude_published", c.attitude_published},
+                {"odometry_published", c.odometry_published},
+                {"motors_rx", c.motors_rx},
+                {"motors_applied", c.motors_applied},
+                {"motors_nan", c.motors_nan},
+                {"heartbeats_rx", c.heartbeats_rx},
+                {"offboard_entries", c.offboard_entries},
+                {"offboard_losses", c.offboard_losses},
+                {"trace_full", px4_->trace_full()}};
+  }
   j["plant_counters"] = {{"overruns", overruns_},
                          {"attitude_published", attitude_published_},
                          {"velocity_published", velocity_published_},

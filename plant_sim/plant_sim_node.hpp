@@ -27,6 +27,9 @@
 //
 // --can none: no bus (DDS-only latency runs on a kernel without CAN); the ESC nodes are not
 // simulated and the thrusts esc_output reports on MotorThrusts act on the model directly.
+//
+// --fc px4: the flight controller is a simulated PX4 on uXRCE-DDS (px4_fc.hpp) instead: PX4's
+// topics replace the sensor topics, ActuatorMotors (offboard, direct actuator) replace the CAN bus.
 #pragma once
 
 #include <array>
@@ -44,6 +47,7 @@
 #include "pendant/sensors/sensor_simulator.hpp"
 #include "pendant/service/service_node.hpp"
 #include "pendant/socketcan/socketcan.hpp"
+#include "px4_fc.hpp"
 
 namespace pendant::plant_sim {
 
@@ -82,6 +86,7 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   model::Vector6d disturbance_at(double t_s) const noexcept;
   void write_report() const;
   void write_trace() const;
+  void publish_px4(std::uint64_t now_ns, const sensors::SensorOutput& out) noexcept;
   /// (attitude seq, us) from the trace, joined at exit (summary.json, latency.csv).
   std::vector<std::pair<std::uint64_t, double>> can_latency() const;
 
@@ -93,6 +98,12 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   std::string out_dir_;
   std::uint64_t seed_ = 1;
   bool start_on_arm_ = false;
+  std::string fc_cli_ = "stack";  ///< --fc stack|px4
+  std::string fc_dds_cli_ = "fastdds";
+  std::vector<std::string> px4_clock_step_cli_;
+  Px4FcOptions px4_options_;
+  std::optional<Px4FlightController> px4_;                              ///< --fc px4
+  Eigen::Quaterniond last_q_ned_frd_ = Eigen::Quaterniond::Identity();  ///< for odometry's q
 
   // simulation
   model::PlatformKind platform_ = model::PlatformKind::kPlanarThrust;

@@ -14,16 +14,21 @@
 #include <tuple>
 #include <vector>
 
-#include <dds/dds.h>
-#include <dds/ddsi/ddsi_cdrstream.h>
-#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 
-#include "pendant/msg/all.hpp"
-#include "pendant/msg/px4_msgs.hpp"
+#include "pendant/msg/px4_topics.hpp"
+
+namespace px4_wire_test {  // px4_msgs_wire_cyclone.cpp
+std::vector<std::uint8_t> cyclone_serialize(const void* descriptor, const void* sample);
+std::size_t cyclone_sample_size(const void* descriptor);
+std::uint32_t cyclone_nkeys(const void* descriptor);
+const char* cyclone_type_name(const void* descriptor);
+}  // namespace px4_wire_test
 
 namespace {
 
+using namespace px4_wire_test;
 namespace px4 = pendant::msg::px4;
 using pendant::msg::Traits;
 using Bytes = std::vector<std::uint8_t>;
@@ -48,15 +53,10 @@ Bytes fastdds_bytes(const T& sample) {
 template <typename T>
 Bytes cyclone_bytes(const T& sample) {
   const auto& ops = Traits<T>::ops();
-  const auto* desc = static_cast<const dds_topic_descriptor_t*>(ops.cyclone_descriptor);
-  std::vector<std::max_align_t> c(desc->m_size / sizeof(std::max_align_t) + 1);
+  std::vector<std::max_align_t> c(
+      cyclone_sample_size(ops.cyclone_descriptor) / sizeof(std::max_align_t) + 1);
   ops.to_cyclone(&sample, c.data());
-  dds_ostream_t os;
-  dds_ostream_init(&os, 0, 1 /* XCDR1 */);
-  dds_stream_write(&os, reinterpret_cast<const char*>(c.data()), desc->m_ops);
-  Bytes out(os.m_buffer, os.m_buffer + os.m_index);
-  dds_ostream_fini(&os);
-  return out;
+  return cyclone_serialize(ops.cyclone_descriptor, c.data());
 }
 
 template <typename V>
@@ -71,10 +71,8 @@ template <typename T, typename Check>
 void both_vendors(const T& sample, std::size_t size, const char* type_name, Check check) {
   EXPECT_EQ(Traits<T>::kTypeName, type_name);
   const auto& ops = Traits<T>::ops();
-  EXPECT_STREQ(static_cast<const dds_topic_descriptor_t*>(ops.cyclone_descriptor)->m_typename,
-               type_name);
-  EXPECT_EQ(static_cast<const dds_topic_descriptor_t*>(ops.cyclone_descriptor)->m_nkeys, 0U)
-      << "keyless";
+  EXPECT_STREQ(cyclone_type_name(ops.cyclone_descriptor), type_name);
+  EXPECT_EQ(cyclone_nkeys(ops.cyclone_descriptor), 0U) << "keyless";
   const Bytes fd = fastdds_bytes(sample);
   const Bytes cy = cyclone_bytes(sample);
   EXPECT_EQ(fd.size(), size) << type_name << " Fast DDS";
@@ -196,12 +194,10 @@ template <typename T>
 void round_trip() {
   std::mt19937_64 rng(11);
   T in{};
-  pendant::msg::random_fill(in, rng);
+  random_fill(in, rng);  // found by ADL in pendant::msg::px4
   const auto& ops = Traits<T>::ops();
   std::vector<std::max_align_t> cy(
-      static_cast<const dds_topic_descriptor_t*>(ops.cyclone_descriptor)->m_size /
-          sizeof(std::max_align_t) +
-      1);
+      cyclone_sample_size(ops.cyclone_descriptor) / sizeof(std::max_align_t) + 1);
   T out{};
   ops.to_cyclone(&in, cy.data());
   ops.from_cyclone(cy.data(), &out);

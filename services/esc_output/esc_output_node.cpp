@@ -38,8 +38,9 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
   const auto& svc = service_config();
   const bool px4 = (output_cli_.empty() ? svc.get_choice("output", "dronecan", {"dronecan", "px4"})
                                         : output_cli_) == "px4";
-  const std::string iface =
-      px4 ? "none" : can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
+  const std::string iface = px4                ? "none"
+                            : can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0")
+                                               : can_cli_;
   const int node = svc.get<int>("node_id", node_id_);
   if (node < 1 || node > dronecan::kMaxNodeId)
     svc.fail_at("node_id", "must be a DroneCAN node id 1..127");

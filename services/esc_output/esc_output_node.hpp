@@ -22,8 +22,8 @@
 #include <optional>
 #include <string>
 
-#include "pendant/actuation/esc_output_logic.hpp"
 #include "output_sink.hpp"
+#include "pendant/actuation/esc_output_logic.hpp"
 #include "pendant/dds/px4_topic.hpp"
 #include "pendant/dronecan/decoder.hpp"
 #include "pendant/msg/all.hpp"
@@ -41,8 +41,8 @@ class EscOutputNode final : public service::ServiceNode {
  protected:
   void configure_node(const config::ConfigNode& root) override;
   std::vector<std::string> extra_service_keys() const override {
-    return {"can_interface", "node_id",      "priority",        "keepalive_hz",
-            "telemetry_hz",  "output",       "px4_heartbeat_hz"};
+    return {"can_interface", "node_id", "priority",        "keepalive_hz",
+            "telemetry_hz",  "output",  "px4_heartbeat_hz"};
   }
   void on_deactivate() override;
 
@@ -59,9 +59,9 @@ class EscOutputNode final : public service::ServiceNode {
 
   std::string platform_cli_;
   std::string can_cli_;
-  std::string output_cli_;                  ///< --output dronecan|px4
-  dds::Px4TopicOptions px4_topics_;         ///< --px4-namespace, --px4-version
-  std::unique_ptr<OutputSink> px4_;         ///< --output px4 (else DroneCAN, below)
+  std::string output_cli_;                   ///< --output dronecan|px4
+  dds::Px4TopicOptions px4_topics_;          ///< --px4-namespace, --px4-version
+  std::unique_ptr<OutputSink> px4_;          ///< --output px4 (else DroneCAN, below)
   std::int64_t source_clock_offset_ns_ = 0;  ///< local CLOCK_MONOTONIC - the sensor host's, ns
   std::optional<actuation::EscOutputLogic> logic_;
   std::optional<socketcan::SocketCan> can_;

@@ -45,10 +45,10 @@ bool Px4Output::send(const actuation::EscOutput& out, const msg::SampleHeader* c
   const bool following = out.zero_reason == actuation::ZeroReason::kNone;
   for (std::size_t i = 0; i < m.control.size(); ++i) {
     const bool rotor = static_cast<int>(i) < out.rotor_count;
-    m.control[i] = following && rotor ? static_cast<float>(motor::throttle_from_thrust(
-                                            out.thrust_n(static_cast<Eigen::Index>(i)),
-                                            params_.max_thrust_n))
-                                      : std::numeric_limits<float>::quiet_NaN();
+    m.control[i] = following && rotor
+                       ? static_cast<float>(motor::throttle_from_thrust(
+                             out.thrust_n(static_cast<Eigen::Index>(i)), params_.max_thrust_n))
+                       : std::numeric_limits<float>::quiet_NaN();
   }
   return motors_.write(m);
 }

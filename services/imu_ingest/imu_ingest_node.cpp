@@ -23,9 +23,9 @@ void ImuIngestNode::add_options(CLI::App& app) {
 void ImuIngestNode::configure_node(const config::ConfigNode& root) {
   const auto ingest_node = root.child("ingest");
   const auto params = ingest::load_ingest_params(ingest_node);
-  const bool px4 = fc_cli_.empty() ? ingest::load_ingest_source(ingest_node) ==
-                                         ingest::IngestSource::kPx4
-                                   : fc_cli_ == "px4";
+  const bool px4 = fc_cli_.empty()
+                       ? ingest::load_ingest_source(ingest_node) == ingest::IngestSource::kPx4
+                       : fc_cli_ == "px4";
   if (px4) {
     // Config first, the command line on top (a namespace or version given there wins).
     const auto c = ingest::load_px4_ingest_config(ingest_node);

@@ -41,13 +41,13 @@ class ImuIngestNode final : public service::ServiceNode, private Px4Source::Sink
     return px4_ ? px4_->ingest().validator() : *validator_;
   }
 
-  std::string fc_cli_;                 ///< --fc stack|px4 (overrides ingest.source)
+  std::string fc_cli_;  ///< --fc stack|px4 (overrides ingest.source)
   dds::Px4TopicOptions px4_topics_cli_;
-  std::optional<Px4Source> px4_;       ///< --fc px4
+  std::optional<Px4Source> px4_;  ///< --fc px4
   std::uint64_t px4_clock_jumps_ = 0;
   std::uint64_t px4_clock_outliers_ = 0;
-  std::uint64_t px4_resets_ = 0;       ///< quat_reset_counter + odometry reset_counter changes
-  std::uint64_t px4_refused_ = 0;      ///< unsupported velocity frame, bad angular velocity
+  std::uint64_t px4_resets_ = 0;   ///< quat_reset_counter + odometry reset_counter changes
+  std::uint64_t px4_refused_ = 0;  ///< unsupported velocity frame, bad angular velocity
 
   std::optional<ingest::SensorValidator> validator_;
   dds::Reader<msg::Attitude> attitude_;

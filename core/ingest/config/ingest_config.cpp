@@ -49,10 +49,11 @@ Px4IngestConfig load_px4_ingest_config(const config::ConfigNode& ingest) {
     if (v < 0) versions.fail_at(name, "must be a MESSAGE_VERSION >= 0");
     c.versions[name] = static_cast<std::uint32_t>(v);
   }
-  c.clock.jump_threshold_ns = static_cast<std::int64_t>(std::llround(
-      node.get_checked("clock_jump_threshold_ms", 50.0, [](double v) { return v >= 1.0 && v <= 1e5; },
-                       "must be in [1, 1e5] ms") *
-      1e6));
+  c.clock.jump_threshold_ns = static_cast<std::int64_t>(
+      std::llround(node.get_checked(
+                       "clock_jump_threshold_ms", 50.0,
+                       [](double v) { return v >= 1.0 && v <= 1e5; }, "must be in [1, 1e5] ms") *
+                   1e6));
   const int confirm = node.get<int>("clock_jump_confirm", c.clock.jump_confirm);
   if (confirm < 1 || confirm > 1000) node.fail_at("clock_jump_confirm", "must be in 1..1000");
   c.clock.jump_confirm = confirm;

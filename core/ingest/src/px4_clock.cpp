@@ -27,7 +27,8 @@ void Px4ClockMapper::reset() noexcept {
   candidates_ = 0;
 }
 
-Px4ClockMapper::Status Px4ClockMapper::update(std::uint64_t px4_us, std::uint64_t local_rx_ns) noexcept {
+Px4ClockMapper::Status Px4ClockMapper::update(std::uint64_t px4_us,
+                                              std::uint64_t local_rx_ns) noexcept {
   ++counters_.samples;
   // Both times fit int64 in ns: PX4 epoch microseconds (~1.8e15) x 1000 < 9.2e18.
   const std::int64_t m =

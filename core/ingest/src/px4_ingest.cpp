@@ -27,8 +27,8 @@ Px4AttitudeOut Px4Ingest::on_attitude(const Px4Attitude& in, std::uint64_t now_n
   s.q_wb = attitude_fc_to_model(Eigen::Quaterniond(in.q[0], in.q[1], in.q[2], in.q[3]));
   // The newest rate sample close enough in time to this attitude sample.
   const std::uint64_t limit = validator_.params().attitude_stale_ns;
-  const std::uint64_t gap = rate_t_ns_ > s.t_sample_ns ? rate_t_ns_ - s.t_sample_ns
-                                                       : s.t_sample_ns - rate_t_ns_;
+  const std::uint64_t gap =
+      rate_t_ns_ > s.t_sample_ns ? rate_t_ns_ - s.t_sample_ns : s.t_sample_ns - rate_t_ns_;
   out.rate_available = have_rate_ && gap <= limit;
   s.rate_b = out.rate_available ? rate_b_ : Eigen::Vector3d::Zero();
   out.rate_t_sample_ns = out.rate_available ? rate_t_ns_ : 0;

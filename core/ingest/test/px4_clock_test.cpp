@@ -21,8 +21,8 @@ constexpr std::uint64_t kStartNs = 5'000'000'000;
 constexpr std::uint64_t kEpochUs = 1'765'000'000'000'000ULL;  // agent clock: us since 1970 (2025)
 
 struct Link {
-  double drift_ppm = 0.0;          // PX4 clock rate - 1, ppm
-  std::int64_t step_us = 0;        // added to PX4's clock from sample step_at on
+  double drift_ppm = 0.0;    // PX4 clock rate - 1, ppm
+  std::int64_t step_us = 0;  // added to PX4's clock from sample step_at on
   std::size_t step_at = SIZE_MAX;
   std::uint64_t d_min_ns = 100'000;
   std::uint64_t d_max_ns = 400'000;
@@ -31,7 +31,8 @@ struct Link {
   std::uint64_t px4_us(std::uint64_t local_ns, std::size_t i) const {
     const double elapsed = static_cast<double>(local_ns - kStartNs);
     const double px4_ns = elapsed * (1.0 + drift_ppm * 1e-6);
-    std::int64_t us = static_cast<std::int64_t>(kEpochUs) + static_cast<std::int64_t>(px4_ns / 1000.0);
+    std::int64_t us =
+        static_cast<std::int64_t>(kEpochUs) + static_cast<std::int64_t>(px4_ns / 1000.0);
     if (i >= step_at) us += step_us;
     return static_cast<std::uint64_t>(us);
   }

@@ -24,8 +24,8 @@ void check_px4_namespace(std::string_view what, std::string_view ns) {
   std::size_t start = 0;
   while (true) {
     const std::size_t slash = ns.find('/', start);
-    const std::string_view seg = ns.substr(start, slash == std::string_view::npos ? slash
-                                                                                  : slash - start);
+    const std::string_view seg =
+        ns.substr(start, slash == std::string_view::npos ? slash : slash - start);
     if (!valid_segment(seg)) {
       throw std::invalid_argument(
           std::string(what) + ": '" + std::string(ns) +

@@ -11,8 +11,8 @@
 
 namespace {
 
-using pendant::dds::Px4Direction;
 using pendant::dds::px4_topic;
+using pendant::dds::Px4Direction;
 using pendant::dds::Px4TopicOptions;
 
 TEST(Px4Topic, NamesFollowUxrceDdsClient) {
@@ -52,7 +52,8 @@ TEST(Px4Topic, CommandLineOptions) {
             true);
   EXPECT_EQ(o.ns, "uav_2");
   EXPECT_EQ(o.versions.at("vehicle_status"), 1U);
-  EXPECT_EQ(px4_topic(o, Px4Direction::kIn, "actuator_motors"), "rt/uav_2/fmu/in/actuator_motors_v2");
+  EXPECT_EQ(px4_topic(o, Px4Direction::kIn, "actuator_motors"),
+            "rt/uav_2/fmu/in/actuator_motors_v2");
   Px4TopicOptions bad;
   CLI::App app2;
   pendant::dds::add_px4_cli_options(app2, bad);

@@ -3,8 +3,8 @@
 // PX4 stamps its samples in microseconds on its own clock: with UXRCE_DDS_SYNCT=1 (the default)
 // the uxrce_dds_client shifts them onto the agent's clock (system time, us since the epoch), else
 // they are PX4's time since boot. Neither is the companion's CLOCK_MONOTONIC, and the system clock
-// can be stepped or slewed by NTP, PX4 can reboot, and the time sync can re-converge. This estimator
-// learns offset = local receive time - PX4 sample time from the samples themselves:
+// can be stepped or slewed by NTP, PX4 can reboot, and the time sync can re-converge. This
+// estimator learns offset = local receive time - PX4 sample time from the samples themselves:
 //
 //   * Every received sample gives m = t_rx_local - t_px4 = offset + transport delay (delay >= 0).
 //     The estimate follows the lower envelope of m: a sample with a smaller m (less delay) than the
@@ -14,7 +14,8 @@
 //   * So mapped times are PX4's sample times plus the smallest transport delay seen: never earlier
 //     than the sample really was taken on a link whose delay does not drop below its minimum; the
 //     staleness check (sensor_validator.hpp) then sees at most the delay's jitter on top.
-//   * A residual beyond jump_threshold (either sign) is a jump candidate: that sample is mapped with
+//   * A residual beyond jump_threshold (either sign) is a jump candidate: that sample is mapped
+//   with
 //     the old estimate (so the validator refuses it as stale, from the future or going backwards)
 //     and counted as an outlier. jump_confirm consecutive candidates whose own m agree within the
 //     threshold are a clock jump: the estimate restarts from the smallest of their m (counted). A
@@ -31,7 +32,7 @@ namespace pendant::ingest {
 struct Px4ClockParams {
   std::int64_t jump_threshold_ns = 50'000'000;  ///< residual beyond +-this: a jump candidate
   int jump_confirm = 5;                         ///< consecutive candidates that make a jump
-  double rise_gain = 0.01;                      ///< fraction of a positive residual taken per sample
+  double rise_gain = 0.01;  ///< fraction of a positive residual taken per sample
 };
 
 /// Returns "" when valid, else "field: value: reason".

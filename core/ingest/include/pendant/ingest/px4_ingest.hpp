@@ -62,18 +62,18 @@ struct Px4Odometry {
 };
 
 struct Px4IngestCounters {
-  std::uint64_t quat_resets = 0;          ///< quat_reset_counter changes seen
-  std::uint64_t odometry_resets = 0;      ///< reset_counter changes seen
-  std::uint64_t unsupported_frame = 0;    ///< odometry refused: velocity frame not NED / body FRD
+  std::uint64_t quat_resets = 0;        ///< quat_reset_counter changes seen
+  std::uint64_t odometry_resets = 0;    ///< reset_counter changes seen
+  std::uint64_t unsupported_frame = 0;  ///< odometry refused: velocity frame not NED / body FRD
   std::uint64_t rate_accepted = 0;
-  std::uint64_t rate_rejected = 0;        ///< angular velocity non-finite, out of range or repeated
-  std::uint64_t rate_missing = 0;         ///< attitude published without a rate close in time
+  std::uint64_t rate_rejected = 0;  ///< angular velocity non-finite, out of range or repeated
+  std::uint64_t rate_missing = 0;   ///< attitude published without a rate close in time
 };
 
 /// What imu_ingest publishes for an accepted sample (model frames, CLOCK_MONOTONIC ns).
 struct Px4AttitudeOut {
   Verdict verdict = Verdict::kAccepted;
-  AttitudeSample sample;          ///< q_wb, rate_b (zero when !rate_available), t_sample_ns
+  AttitudeSample sample;  ///< q_wb, rate_b (zero when !rate_available), t_sample_ns
   bool rate_available = false;
   std::uint64_t rate_t_sample_ns = 0;
   std::uint64_t published_ns = 0;  ///< PX4's publish time, mapped

@@ -35,7 +35,7 @@ IngestSource load_ingest_source(const config::ConfigNode& node);
 
 struct Px4IngestConfig {
   Px4ClockParams clock;
-  std::string ns;                                   ///< PX4 DDS namespace, empty: none
+  std::string ns;                                              ///< PX4 DDS namespace, empty: none
   std::map<std::string, std::uint32_t, std::less<>> versions;  ///< topic -> MESSAGE_VERSION
 };
 /// ingest.px4 (all optional). @throws config::ConfigError naming file, field and value.

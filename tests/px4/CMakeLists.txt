@@ -1,0 +1,35 @@
+# Closed loop with a simulated PX4 on uXRCE-DDS (issue 18): tests/px4/px4_loop_test.py runs one
+# `deploy/stack run` with PENDANT_FC=px4 (plant_sim --fc px4, imu_ingest --fc px4, esc_output
+# --output px4, no CAN bus) and checks damping against 1.5 x pendant-offline's settling time, the
+# offboard heartbeat and PX4's clock handling. Not in sanitizer builds (real time at 500 Hz, like
+# tests/integration). Runs serialised with the other real-time runs (PENDANT_REALTIME_LOCK).
+if(NOT PENDANT_BUILD_TESTS OR PENDANT_SANITIZE)
+  return()
+endif()
+find_program(PENDANT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
+set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/px4_loop_test.py)
+set(_domain 200)
+
+function(pendant_px4_loop_test name)
+  math(EXPR _domain "${_domain} + 1")
+  set(_domain ${_domain} PARENT_SCOPE)
+  pendant_add_test(NAME ${name}
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} --root ${CMAKE_SOURCE_DIR}
+            --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --out ${CMAKE_CURRENT_BINARY_DIR}/out/${name}
+            --platform pt --controller lqr --duration 10 ${ARGN}
+    LABELS integration TIMEOUT 150)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=${_domain}"
+      RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+  endif()
+endfunction()
+
+# PX4's clock 3.2 s ahead of the system clock and 300 ppm fast: the offset estimator absorbs both.
+set(_clock "--px4-clock-offset-s 3.2 --px4-clock-drift-ppm 300")
+pendant_px4_loop_test(px4_loop_cyclonedds --dds cyclonedds --fc-dds cyclonedds "--sim-args=${_clock}")
+pendant_px4_loop_test(px4_loop_fastdds --dds fastdds --fc-dds fastdds "--sim-args=${_clock}")
+# Mixed: the stack on Cyclone DDS, PX4's side on Fast DDS (as with the Micro XRCE-DDS Agent). PX4's
+# clock jumps back 0.5 s at 3 s and forward 0.8 s at 6 s of the run: two jumps counted, the samples
+# mapped across them refused, the loop still damps.
+pendant_px4_loop_test(px4_loop_mixed_clock_jumps --dds cyclonedds --fc-dds fastdds
+  "--sim-args=--px4-clock-step 3,-0.5 --px4-clock-step 6,0.8" --expect-jumps 2)

@@ -1,0 +1,150 @@
+#!/usr/bin/env python3
+"""Closed loop with a simulated PX4 on uXRCE-DDS (issue 18, tests).
+
+One `deploy/stack run` with PENDANT_FC=px4: plant_sim --fc px4 publishes PX4's topics
+(vehicle_attitude, vehicle_angular_velocity, vehicle_odometry: px4_msgs types, rt/fmu/out/..., the
+agent's QoS) on --fc-dds, imu_ingest --fc px4 reads them, esc_output --output px4 answers with
+OffboardControlMode heartbeats and ActuatorMotors, and plant_sim applies those to the model.
+
+Checks (each printed with its figure):
+  * the run completed, plant_sim ran from the arm to the end, no restarts, nothing non-finite;
+  * damped: settling time (every |q_i| < 0.01 rad from then on) <= 1.5 x the offline figure that
+    `pendant-offline --estimator ekf` gives for the same platform, law and initial condition now;
+  * PX4 traffic: the heartbeat reached plant_sim at >= 2 Hz over the run, offboard was never lost,
+    ActuatorMotors were applied;
+  * PX4's clock (--sim-args: offset, drift, steps given to plant_sim): imu_ingest counted exactly
+    --expect-jumps clock jumps (an offset and a drift are absorbed by the estimator, each step is
+    one jump), and with steps it refused the samples mapped across them (counted) and still damped.
+Exit 0 pass, 1 fail.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def log(msg):
+    print(f"[px4_loop] {msg}", flush=True)
+
+
+class Checks:
+    def __init__(self):
+        self.failed = []
+
+    def check(self, name, ok, detail):
+        log(f"{'PASS' if ok else 'FAIL'} {name}: {detail}")
+        if not ok:
+            self.failed.append(name)
+
+
+def offline_settling(args, out):
+    d = out / "offline"
+    argv = [str(Path(args.bin) / "pendant-offline"), "--platform", args.platform, "--controller",
+            args.controller, "--estimator", "ekf", "--duration", str(args.duration), "--out", str(d),
+            "--config", str(args.config)]
+    subprocess.run(argv, check=True, stdout=subprocess.DEVNULL)
+    return json.loads((d / "summary.json").read_text()).get("settling_time_s")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--root", required=True)
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--config", default=None)
+    ap.add_argument("--platform", default="pt")
+    ap.add_argument("--controller", default="lqr")
+    ap.add_argument("--dds", default="cyclonedds", help="the stack's vendor (cyclonedds|fastdds)")
+    ap.add_argument("--fc-dds", default="fastdds", help="the simulated PX4's side")
+    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--factor", type=float, default=1.5, help="bound = factor x offline settling")
+    ap.add_argument("--sim-args", default="", help="more plant_sim options (PENDANT_FC_SIM_ARGS)")
+    ap.add_argument("--expect-jumps", type=int, default=0)
+    args = ap.parse_args()
+    root = Path(args.root)
+    args.config = Path(args.config or root / "deploy" / "config" / "pendant.yaml").resolve()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    c = Checks()
+
+    offline = offline_settling(args, out)
+    c.check("offline figure", offline is not None, f"pendant-offline --estimator ekf settles at {offline} s")
+    if offline is None:
+        return 1
+    bound = args.factor * offline
+
+    env = dict(os.environ)
+    env["PENDANT_FC"] = "px4"
+    env["PENDANT_FC_DDS"] = args.fc_dds
+    env["PENDANT_CONFIG"] = str(args.config)
+    env["PENDANT_FC_SIM_ARGS"] = args.sim_args
+    argv = [sys.executable, str(root / "deploy" / "stack"), "run", "--bin", args.bin, "--platform",
+            args.platform, "--controller", args.controller, "--dds", args.dds, "--can", "none",
+            "--config", str(args.config), "--duration", str(args.duration), "--out", str(out / "run")]
+    log(f"running: PENDANT_FC=px4 PENDANT_FC_DDS={args.fc_dds} PENDANT_FC_SIM_ARGS='{args.sim_args}' "
+        + " ".join(argv))
+    t0 = time.monotonic()
+    try:
+        rc = subprocess.run(argv, env=env, timeout=args.duration + 90).returncode
+    except subprocess.TimeoutExpired:
+        rc = 124
+    log(f"deploy/stack run: exit {rc} after {time.monotonic() - t0:.1f} s; load {os.getloadavg()}")
+    run = out / "run"
+    try:
+        summary = json.loads((run / "summary.json").read_text())
+        stack = json.loads((run / "stack.json").read_text())
+    except FileNotFoundError as e:
+        c.check("run files", False, str(e))
+        return 1
+    services = {}
+    if (run / "services.json").exists():
+        services = (json.loads((run / "services.json").read_text()) or {}).get("services", {})
+
+    def counter(svc, name):
+        return services.get(svc, {}).get("counters", {}).get(name)
+
+    c.check("stack run completed", bool(stack.get("ok")), f"stack.json ok = {stack.get('ok')}")
+    ran = summary.get("duration_s", 0.0)
+    c.check("plant_sim ran from the arm to the end", ran >= 0.8 * args.duration,
+            f"{ran:.2f} s of {args.duration} s; overruns {summary.get('plant_counters', {}).get('overruns')}")
+    restarts = stack.get("restarts", {})
+    c.check("no process restarted", all(v == 0 for v in restarts.values()), str(restarts))
+    nonfinite = {"plant_sim": summary.get("plant_counters", {}).get("non_finite_state"),
+                 "controller": counter("controller", "non_finite_out"),
+                 "esc_output": counter("esc_output", "non_finite")}
+    c.check("nothing non-finite", all(v in (0, None) for v in nonfinite.values()), str(nonfinite))
+    settle = summary.get("settling_time_s")
+    c.check("damped within 1.5 x offline", settle is not None and settle <= bound,
+            f"settling {settle} s, bound {bound:.3f} s = {args.factor} x offline {offline} s; "
+            f"final q {[round(v, 4) for v in summary.get('final_q_rad', [])]}")
+    px4 = summary.get("px4", {})
+    c.check("plant_sim ran the PX4 side on the vendor asked", px4.get("vendor") == args.fc_dds,
+            f"px4.vendor {px4.get('vendor')}")
+    wall = summary.get("duration_s", 0.0)
+    hb = px4.get("heartbeats_rx", 0)
+    c.check("offboard heartbeat >= 2 Hz", wall > 0 and hb >= 2.0 * wall,
+            f"{hb} OffboardControlMode in {wall:.1f} s of run (plus the time before the arm)")
+    c.check("offboard never lost", px4.get("offboard_losses") == 0 and px4.get("offboard_entries", 0) >= 1,
+            f"entries {px4.get('offboard_entries')}, losses {px4.get('offboard_losses')}")
+    c.check("ActuatorMotors applied", px4.get("motors_applied", 0) > 100 * wall,
+            f"{px4.get('motors_applied')} applied, {px4.get('motors_nan')} all-NaN of {px4.get('motors_rx')}")
+    lat = px4.get("latency", {})
+    log(f"figure: attitude -> ActuatorMotors p50 {lat.get('p50_us', 0):.0f} us, p99 "
+        f"{lat.get('p99_us', 0):.0f} us over {lat.get('samples')} samples (load {os.getloadavg()[0]:.1f})")
+    jumps = counter("imu_ingest", "px4_clock_jumps")
+    refused = {k: counter("imu_ingest", k) for k in ("px4_clock_outliers", "time_backwards",
+                                                     "from_future", "stale", "duplicate")}
+    c.check(f"imu_ingest counted {args.expect_jumps} PX4 clock jumps", jumps == args.expect_jumps,
+            f"px4_clock_jumps {jumps}; {refused}")
+    if args.expect_jumps:
+        n = (refused["time_backwards"] or 0) + (refused["from_future"] or 0) + (refused["stale"] or 0)
+        c.check("samples across a jump refused and counted", n >= args.expect_jumps, str(refused))
+    log("PASS" if not c.failed else f"FAIL: {', '.join(c.failed)}")
+    return 0 if not c.failed else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
