@@ -544,34 +544,7 @@ void PlantSimNode::write_report() const {
                       {"p90_us", percentile(lat, 90)},
                       {"p99_us", percentile(lat, 99)},
                       {"max_us", lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end())}};
-  if (px4_) {
-    const auto px4_lat = px4_->latency();
-    std::vector<double> pl;
-    pl.reserve(px4_lat.size());
-    for (const auto& l : px4_lat) pl.push_back(l.second);
-    const auto& c = px4_->counters();
-    j["px4"] = {{"latency",
-                 {{"definition",
-                   "vehicle_attitude published (the simulated agent's write) -> "
-                   "ActuatorMotors naming its timestamp_sample received"},
-                  {"samples", pl.size()},
-                  {"p50_us", percentile(pl, 50)},
-                  {"p90_us", percentile(pl, 90)},
-                  {"p99_us", percentile(pl, 99)},
-                  {"max_us", pl.empty() ? 0.0 : *std::max_element(pl.begin(), pl.end())}}},
-                {"vendor", std::string(dds::to_string(px4_options_.vendor))},
-                {"clock_offset_s", px4_options_.clock_offset_s},
-                {"clock_drift_ppm", px4_options_.clock_drift_ppm},
-                {"attitude_published", c.attitude_published},
-                {"odometry_published", c.odometry_published},
-                {"motors_rx", c.motors_rx},
-                {"motors_applied", c.motors_applied},
-                {"motors_nan", c.motors_nan},
-                {"heartbeats_rx", c.heartbeats_rx},
-                {"offboard_entries", c.offboard_entries},
-                {"offboard_losses", c.offboard_losses},
-                {"trace_full", px4_->trace_full()}};
-  }
+  if (px4_) j["px4"] = px4_->report();
   j["plant_counters"] = {{"overruns", overruns_},
                          {"attitude_published", attitude_published_},
                          {"velocity_published", velocity_published_},

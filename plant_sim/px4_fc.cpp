@@ -20,6 +20,14 @@ std::uint64_t realtime_us() noexcept {
   return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000ULL +
          static_cast<std::uint64_t>(ts.tv_nsec) / 1000ULL;
 }
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(rank));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (rank - static_cast<double>(lo));
+}
 dds::ParticipantOptions fc_participant(dds::ParticipantOptions o, dds::Vendor vendor) {
   o.vendor = vendor;
   o.name = "px4_fc";
@@ -149,23 +157,27 @@ void Px4FlightController::step(std::uint64_t now_ns, double dt_s) noexcept {
 }
 
 std::vector<std::pair<std::uint64_t, double>> Px4FlightController::latency() const {
-  // trace_published_ is in publish order, so sorted by PX4 sample time unless the simulated clock
-  // stepped back; sort a copy to be safe.
+  // By PX4 sample time; a clock stepped back repeats sample times, so among equal ones the answer
+  // belongs to the latest publish before it was received.
   std::vector<Published> pub = trace_published_;
-  std::sort(pub.begin(), pub.end(),
-            [](const Published& a, const Published& b) { return a.sample_us < b.sample_us; });
+  std::stable_sort(pub.begin(), pub.end(), [](const Published& a, const Published& b) {
+    return a.sample_us < b.sample_us;
+  });
   std::vector<std::pair<std::uint64_t, double>> out;
   out.reserve(trace_received_.size());
   std::uint64_t last = 0;
   for (const auto& r : trace_received_) {
     if (r.sample_us == last) continue;  // the first answer to a sample counts
-    const auto it =
-        std::lower_bound(pub.begin(), pub.end(), r.sample_us,
-                         [](const Published& p, std::uint64_t us) { return p.sample_us < us; });
-    if (it == pub.end() || it->sample_us != r.sample_us || r.received_ns < it->published_ns)
-      continue;
+    const auto [lo, hi] = std::equal_range(
+        pub.begin(), pub.end(), Published{r.sample_us, 0},
+        [](const Published& a, const Published& b) { return a.sample_us < b.sample_us; });
+    const Published* best = nullptr;
+    for (auto it = lo; it != hi; ++it) {
+      if (it->published_ns <= r.received_ns) best = &*it;  // publish order within equal times
+    }
+    if (best == nullptr) continue;
     last = r.sample_us;
-    out.emplace_back(r.sample_us, static_cast<double>(r.received_ns - it->published_ns) * 1e-3);
+    out.emplace_back(r.sample_us, static_cast<double>(r.received_ns - best->published_ns) * 1e-3);
   }
   return out;
 }
@@ -173,6 +185,36 @@ std::vector<std::pair<std::uint64_t, double>> Px4FlightController::latency() con
 bool Px4FlightController::trace_full() const noexcept {
   return trace_published_.size() == trace_published_.capacity() ||
          trace_received_.size() == trace_received_.capacity();
+}
+
+nlohmann::json Px4FlightController::report() const {
+  const auto lat = latency();
+  std::vector<double> us;
+  us.reserve(lat.size());
+  for (const auto& l : lat) us.push_back(l.second);
+  const auto& c = counters_;
+  return {{"latency",
+           {{"definition",
+             "vehicle_attitude written by the simulated PX4 -> the ActuatorMotors "
+             "naming its timestamp_sample received back, plant_sim's CLOCK_MONOTONIC"},
+            {"samples", us.size()},
+            {"p50_us", percentile(us, 50)},
+            {"p90_us", percentile(us, 90)},
+            {"p99_us", percentile(us, 99)},
+            {"max_us", us.empty() ? 0.0 : *std::max_element(us.begin(), us.end())}}},
+          {"vendor", std::string(dds::to_string(options_.vendor))},
+          {"clock_offset_s", options_.clock_offset_s},
+          {"clock_drift_ppm", options_.clock_drift_ppm},
+          {"clock_steps", options_.clock_steps.size()},
+          {"attitude_published", c.attitude_published},
+          {"odometry_published", c.odometry_published},
+          {"motors_rx", c.motors_rx},
+          {"motors_applied", c.motors_applied},
+          {"motors_nan", c.motors_nan},
+          {"heartbeats_rx", c.heartbeats_rx},
+          {"offboard_entries", c.offboard_entries},
+          {"offboard_losses", c.offboard_losses},
+          {"trace_full", trace_full()}};
 }
 
 }  // namespace pendant::plant_sim

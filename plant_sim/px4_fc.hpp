@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 
 #include "pendant/allocation/geometry.hpp"
 #include "pendant/dds/dds.hpp"
@@ -81,6 +82,8 @@ class Px4FlightController {
   /// (PX4 timestamp_sample us, attitude publish -> ActuatorMotors receive, us), at exit.
   std::vector<std::pair<std::uint64_t, double>> latency() const;
   bool trace_full() const noexcept;
+  /// summary.json's "px4" object: latency percentiles, the options, the counters (at exit).
+  nlohmann::json report() const;
 
  private:
   Px4FcOptions options_;

@@ -33,3 +33,17 @@ pendant_px4_loop_test(px4_loop_fastdds --dds fastdds --fc-dds fastdds "--sim-arg
 # mapped across them refused, the loop still damps.
 pendant_px4_loop_test(px4_loop_mixed_clock_jumps --dds cyclonedds --fc-dds fastdds
   "--sim-args=--px4-clock-step 3,-0.5 --px4-clock-step 6,0.8" --expect-jumps 2)
+
+# Bad PX4 input over DDS against a real imu_ingest --fc px4 (about 6 s): NaN and non-unit
+# quaternions, a stale and a repeated sample, PX4's clock stepping back and forward, reset counter
+# changes; judged from imu_ingest's own health counters.
+add_executable(px4_bad_input_test px4_bad_input_test.cpp)
+target_link_libraries(px4_bad_input_test PRIVATE pendant::dds pendant::service CLI11::CLI11
+                      pendant::warnings)
+math(EXPR _domain "${_domain} + 1")
+pendant_add_test(NAME px4_bad_input
+  COMMAND $<TARGET_FILE:px4_bad_input_test> --imu-ingest $<TARGET_FILE:imu_ingest>
+          --config ${CMAKE_SOURCE_DIR}/deploy/config/pendant.yaml
+  LABELS integration dds TIMEOUT 90)
+set_tests_properties(px4_bad_input PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=${_domain}"
+  SKIP_RETURN_CODE 77)

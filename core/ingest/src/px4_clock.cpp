@@ -8,7 +8,8 @@ namespace pendant::ingest {
 
 std::string validate(const Px4ClockParams& p) {
   if (p.jump_threshold_ns <= 0)
-    return "jump_threshold_ms: " + std::to_string(p.jump_threshold_ns * 1e-6) + ": must be > 0";
+    return "jump_threshold_ms: " + std::to_string(static_cast<double>(p.jump_threshold_ns) * 1e-6) +
+           ": must be > 0";
   if (p.jump_confirm < 1 || p.jump_confirm > 1000)
     return "jump_confirm: " + std::to_string(p.jump_confirm) + ": must be in 1..1000";
   if (!(p.rise_gain > 0.0 && p.rise_gain <= 1.0))

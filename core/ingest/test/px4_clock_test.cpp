@@ -54,7 +54,7 @@ std::int64_t run(Px4ClockMapper& m, Link& link, std::size_t n, std::size_t tail,
     if (i + tail >= n) {
       const std::int64_t err =
           static_cast<std::int64_t>(m.to_local_ns(px4)) - static_cast<std::int64_t>(t_local);
-      worst = std::max(worst, std::llabs(err));
+      worst = std::max<std::int64_t>(worst, std::llabs(err));
       lo = std::min(lo, err);
     }
   }

@@ -70,7 +70,7 @@ class Px4IngestTest : public ::testing::Test {
     }
   }
   std::uint64_t count(Verdict v) const {
-    return ingest.validator().counters(Sensor::kAttitude).by_verdict[static_cast<int>(v)];
+    return ingest.validator().counters(Sensor::kAttitude).by_verdict[static_cast<std::size_t>(v)];
   }
 };
 
@@ -120,8 +120,8 @@ TEST_F(Px4IngestTest, NanAndNonUnitQuaternionsAreRefusedAndCounted) {
             Verdict::kNotUnitQuaternion);
   EXPECT_EQ(count(Verdict::kNonFinite), 1U);
   EXPECT_EQ(count(Verdict::kNotUnitQuaternion), 1U);
-  // A NaN rate is refused; the next attitude goes out without a rate close in time? No: the last
-  // good rate is 6 ms old, within the 20 ms staleness limit, so it is used.
+  // A NaN rate is refused; the next attitude sample takes the last good rate (6 ms older, within
+  // the 20 ms staleness limit).
   sim.local_ns += 2'000'000;
   ingest.on_angular_velocity(sim.rate({nan, 0, 0}), sim.rx());
   EXPECT_EQ(ingest.counters().rate_rejected, 1U);
