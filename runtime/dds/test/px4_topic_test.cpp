@@ -49,7 +49,7 @@ TEST(Px4Topic, CommandLineOptions) {
   CLI::App app;
   pendant::dds::add_px4_cli_options(app, o);
   app.parse("--px4-namespace uav_2 --px4-version vehicle_status=1 --px4-version actuator_motors=2",
-            true);
+            false);
   EXPECT_EQ(o.ns, "uav_2");
   EXPECT_EQ(o.versions.at("vehicle_status"), 1U);
   EXPECT_EQ(px4_topic(o, Px4Direction::kIn, "actuator_motors"),
@@ -57,10 +57,10 @@ TEST(Px4Topic, CommandLineOptions) {
   Px4TopicOptions bad;
   CLI::App app2;
   pendant::dds::add_px4_cli_options(app2, bad);
-  EXPECT_THROW(app2.parse("--px4-namespace 9x", true), CLI::ValidationError);
+  EXPECT_THROW(app2.parse("--px4-namespace 9x", false), CLI::ValidationError);
   CLI::App app3;
   pendant::dds::add_px4_cli_options(app3, bad);
-  EXPECT_THROW(app3.parse("--px4-version vehicle_status", true), CLI::ValidationError);
+  EXPECT_THROW(app3.parse("--px4-version vehicle_status", false), CLI::ValidationError);
   EXPECT_THROW(pendant::dds::parse_px4_version("v", "x=-1", bad), std::invalid_argument);
 }
 
