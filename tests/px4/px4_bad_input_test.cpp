@@ -3,15 +3,16 @@
 // `imu_ingest --fc px4` process, injects faults into an otherwise good 500 Hz stream and reads
 // imu_ingest's own health report (its counters) after it stops:
 //   a NaN quaternion, a non-unit quaternion (|q| = 0.9)      -> non_finite 1, not_unit_quat 1
-//   a sample taken 200 ms before it is sent                 -> stale >= 1
+//   a 50 ms gap, then a sample taken 30 ms before it is sent -> stale >= 1
 //   the same sample sent twice                              -> duplicate >= 1
 //   PX4's microsecond clock stepping back 0.5 s, later forward 1 s
 //                                                           -> px4_clock_jumps 2, the samples
 //                                                              mapped across each step refused
 //                                                              (time_backwards, from_future)
 //   quat_reset_counter and the odometry's reset_counter changing once each -> px4_resets 2
-// and the good attitude samples around them accepted and published as Measurements (at least 95 %:
-// best effort into a 10-deep reader can drop some when the machine stalls imu_ingest). Exit 0 pass,
+// and nothing else refused (the refusals across a clock step are bounded by the jump confirmation),
+// every accepted sample published. Samples best effort loses before imu_ingest sees them (a
+// 10-deep reader on a loaded machine) are printed as a figure, not judged. Exit 0 pass,
 // 1 fail, 77 skip (imu_ingest never matched: no DDS here).
 //   px4_bad_input_test --imu-ingest PATH --config FILE
 #include <signal.h>
@@ -26,6 +27,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <string>
@@ -140,8 +142,10 @@ int main(int argc, char** argv) {
       a.q[0] = nan;
     } else if (i == 400) {
       a.q = {0.9F, 0.0F, 0.0F, 0.0F};
-    } else if (i == 500) {
-      a.timestamp_sample = now - 200'000;  // taken 200 ms ago
+    } else if (i >= 500 && i < 525) {
+      continue;  // 50 ms without attitude (the rate goes on) ...
+    } else if (i == 525) {
+      a.timestamp_sample = now - 30'000;  // ... then a sample taken 30 ms ago: stale
     } else if (i == 800) {
       a = last;  // the previous sample again
     } else {
@@ -190,8 +194,9 @@ int main(int argc, char** argv) {
   check(!counters.empty(), "imu_ingest's health report received");
   check(c("non_finite") == 1, "NaN quaternion refused (non_finite 1)");
   check(c("not_unit_quat") == 1, "non-unit quaternion refused (not_unit_quat 1)");
-  check(c("stale") >= 1 && c("stale") != ~0ULL, "sample 200 ms old refused (stale >= 1)");
-  check(c("duplicate") >= 1 && c("duplicate") != ~0ULL, "repeated sample refused (duplicate >= 1)");
+  check(c("stale") >= 1 && c("stale") != ~0ULL,
+        "sample 30 ms old after a gap refused (stale >= 1; a stall of imu_ingest adds more)");
+  check(c("duplicate") == 1, "repeated sample refused (duplicate 1)");
   check(c("px4_clock_jumps") == 2, "clock back 0.5 s and forward 1 s: px4_clock_jumps 2");
   check(c("time_backwards") >= 1 && c("time_backwards") != ~0ULL,
         "samples mapped across the step back refused (time_backwards >= 1)");
@@ -199,15 +204,23 @@ int main(int argc, char** argv) {
         "samples mapped across the step forward refused (from_future >= 1)");
   check(c("px4_resets") == 2,
         "quat_reset_counter and reset_counter changes counted (px4_resets 2)");
-  // Best effort into a 10-deep reader may drop samples when imu_ingest is not scheduled for 20 ms
-  // on a loaded machine: at least 95 % of the good samples, less the refused ones, are accepted.
-  const std::uint64_t refused = c("time_backwards") + c("from_future") + c("stale");
-  const double expect =
-      0.95 * static_cast<double>(good_attitude - std::min(good_attitude, refused));
-  check(static_cast<double>(c("attitude_ok")) >= expect,
-        "good attitude samples accepted (attitude_ok " + std::to_string(c("attitude_ok")) + " of " +
-            std::to_string(good_attitude) + " sent, " + std::to_string(refused) + " refused)");
-  check(static_cast<double>(measurements) >= 0.95 * static_cast<double>(c("attitude_ok")),
-        "accepted attitude published as Measurements (" + std::to_string(measurements) + ")");
+  // Refused across a clock step: the samples of all three topics between the step and its
+  // confirmation (jump_confirm 5 candidates), at most 5 per step.
+  check(c("time_backwards") + c("from_future") <= 10,
+        "no more refused across the steps than the jump confirmation takes (" +
+            std::to_string(c("time_backwards") + c("from_future")) + " <= 10)");
+  check(c("duplicate") == 1 && c("out_of_range") == 0, "no other sample refused");
+  check(c("published") == c("attitude_ok") + c("velocity_ok"),
+        "every accepted sample published (published " + std::to_string(c("published")) + ")");
+  std::printf(
+      "figure: %llu of %llu good attitude samples accepted (the rest lost in best-effort "
+      "delivery before imu_ingest took them); %llu Measurements with orientation received; "
+      "load average %.1f\n",
+      static_cast<unsigned long long>(c("attitude_ok")),
+      static_cast<unsigned long long>(good_attitude), static_cast<unsigned long long>(measurements),
+      [] {
+        double l[1] = {0};
+        return getloadavg(l, 1) == 1 ? l[0] : 0.0;
+      }());
   return failures == 0 ? 0 : 1;
 }
