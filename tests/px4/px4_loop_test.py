@@ -9,7 +9,8 @@ OffboardControlMode heartbeats and ActuatorMotors, and plant_sim applies those t
 Checks (each printed with its figure):
   * the run completed, plant_sim ran from the arm to the end, no restarts, nothing non-finite;
   * damped: settling time (every |q_i| < 0.01 rad from then on) <= 1.5 x the offline figure that
-    `pendant-offline --estimator ekf` gives for the same platform, law and initial condition now;
+    `pendant-offline --estimator ekf` gives for the same platform, law and initial condition now
+    (its own defaults: the paper's model and gains, as the stack's config);
   * PX4 traffic: the heartbeat reached plant_sim at >= 2 Hz over the run, offboard was never lost,
     ActuatorMotors were applied;
   * PX4's clock (--sim-args: offset, drift, steps given to plant_sim): imu_ingest counted exactly
@@ -43,8 +44,7 @@ class Checks:
 def offline_settling(args, out):
     d = out / "offline"
     argv = [str(Path(args.bin) / "pendant-offline"), "--platform", args.platform, "--controller",
-            args.controller, "--estimator", "ekf", "--duration", str(args.duration), "--out", str(d),
-            "--config", str(args.config)]
+            args.controller, "--estimator", "ekf", "--duration", str(args.duration), "--out", str(d)]
     subprocess.run(argv, check=True, stdout=subprocess.DEVNULL)
     return json.loads((d / "summary.json").read_text()).get("settling_time_s")
 
