@@ -64,6 +64,7 @@ def main():
     ap.add_argument("--platform", default="pt")
     ap.add_argument("--controller", default="lqr")
     ap.add_argument("--abba", action="store_true")
+    ap.add_argument("--loaded-by", default="", help="e.g. '7 other builds': goes into host")
     ap.add_argument("--work", default=str(ROOT / "out" / "px4_latency"))
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "px4_latency.json"))
     args = ap.parse_args()
@@ -93,7 +94,8 @@ def main():
                       f"{args.duration:g}" + (" --abba" if args.abba else ""),
            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
            "commit": commit,
-           "host": f"{os.cpu_count()} cores, {cpu_model()}, Linux {platform.release()}; {uptime}",
+           "host": f"{os.cpu_count()} cores, {cpu_model()}, Linux {platform.release()}; "
+                   + (f"loaded by {args.loaded_by}; " if args.loaded_by else "") + uptime,
            "uml": False,
            "tables": [table],
            "notes": ["The chain: plant_sim (PX4 side) -> imu_ingest --fc px4 (clock mapping, "
