@@ -39,7 +39,7 @@ IngestSource load_ingest_source(const config::ConfigNode& node) {
 Px4IngestConfig load_px4_ingest_config(const config::ConfigNode& ingest) {
   const auto node = ingest.child("px4");
   node.check_keys({"namespace", "versions", "clock_jump_threshold_ms", "clock_jump_confirm",
-                   "clock_rise_gain"});
+                   "clock_jump_span_ms", "clock_rise_gain"});
   Px4IngestConfig c;
   c.ns = node.get<std::string>("namespace", "");
   const auto versions = node.child("versions");
@@ -57,6 +57,11 @@ Px4IngestConfig load_px4_ingest_config(const config::ConfigNode& ingest) {
   const int confirm = node.get<int>("clock_jump_confirm", c.clock.jump_confirm);
   if (confirm < 1 || confirm > 1000) node.fail_at("clock_jump_confirm", "must be in 1..1000");
   c.clock.jump_confirm = confirm;
+  c.clock.jump_span_ns = static_cast<std::int64_t>(
+      std::llround(node.get_checked(
+                       "clock_jump_span_ms", 6.0, [](double v) { return v >= 0.0 && v <= 1e4; },
+                       "must be in [0, 1e4] ms") *
+                   1e6));
   c.clock.rise_gain = node.get_checked(
       "clock_rise_gain", c.clock.rise_gain, [](double v) { return v > 0.0 && v <= 1.0; },
       "must be in (0, 1]");

@@ -12,6 +12,9 @@ std::string validate(const Px4ClockParams& p) {
            ": must be > 0";
   if (p.jump_confirm < 1 || p.jump_confirm > 1000)
     return "jump_confirm: " + std::to_string(p.jump_confirm) + ": must be in 1..1000";
+  if (p.jump_span_ns < 0)
+    return "jump_span_ms: " + std::to_string(static_cast<double>(p.jump_span_ns) * 1e-6) +
+           ": must be >= 0";
   if (!(p.rise_gain > 0.0 && p.rise_gain <= 1.0))
     return "rise_gain: " + std::to_string(p.rise_gain) + ": must be in (0, 1]";
   return {};
@@ -49,10 +52,13 @@ Px4ClockMapper::Status Px4ClockMapper::update(std::uint64_t px4_us,
       candidates_ = 0;
       candidate_first_ = m;
       candidate_min_ = m;
+      candidate_first_rx_ns_ = local_rx_ns;
     }
     ++candidates_;
     if (m < candidate_min_) candidate_min_ = m;
-    if (candidates_ >= params_.jump_confirm) {
+    const bool spread =
+        local_rx_ns >= candidate_first_rx_ns_ + static_cast<std::uint64_t>(params_.jump_span_ns);
+    if (candidates_ >= params_.jump_confirm && spread) {
       offset_ns_ = candidate_min_;
       rise_carry_ns_ = 0.0;
       candidates_ = 0;

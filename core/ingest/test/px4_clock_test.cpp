@@ -143,6 +143,27 @@ TEST(Px4Clock, SingleOutliersAndStallsDoNotMoveTheMapping) {
   EXPECT_EQ(m.counters().jumps, 0U);
 }
 
+TEST(Px4Clock, TheBacklogOfAStallIsNotAJump) {
+  // This process not scheduled for 120 ms: 60 samples arrive together, the oldest 120 ms late.
+  Px4ClockMapper m;
+  Link link;
+  run(m, link, 1000, 1);
+  const std::int64_t before = m.offset_ns();
+  const std::uint64_t t = kStartNs + 1000 * kPeriodNs;
+  const std::uint64_t rx = t + 120'000'000;
+  for (std::uint64_t k = 0; k < 60; ++k) {
+    const std::uint64_t ts = t + k * kPeriodNs;
+    m.update(link.px4_us(ts, 0), rx + k * 1000);  // 1 us apart: received at once
+  }
+  EXPECT_EQ(m.counters().jumps, 0U);
+  // The late samples within the threshold crept the estimate up (rise_gain); the next sample on
+  // time brings it back to the envelope.
+  const std::uint64_t t2 = t + 61 * kPeriodNs;
+  EXPECT_EQ(m.update(link.px4_us(t2, 0), t2 + link.d_min_ns), Px4ClockMapper::Status::kTracked);
+  EXPECT_NEAR(static_cast<double>(m.offset_ns()), static_cast<double>(before),
+              static_cast<double>(link.d_max_ns));
+}
+
 TEST(Px4Clock, UpdateDoesNotAllocate) {
   Px4ClockMapper m;
   pendant::testing::AllocationGuard guard;

@@ -18,8 +18,10 @@
 //   with
 //     the old estimate (so the validator refuses it as stale, from the future or going backwards)
 //     and counted as an outlier. jump_confirm consecutive candidates whose own m agree within the
-//     threshold are a clock jump: the estimate restarts from the smallest of their m (counted). A
-//     single late sample (a stall) or one corrupt timestamp never moves the mapping.
+//     threshold and that arrived over at least jump_span of local time are a clock jump: the
+//     estimate restarts from the smallest of their m (counted). A single corrupt timestamp, or the
+//     backlog a stall of this process delivers at once (late samples all received together), never
+//     moves the mapping.
 //
 // Pure and allocation-free; one instance per PX4 clock (all topics of one flight controller).
 #pragma once
@@ -32,6 +34,7 @@ namespace pendant::ingest {
 struct Px4ClockParams {
   std::int64_t jump_threshold_ns = 50'000'000;  ///< residual beyond +-this: a jump candidate
   int jump_confirm = 5;                         ///< consecutive candidates that make a jump
+  std::int64_t jump_span_ns = 6'000'000;        ///< ... received over at least this long
   double rise_gain = 0.01;  ///< fraction of a positive residual taken per sample
 };
 
@@ -77,6 +80,7 @@ class Px4ClockMapper {
   int candidates_ = 0;
   std::int64_t candidate_min_ = 0;
   std::int64_t candidate_first_ = 0;
+  std::uint64_t candidate_first_rx_ns_ = 0;
   Px4ClockCounters counters_{};
 };
 

@@ -13,6 +13,7 @@
 //       versions: {vehicle_attitude: 1}   # PX4 v1.16+ MESSAGE_VERSION suffixes; default none
 //       clock_jump_threshold_ms: 50        # px4_clock.hpp
 //       clock_jump_confirm: 5
+//       clock_jump_span_ms: 6
 //       clock_rise_gain: 0.01
 #pragma once
 
