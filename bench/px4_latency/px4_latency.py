@@ -4,7 +4,7 @@
   bench/px4_latency/px4_latency.py --bin build/release/bin [--duration 20] [--abba]
                                    [--out bench/results/px4_latency.json]
 
-Runs `deploy/stack run` with PENDANT_FC=px4 (plant_sim --fc px4, imu_ingest --fc px4, esc_output
+Runs the launcher with `--fc px4` (plant_sim --fc px4, imu_ingest --fc px4, esc_output
 --output px4) for each vendor pairing: the stack on Cyclone DDS with PX4's side on Cyclone DDS, both
 on Fast DDS, and the stack on Cyclone DDS with PX4's side on Fast DDS (as with the Micro XRCE-DDS
 Agent). The figure is plant_sim's: vehicle_attitude written by the simulated PX4 -> the
@@ -26,6 +26,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch"))
+from pendant_launch import analysis, scenario  # noqa: E402
 PAIRINGS = [("cyclonedds", "cyclonedds"), ("fastdds", "fastdds"), ("cyclonedds", "fastdds")]
 
 
@@ -40,15 +42,16 @@ def cpu_model():
 
 
 def run_one(args, stack_dds, fc_dds, out):
-    env = dict(os.environ)
-    env["PENDANT_FC"] = "px4"
-    env["PENDANT_FC_DDS"] = fc_dds
-    env.setdefault("PENDANT_DOMAIN", "211")
-    argv = [sys.executable, str(ROOT / "deploy" / "stack"), "run", "--bin", args.bin, "--platform",
-            args.platform, "--controller", args.controller, "--dds", stack_dds, "--can", "none",
-            "--duration", str(args.duration), "--out", str(out)]
+    """One timed run of the launcher (`--fc px4 --fc-dds FC`, no bus) and its analysis."""
+    os.environ.setdefault("PENDANT_DOMAIN", "211")
+    out.mkdir(parents=True, exist_ok=True)
+    opts = scenario.RunOptions(out=str(out), bin=str(Path(args.bin).resolve()),
+                               platform=args.platform, controller=args.controller, dds=stack_dds,
+                               bus="none", duration=args.duration,
+                               options={"fc": "px4", "fc_dds": fc_dds})
     load = os.getloadavg()[0]
-    subprocess.run(argv, env=env, timeout=args.duration + 120, stdout=subprocess.DEVNULL)
+    scenario.run(opts)
+    analysis.summarize(out, plots=False)
     s = json.loads((out / "summary.json").read_text())
     lat = s.get("px4", {}).get("latency", {})
     return {"stack": stack_dds, "fc": fc_dds, "load": load, "samples": lat.get("samples", 0),

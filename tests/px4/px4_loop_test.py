@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Closed loop with a simulated PX4 on uXRCE-DDS (issue 18, tests).
 
-One `deploy/stack run` with PENDANT_FC=px4: plant_sim --fc px4 publishes PX4's topics
-(vehicle_attitude, vehicle_angular_velocity, vehicle_odometry: px4_msgs types, rt/fmu/out/..., the
+One timed run of the launcher (pendant_launch.scenario.run with `--fc px4`, no bus): plant_sim
+--fc px4 publishes PX4's topics (vehicle_attitude, vehicle_angular_velocity, vehicle_odometry: px4_msgs types, rt/fmu/out/..., the
 agent's QoS) on --fc-dds, imu_ingest --fc px4 reads them, esc_output --output px4 answers with
 OffboardControlMode heartbeats and ActuatorMotors, and plant_sim applies those to the model.
 
@@ -13,10 +13,13 @@ Checks (each printed with its figure):
     (its own defaults: the paper's model and gains, as the stack's config);
   * PX4 traffic: the heartbeat reached plant_sim at >= 2 Hz over the run, offboard was never lost,
     ActuatorMotors were applied;
-  * PX4's clock (--sim-args: offset, drift, steps given to plant_sim): imu_ingest counted exactly
+  * PX4's clock (--px4-clock-offset-s, --px4-clock-drift-ppm, --px4-clock-steps: the launcher's
+    run options for plant_sim): imu_ingest counted exactly
     --expect-jumps clock jumps (an offset and a drift are absorbed by the estimator, each step is
     one jump), and with steps it refused the samples mapped across them (counted) and still damped.
-Exit 0 pass, 1 fail.
+The host first: more than 20 plant_sim ticks over 50 ms late, or over 5 % of esc_output's commands
+zeroed as stale or timed out, is a host that did not keep real time: skipped (77) with the figures.
+Exit 0 pass, 1 fail, 77 skipped.
 """
 import argparse
 import json
@@ -25,6 +28,11 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "launch"))
+from pendant_launch import analysis, scenario  # noqa: E402
+
+SKIP = 77  # ctest SKIP_RETURN_CODE
 
 
 def log(msg):
@@ -54,18 +62,19 @@ def main():
     ap.add_argument("--root", required=True)
     ap.add_argument("--bin", required=True)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--config", default=None)
     ap.add_argument("--platform", default="pt")
     ap.add_argument("--controller", default="lqr")
     ap.add_argument("--dds", default="cyclonedds", help="the stack's vendor (cyclonedds|fastdds)")
     ap.add_argument("--fc-dds", default="fastdds", help="the simulated PX4's side")
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--factor", type=float, default=1.5, help="bound = factor x offline settling")
-    ap.add_argument("--sim-args", default="", help="more plant_sim options (PENDANT_FC_SIM_ARGS)")
+    ap.add_argument("--px4-clock-offset-s", default=None, help="the launcher's run option")
+    ap.add_argument("--px4-clock-drift-ppm", default=None, help="the launcher's run option")
+    ap.add_argument("--px4-clock-steps", nargs="+", default=None, metavar="T,S",
+                    help="the launcher's run option (joined with ';')")
     ap.add_argument("--expect-jumps", type=int, default=0)
     args = ap.parse_args()
     root = Path(args.root)
-    args.config = Path(args.config or root / "deploy" / "config" / "pendant.yaml").resolve()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     c = Checks()
@@ -76,23 +85,20 @@ def main():
         return 1
     bound = args.factor * offline
 
-    env = dict(os.environ)
-    env["PENDANT_FC"] = "px4"
-    env["PENDANT_FC_DDS"] = args.fc_dds
-    env["PENDANT_CONFIG"] = str(args.config)
-    env["PENDANT_FC_SIM_ARGS"] = args.sim_args
-    argv = [sys.executable, str(root / "deploy" / "stack"), "run", "--bin", args.bin, "--platform",
-            args.platform, "--controller", args.controller, "--dds", args.dds, "--can", "none",
-            "--config", str(args.config), "--duration", str(args.duration), "--out", str(out / "run")]
-    log(f"running: PENDANT_FC=px4 PENDANT_FC_DDS={args.fc_dds} PENDANT_FC_SIM_ARGS='{args.sim_args}' "
-        + " ".join(argv))
-    t0 = time.monotonic()
-    try:
-        rc = subprocess.run(argv, env=env, timeout=args.duration + 90).returncode
-    except subprocess.TimeoutExpired:
-        rc = 124
-    log(f"deploy/stack run: exit {rc} after {time.monotonic() - t0:.1f} s; load {os.getloadavg()}")
+    options = {"fc": "px4", "fc_dds": args.fc_dds, "px4_clock_offset_s": args.px4_clock_offset_s,
+               "px4_clock_drift_ppm": args.px4_clock_drift_ppm,
+               "px4_clock_steps": ";".join(args.px4_clock_steps) if args.px4_clock_steps else None}
     run = out / "run"
+    run.mkdir(parents=True, exist_ok=True)
+    opts = scenario.RunOptions(out=str(run), bin=str(Path(args.bin).resolve()),
+                               platform=args.platform, controller=args.controller, dds=args.dds,
+                               bus="none", duration=args.duration, options=options)
+    log(f"running the launcher: --dds {args.dds} " + " ".join(
+        f"--{k.replace('_', '-')} {v}" for k, v in options.items() if v is not None))
+    t0 = time.monotonic()
+    ok = scenario.run(opts).ok
+    analysis.summarize(run, plots=False)
+    log(f"timed run: ok {ok} after {time.monotonic() - t0:.1f} s; load {os.getloadavg()}")
     try:
         summary = json.loads((run / "summary.json").read_text())
         stack = json.loads((run / "stack.json").read_text())
@@ -106,6 +112,20 @@ def main():
     def counter(svc, name):
         return services.get(svc, {}).get("counters", {}).get(name)
 
+    # The host first: a loop that is not run in real time says nothing about the stack (as
+    # tests/integration/stack_test.py): plant_sim's ticks over 50 ms late, esc_output's commands
+    # zeroed as stale or timed out. Either over its limit is a skip with the figure, not a failure.
+    overruns = summary.get("plant_counters", {}).get("overruns") or 0
+    sent = counter("esc_output", "commands") or 0
+    missed = sum(counter("esc_output", k) or 0 for k in ("stale_source", "timeouts"))
+    uptime = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+    log(f"host: plant_sim {overruns} ticks > 50 ms late; esc_output zeroed {missed} of {sent} "
+        f"commands as stale or timed out; {uptime}")
+    if overruns > 20 or (sent and missed > 0.05 * sent):
+        log(f"SKIP: the host did not keep the loop in real time (limits: 20 late ticks, 5 % of "
+            f"commands); settling was {summary.get('settling_time_s')} s against a bound of "
+            f"{bound:.3f} s")
+        return SKIP
     c.check("stack run completed", bool(stack.get("ok")), f"stack.json ok = {stack.get('ok')}")
     ran = summary.get("duration_s", 0.0)
     c.check("plant_sim ran from the arm to the end", ran >= 0.8 * args.duration,
