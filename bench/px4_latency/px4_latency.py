@@ -48,7 +48,9 @@ def run_one(args, stack_dds, fc_dds, out):
     opts = scenario.RunOptions(out=str(out), bin=str(Path(args.bin).resolve()),
                                platform=args.platform, controller=args.controller, dds=stack_dds,
                                bus="none", duration=args.duration,
-                               options={"fc": "px4", "fc_dds": fc_dds})
+                               options={"fc": "px4", "fc_dds": fc_dds},
+                               start_order="plant_sim,esc_output,controller,estimator,imu_ingest",
+                               start_delay=1.0)
     load = os.getloadavg()[0]
     scenario.run(opts)
     analysis.summarize(out, plots=False)

@@ -33,6 +33,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "launch"))
 from pendant_launch import analysis, scenario  # noqa: E402
 
 SKIP = 77  # ctest SKIP_RETURN_CODE
+# The simulated PX4 (plant_sim) first, as on a vehicle where the agent runs before the companion's
+# stack. Started last, its Fast DDS participant finds Cyclone participants that started before it
+# only at their next SPDP announcement (about 8 s later on a loopback without multicast):
+# tests/px4/README.md, "Mixed vendors".
+# 1 s between starts: plant_sim's Fast DDS participant must be up before the first Cyclone one
+# probes for it (it was not, in one run of three, with no delay).
+PX4_FIRST = "plant_sim,esc_output,controller,estimator,imu_ingest"
 
 
 def log(msg):
@@ -92,7 +99,8 @@ def main():
     run.mkdir(parents=True, exist_ok=True)
     opts = scenario.RunOptions(out=str(run), bin=str(Path(args.bin).resolve()),
                                platform=args.platform, controller=args.controller, dds=args.dds,
-                               bus="none", duration=args.duration, options=options)
+                               bus="none", duration=args.duration, options=options,
+                               start_order=PX4_FIRST, start_delay=1.0)
     log(f"running the launcher: --dds {args.dds} " + " ".join(
         f"--{k.replace('_', '-')} {v}" for k, v in options.items() if v is not None))
     t0 = time.monotonic()
