@@ -42,3 +42,29 @@ options:
     help: "DDS Security for every process and the operator's pendantctl, with the folder DIR
       (default out/security, made by deploy/security/pendant-security when missing); one vendor"
     env: {all: {PENDANT_SECURITY_DIR: "{secure}"}}
+  fc:                      # issue 18: a simulated PX4 on uXRCE-DDS (deploy/px4/README.md)
+    choices: [sim, px4]
+    default: sim
+    metavar: sim|px4
+    help: "the flight controller: sim (plant_sim's sensor topics, DroneCAN ESCs) or px4 (PX4's
+      uXRCE-DDS topics in, offboard ActuatorMotors out; no CAN bus)"
+    values:
+      px4:
+        bus: none
+        args: {imu_ingest: [--fc, px4], esc_output: [--output, px4], plant_sim: [--fc, px4]}
+  fc_dds:
+    metavar: fastdds|cyclonedds
+    help: "--fc px4: the DDS vendor of the simulated PX4's side (default fastdds, as the agent)"
+    args: {plant_sim: [--fc-dds, "{fc_dds}"]}
+  px4_clock_offset_s:
+    metavar: S
+    help: "--fc px4: the simulated PX4's clock minus CLOCK_REALTIME, s"
+    args: {plant_sim: [--px4-clock-offset-s, "{px4_clock_offset_s}"]}
+  px4_clock_drift_ppm:
+    metavar: PPM
+    help: "--fc px4: the simulated PX4's clock rate minus CLOCK_MONOTONIC's, ppm"
+    args: {plant_sim: [--px4-clock-drift-ppm, "{px4_clock_drift_ppm}"]}
+  px4_clock_steps:
+    metavar: "T,S[;T,S...]"
+    help: "--fc px4: the simulated PX4's clock jumps by S s at T s of the run (';' between steps)"
+    args: {plant_sim: [--px4-clock-step, "{px4_clock_steps}"]}

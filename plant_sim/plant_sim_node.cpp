@@ -11,6 +11,7 @@
 #include "pendant/config/number_list.hpp"
 #include "pendant/ingest/frames.hpp"
 #include "pendant/model/model_config.hpp"
+#include "pendant/motor/motor_model.hpp"
 #include "pendant/rt/clock.hpp"
 #include "pendant/sensors/sensor_config.hpp"
 #include "pendant/service/message_header.hpp"
@@ -51,6 +52,29 @@ void PlantSimNode::add_options(CLI::App& app) {
   app.add_flag(
       "--start-on-arm", start_on_arm_,
       "hold the initial state until armed (an arm command, or esc_output reporting armed)");
+  // --fc px4: a simulated PX4 on uXRCE-DDS (px4_fc.hpp).
+  app.add_option("--fc", fc_cli_,
+                 "flight controller: stack (Pendant's sensor topics, DroneCAN ESCs) or px4 (PX4's "
+                 "uXRCE-DDS topics, offboard ActuatorMotors)")
+      ->check(CLI::IsMember({"stack", "px4"}))
+      ->capture_default_str();
+  app.add_option("--fc-dds", fc_dds_cli_,
+                 "--fc px4: the DDS vendor of the simulated PX4's side (the agent is Fast DDS)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
+      ->capture_default_str();
+  dds::add_px4_cli_options(app, px4_options_.topics);
+  app.add_option("--px4-clock-offset-s", px4_options_.clock_offset_s,
+                 "--fc px4: PX4's clock minus CLOCK_REALTIME, s");
+  app.add_option("--px4-clock-drift-ppm", px4_options_.clock_drift_ppm,
+                 "--fc px4: PX4's clock rate minus CLOCK_MONOTONIC's, ppm")
+      ->check(CLI::Range(-10000.0, 10000.0));
+  app.add_option("--px4-clock-step", px4_clock_step_cli_,
+                 "--fc px4: t_s,step_s: PX4's clock jumps by step_s at run time t_s (repeatable, "
+                 "or ';' between steps)")
+      ->delimiter(';');
+  app.add_option("--px4-offboard-timeout-s", px4_options_.offboard_timeout_s,
+                 "--fc px4: offboard is lost this long after the last heartbeat (COM_OF_LOSS_T)")
+      ->check(CLI::PositiveNumber);
 }
 
 void PlantSimNode::configure_node(const config::ConfigNode& root) {
@@ -102,16 +126,31 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
     escs_.push_back(std::make_unique<esc_sim::EscNode>(c));  // validates, throws
   }
 
-  const std::string iface =
-      can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0") : can_cli_;
+  const bool px4 = fc_cli_ == "px4";
+  const std::string iface = px4                ? "none"
+                            : can_cli_.empty() ? svc.get<std::string>("can_interface", "vcan0")
+                                               : can_cli_;
   if (iface != "none") {
     socketcan::Options can_options;
     can_options.receive_buffer_bytes = 1 << 20;
     can_.emplace(socketcan::SocketCan::open(iface, can_options));
   }
 
-  attitude_ = participant().create_writer<msg::Attitude>("sensor");
-  velocity_ = participant().create_writer<msg::Velocity>("sensor");
+  const double samples_per_s = sensor_params.orientation_rate_hz + sensor_params.velocity_rate_hz;
+  if (px4) {
+    for (const auto& step : px4_clock_step_cli_) {
+      const auto v = parse_list(step, 2, "--px4-clock-step");
+      px4_options_.clock_steps.emplace_back(v[0], v[1]);
+    }
+    px4_options_.vendor = dds::parse_vendor(fc_dds_cli_);
+    px4_.emplace(options().dds, px4_options_, model::rotor_count(platform_),
+                 geometry_->max_thrust_n,
+                 esc.get_positive("time_constant_s", motor::MotorParams{}.time_constant_s),
+                 static_cast<std::size_t>((max_duration + 60.0) * samples_per_s) + 16);
+  } else {
+    attitude_ = participant().create_writer<msg::Attitude>("sensor");
+    velocity_ = participant().create_writer<msg::Velocity>("sensor");
+  }
   arm_ = participant().create_reader<msg::ArmCommand>("state");
   disturbance_ = participant().create_reader<msg::DisturbanceCommand>("event");
   active_ = participant().create_reader<msg::ActiveController>("state");
@@ -120,7 +159,6 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   const auto rows = static_cast<std::size_t>(max_duration * 500.0) + 16;
   rows_.reserve(rows);
   // The trace also covers the time before the start (sensors publish while held): one minute more.
-  const double samples_per_s = sensor_params.orientation_rate_hz + sensor_params.velocity_rate_hz;
   const auto trace_rows = static_cast<std::size_t>((max_duration + 60.0) * samples_per_s) + 16;
   trace_attitude_.reserve(trace_rows);
   trace_thrusts_.reserve(trace_rows + static_cast<std::size_t>((max_duration + 60.0) * 200.0));
@@ -169,8 +207,11 @@ void PlantSimNode::tick(std::uint64_t now_ns) noexcept {
   read_bus(now_ns);
   allocation::ThrustVector thrust(static_cast<Eigen::Index>(escs_.size()));
   std::uint64_t trips = 0;
+  if (px4_) px4_->step(now_ns, tick_s_);
   for (std::size_t i = 0; i < escs_.size(); ++i) {
-    if (can_) {
+    if (px4_) {
+      thrust(static_cast<Eigen::Index>(i)) = px4_->thrust_n(i);  // --fc px4: ActuatorMotors
+    } else if (can_) {
       escs_[i]->poll(now_ns, *this);
       thrust(static_cast<Eigen::Index>(i)) = escs_[i]->thrust_n();
       trips += escs_[i]->watchdog_trips();
@@ -286,6 +327,10 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
   // estimator has converged on the initial state when the run begins.
   const double t_sensor = static_cast<double>(ticks_total_) * tick_s_;
   const sensors::SensorOutput out = sensors_->sample(t_sensor, x_);
+  if (px4_) {
+    publish_px4(now_ns, out);
+    return;
+  }
   if (out.orientation) {
     msg::Attitude a{};
     a.header = service::source_header(now_ns, attitude_seq_++);
@@ -310,6 +355,24 @@ void PlantSimNode::publish_sensors(std::uint64_t now_ns) noexcept {
     const Eigen::Vector3d v_ned = ingest::flip_yz(out.velocity->v_world_mps);
     v.velocity_ned = {v_ned.x(), v_ned.y(), v_ned.z()};
     if (velocity_.write(v)) ++velocity_published_;
+  }
+}
+
+void PlantSimNode::publish_px4(std::uint64_t now_ns, const sensors::SensorOutput& out) noexcept {
+  const model::Vector5d qd = x_.tail<5>();
+  const Eigen::Vector3d w_b =
+      model_->body_jacobian(model::Vector5d(x_.head<5>())).bottomRows<3>() * qd;
+  const Eigen::Vector3d w_frd =
+      ingest::flip_yz(out.angular_rate ? out.angular_rate->w_body_radps : w_b);
+  if (out.orientation) {
+    last_q_ned_frd_ = ingest::attitude_model_to_fc(out.orientation->q_world_body);
+    px4_->publish_attitude(now_ns, t_s_, last_q_ned_frd_, w_frd);
+    attitude_published_ = px4_->counters().attitude_published;
+  }
+  if (out.velocity) {
+    px4_->publish_odometry(now_ns, t_s_, ingest::flip_yz(out.velocity->v_world_mps),
+                           last_q_ned_frd_, w_frd);
+    velocity_published_ = px4_->counters().odometry_published;
   }
 }
 
@@ -384,6 +447,7 @@ void PlantSimNode::write_report() const {
   for (const auto& w : swaps_) swaps.push_back({{"t_s", w.t_s}, {"from", w.from}, {"to", w.to}});
   j["controller_swaps"] = swaps;
   j["seed"] = seed_;
+  if (px4_) j["px4"] = px4_->report();
   j["plant_counters"] = {{"overruns", overruns_},
                          {"attitude_published", attitude_published_},
                          {"velocity_published", velocity_published_},

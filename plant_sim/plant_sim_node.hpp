@@ -28,6 +28,9 @@
 //
 // --can none: no bus (DDS-only latency runs on a kernel without CAN); the ESC nodes are not
 // simulated and the thrusts esc_output reports on MotorThrusts act on the model directly.
+//
+// --fc px4: the flight controller is a simulated PX4 on uXRCE-DDS (px4_fc.hpp) instead: PX4's
+// topics replace the sensor topics, ActuatorMotors (offboard, direct actuator) replace the CAN bus.
 #pragma once
 
 #include <array>
@@ -45,6 +48,7 @@
 #include "pendant/sensors/sensor_simulator.hpp"
 #include "pendant/service/service_node.hpp"
 #include "pendant/socketcan/socketcan.hpp"
+#include "px4_fc.hpp"
 
 namespace pendant::plant_sim {
 
@@ -83,6 +87,7 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   model::Vector6d disturbance_at(double t_s) const noexcept;
   void write_report() const;
   void write_trace() const;
+  void publish_px4(std::uint64_t now_ns, const sensors::SensorOutput& out) noexcept;
 
   // options
   std::string platform_cli_;
@@ -92,6 +97,12 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   std::string out_dir_;
   std::uint64_t seed_ = 1;
   bool start_on_arm_ = false;
+  std::string fc_cli_ = "stack";  ///< --fc stack|px4
+  std::string fc_dds_cli_ = "fastdds";
+  std::vector<std::string> px4_clock_step_cli_;
+  Px4FcOptions px4_options_;
+  std::optional<Px4FlightController> px4_;                              ///< --fc px4
+  Eigen::Quaterniond last_q_ned_frd_ = Eigen::Quaterniond::Identity();  ///< for odometry's q
 
   // simulation
   model::PlatformKind platform_ = model::PlatformKind::kPlanarThrust;

@@ -99,7 +99,8 @@ def cmd_up(args, desc):
     log_dir = check_out(args.log_dir or d / "logs")
     opts = options(args, desc, d)
     security.prepare(opts, log)  # refused before the supervisor starts (--dds mixed)
-    opts.bus = buses.resolve(opts.bus, stack.vendor_of(desc, opts.dds, "esc_output")).name
+    opts.bus = buses.resolve(stack.bus_of(desc, opts.options, opts.bus),
+                             stack.vendor_of(desc, opts.dds, "esc_output")).name
     spec = {"options": dataclasses.asdict(opts), "log_dir": str(log_dir),
             "plant_out": str(Path(args.plant_out).resolve()) if args.plant_out else None}
     (d / "up.json").write_text(json.dumps(spec, indent=2))

@@ -107,7 +107,7 @@ class Stack:
         self.opts = opts
         self.desc = stack.load(opts.stack_file)
         esc_vendor = stack.vendor_of(self.desc, opts.dds, "esc_output")
-        self.bus = buses.resolve(opts.bus, esc_vendor)
+        self.bus = buses.resolve(stack.bus_of(self.desc, opts.options, opts.bus), esc_vendor)
         overlays = () if opts.vehicle else (config.SIMULATION,)
         security.prepare(opts, log)  # --secure: one vendor, the folder (security.py)
         self.config = config.write(out_dir, opts.base_config, overlays, opts.settings)

@@ -3,7 +3,8 @@
 A run option declared under `options:` becomes a command-line flag (add_options) and is mapped onto
 the processes: `args: {process: [...]}` appends arguments, `env: {process|all: {VAR: value}}` sets
 environment, and a process with `enabled_by: NAME` / `disabled_by: NAME` runs only with / without
-that switch. Templates use str.format names: the run's values (platform, controller, bus_iface,
+that switch. An option with `choices:` may map a value to its own `args`/`env` and a `bus` under
+`values: {VALUE: {...}}` (`--fc px4`: other processes' arguments, and no CAN bus). Templates use str.format names: the run's values (platform, controller, bus_iface,
 plant_iface, out) and every option by its name.
 """
 from dataclasses import dataclass, field
@@ -42,9 +43,15 @@ def load(path=DEFAULT):
             if (p or {}).get(key) and p[key] not in options:
                 raise ValueError(f"{path}: processes.{name}.{key}: '{p[key]}' is not an option")
     for name, o in options.items():
-        for target in list((o or {}).get("args", {})) + list((o or {}).get("env", {})):
-            if target != "all" and target not in procs:
-                raise ValueError(f"{path}: options.{name}: no process '{target}'")
+        o = o or {}
+        per_value = o.get("values") or {}
+        if set(per_value) - set(o.get("choices") or []):
+            raise ValueError(f"{path}: options.{name}.values: {sorted(per_value)} not all in "
+                             f"choices {o.get('choices')}")
+        for where, m in [("", o)] + [(f".values.{v}", m or {}) for v, m in per_value.items()]:
+            for target in list(m.get("args", {})) + list(m.get("env", {})):
+                if target != "all" and target not in procs:
+                    raise ValueError(f"{path}: options.{name}{where}: no process '{target}'")
     for name, m in (desc.get("vendors") or {}).items():
         if name in VENDORS or "default" not in m or set(m.values()) - set(VENDORS):
             raise ValueError(f"{path}: vendors.{name}: needs a default and vendors in {VENDORS}")
@@ -71,13 +78,34 @@ def add_options(parser, desc):
     for name, o in (desc.get("options") or {}).items():
         o = o or {}
         flag = "--" + name.replace("_", "-")
-        if o.get("args") or o.get("env"):
+        if o.get("args") or o.get("env") or o.get("choices"):
             # const: the value of the bare flag (a path relative to the repository)
             extra = {"nargs": "?", "const": str(LAUNCH.parent / o["const"])} if "const" in o else {}
             parser.add_argument(flag, dest=f"opt_{name}", default=o.get("default"),
-                                metavar=o.get("metavar", "VALUE"), help=o.get("help"), **extra)
+                                choices=o.get("choices"), metavar=o.get("metavar", "VALUE"),
+                                help=o.get("help"), **extra)
         else:
             parser.add_argument(flag, dest=f"opt_{name}", action="store_true", help=o.get("help"))
+
+
+def _mapping(o, value):
+    """What option `o` adds for `value`: its own args/env, or those of values[value]."""
+    o = o or {}
+    return (o.get("values") or {}).get(value) or {} if o.get("values") else o
+
+
+def bus_of(desc, values, bus):
+    """The --bus a run uses: `bus` unless an option's value names one (--fc px4: none); raises
+    ValueError when --bus names another."""
+    for name, o in (desc.get("options") or {}).items():
+        forced = _mapping(o, values.get(name)).get("bus")
+        if forced is None or values.get(name) in (None, False):
+            continue
+        if bus not in ("auto", forced):
+            raise ValueError(f"--bus {bus}: --{name.replace('_', '-')} {values[name]} runs with "
+                             f"--bus {forced}")
+        return forced
+    return bus
 
 
 def option_values(args, desc):
@@ -124,9 +152,10 @@ def processes(desc, values, bin_dir):
         for oname, o in options.items():
             if values.get(oname) in (None, False):
                 continue
-            templates += (o or {}).get("args", {}).get(name, [])
+            m = _mapping(o, values[oname])
+            templates += m.get("args", {}).get(name, [])
             for target in ("all", name):
-                env.update((o or {}).get("env", {}).get(target, {}))
+                env.update(m.get("env", {}).get(target, {}))
         argv = [str(Path(bin_dir) / p.get("exe", name))] + expand(templates, values)
         env = {k: str(v).format(**values) for k, v in env.items()}
         specs.append(ProcessSpec(name, argv, vendor_of(desc, values["dds"], name), env,

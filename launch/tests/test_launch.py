@@ -80,6 +80,23 @@ class StackDescription(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "--secure with --dds mixed"):
             security.prepare(opts)
 
+    def test_fc_px4_maps_per_value_and_runs_without_a_bus(self):
+        ap = argparse.ArgumentParser()
+        stack.add_options(ap, self.desc)
+        opts = stack.option_values(ap.parse_args(["--fc", "px4", "--fc-dds", "cyclonedds"]),
+                                   self.desc)
+        s = {p.name: p for p in stack.processes(self.desc, dict(VALUES, **opts), "/b")}
+        self.assertEqual(s["imu_ingest"].argv[-2:], ["--fc", "px4"])
+        self.assertEqual(s["esc_output"].argv[-2:], ["--output", "px4"])
+        self.assertIn("--fc-dds", s["plant_sim"].argv)
+        self.assertEqual(stack.bus_of(self.desc, opts, "auto"), "none")
+        with self.assertRaisesRegex(ValueError, "--fc px4 runs with --bus none"):
+            stack.bus_of(self.desc, opts, "vcan")
+        sim = stack.option_values(ap.parse_args([]), self.desc)
+        s = {p.name: p for p in stack.processes(self.desc, dict(VALUES, **sim), "/b")}
+        self.assertNotIn("--fc", s["imu_ingest"].argv)
+        self.assertEqual(stack.bus_of(self.desc, sim, "auto"), "auto")
+
     def test_mixed_vendor_map(self):
         s = self.specs(dds="mixed")
         self.assertEqual({n: p.vendor for n, p in s.items()},
