@@ -104,14 +104,13 @@ def window(first, last, svc, name):
 def sample_accounting(first, last):
     """Sensor samples through the chain, from the services' health counters over the window.
 
-    Every attitude (500 Hz) and velocity (100 Hz) sample becomes a measurement (imu_ingest), an
-    estimate and a wrench command, so the chain runs at 600 Hz up to the controller. The command
-    topic keeps only the newest sample (depth 1, exclusive ownership): when a velocity sample shares
-    its period with an attitude sample, esc_output takes the newer of the two commands, by design.
-    So the end-to-end figure is per control period: RawCommands that followed a command against
-    attitude samples (missing_periods > 0: periods without a command), and per hop the samples one
-    stage published that the next did not take in, net of what a stage rejects by design (counted
-    separately)."""
+    Every attitude (500 Hz) and velocity (100 Hz) sample becomes a measurement (imu_ingest); the
+    estimator fuses both but publishes an estimate only for an attitude sample (the triggering rule,
+    services/estimator/estimator_node.hpp), so each attitude sample yields one estimate, one wrench
+    command and one RawCommand. The end-to-end figure is per control period: RawCommands that
+    followed a command against attitude samples (missing_periods > 0: periods without a command),
+    and per hop the samples one stage published that the next did not take in, net of what a stage
+    rejects by design (counted separately)."""
     def w(svc, name):
         return window(first, last, svc, name)
 
@@ -135,7 +134,7 @@ def sample_accounting(first, last):
         "rejected_by_design": {
             "imu_ingest stale / unavailable": (w("imu_ingest", "stale"), w("imu_ingest", "unavailable")),
             "estimator out of order / gated": (w("estimator", "out_of_order"), w("estimator", "gated")),
-            "commands coalesced by the depth-1 command topic":
+            "commands the depth-1 command topic coalesced (0 unless one came late)":
                 minus(w("controller", "published"), w("esc_output", "commands")),
         },
         "counts": {f"{s}.{c}": w(s, c) for s, c in [

@@ -1,5 +1,6 @@
 #include "controller_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "pendant/actuation/esc_output_config.hpp"
@@ -60,7 +61,20 @@ void ControllerNode::configure_node(const config::ConfigNode& root) {
   if (standby_ && channel_ == 0) channel_ = 1;
   model_.emplace(model::load_pendulum_params(root.child("model")));
   const auto params = control::load_control_params(root.child("control"));
-  switcher_.emplace(platform_, *model_, params, initial_controller_);  // throws: unknown controller
+  controller_switch::BlendParams blend;
+  const auto& svc = service_config();
+  blend.window_s =
+      svc.get_checked(
+          "swap_blend_ms", blend.window_s * 1e3, [](double v) { return v >= 0.0 && v <= 10'000.0; },
+          "must be 0 (no blend) .. 10000 ms") *
+      1e-3;
+  blend.max_window_s = svc.get_checked(
+                           "swap_blend_max_ms", blend.max_window_s * 1e3,
+                           [&](double v) { return v >= blend.window_s * 1e3 && v <= 60'000.0; },
+                           "must be >= swap_blend_ms and <= 60000 ms") *
+                       1e-3;
+  // throws: unknown controller
+  switcher_.emplace(platform_, *model_, params, initial_controller_, blend);
   const auto b = model::underactuation_matrix(platform_);
   for (int axis = 0; axis < 6; ++axis)
     actuated_axes_[static_cast<std::size_t>(axis)] = b.row(axis).cwiseAbs().sum() > 0.0;
@@ -90,6 +104,10 @@ void ControllerNode::configure_node(const config::ConfigNode& root) {
   h.add_counter("refused_switches", &c.refused_requests);
   h.add_counter("non_finite_state", &c.non_finite_states);
   h.add_counter("non_finite_out", &c.non_finite_outputs);
+  const auto& bc = switcher_->blend().counters();
+  h.add_counter("blends_done", &bc.completed);
+  h.add_counter("blend_held", &bc.held_steps);
+  h.add_counter("blend_forced", &bc.forced_steps);
   h.add_counter("diverged_est", &diverged_estimates_);
   h.add_counter("channel", &channel_counter_);
   if (standby_gate_) {

@@ -11,7 +11,14 @@
 // stream; `--standby-publish always` publishes both streams and leaves everything to esc_output.
 // Switch requests (pendantctl controller NAME) are answered on the transient-local
 // active-controller topic; a refused request (unknown name, not valid for the platform) leaves the
-// running law. Nothing non-finite is ever published.
+// running law. An accepted swap is bumpless: over services.controller.swap_blend_ms (default 40;
+// 0 = immediate) the command blends the outgoing and the incoming law's wrench at each estimate
+// (controller_switch/bumpless_blend.hpp); the command names the incoming law from the swap on.
+// Nothing non-finite is ever published.
+//
+// Triggering: one command per estimate, and the estimator publishes one estimate per attitude
+// sample (services/estimator/estimator_node.hpp), so the controller steps once per control period.
+// An estimate is never skipped or merged here; a wake-up that finds several steps each in order.
 #pragma once
 
 #include <optional>
@@ -33,6 +40,9 @@ class ControllerNode final : public service::ServiceNode {
 
  protected:
   void configure_node(const config::ConfigNode& root) override;
+  std::vector<std::string> extra_service_keys() const override {
+    return {"swap_blend_ms", "swap_blend_max_ms"};
+  }
 
  private:
   void on_estimate(const msg::JointStateEstimate& e) noexcept;

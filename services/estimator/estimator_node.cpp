@@ -80,10 +80,11 @@ void EstimatorNode::on_measurement(const msg::Measurement& m) noexcept {
     publish(m);
     return;
   }
-  bool advanced = false;
+  // Triggering rule (estimator_node.hpp): publish once per orientation sample the filter reached.
+  bool reached_orientation = false;
   auto account = [&](EkfStatus s) {
     if (s == EkfStatus::kOk) {
-      advanced = true;
+      // applied
     } else if (s == EkfStatus::kGated) {
       ++gated_;
     } else if (s == EkfStatus::kTimeJump) {
@@ -97,7 +98,9 @@ void EstimatorNode::on_measurement(const msg::Measurement& m) noexcept {
   if (m.orientation_available) {
     const Eigen::Quaterniond q(m.quaternion_wb[0], m.quaternion_wb[1], m.quaternion_wb[2],
                                m.quaternion_wb[3]);
-    account(ekf_->update_orientation(to_filter_time(m.orientation_timestamp_sample), q));
+    const EkfStatus s = ekf_->update_orientation(to_filter_time(m.orientation_timestamp_sample), q);
+    reached_orientation = s == EkfStatus::kOk || s == EkfStatus::kGated;
+    account(s);
   }
   if (m.velocity_available && ekf_->initialized()) {
     last_velocity_ns_ = last_measurement_ns_;
@@ -105,7 +108,7 @@ void EstimatorNode::on_measurement(const msg::Measurement& m) noexcept {
                                   {m.velocity_w[0], m.velocity_w[1], m.velocity_w[2]}));
   }
   if (!m.orientation_available && !m.velocity_available) ++missed_updates_;
-  if (advanced) publish(m);
+  if (reached_orientation && ekf_->initialized()) publish(m);
 }
 
 void EstimatorNode::publish(const msg::Measurement& m) noexcept {
@@ -125,9 +128,8 @@ void EstimatorNode::publish(const msg::Measurement& m) noexcept {
   e.healthy = x.allFinite() && now - last_velocity_ns_ <= kVelocityMissingNs;
   e.diverged = !x.allFinite();
   e.missed_updates = static_cast<std::uint32_t>(missed_updates_);
-  e.nis = m.orientation_available ? ekf_->last_orientation_innovation().nis
-                                  : ekf_->last_velocity_innovation().nis;
-  if (!x.allFinite()) return;  // never publish a non-finite estimate
+  e.nis = ekf_->last_orientation_innovation().nis;  // published on orientation samples only
+  if (!x.allFinite()) return;                       // never publish a non-finite estimate
   e.header.timestamp = rt::monotonic_ns();
   if (estimate_.write(e)) ++published_;
 }

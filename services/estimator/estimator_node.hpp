@@ -4,8 +4,16 @@
 // and velocity each when their availability flag is set), after predicting with the wrench the
 // motors actually produced (esc_output's achieved wrench, held between its samples). The first
 // orientation sample initialises the filter; a gap longer than the EKF's max_prediction_s resets it
-// and the next orientation starts it again. One estimate is published per measurement that
-// advanced the filter; its header carries the measurement's sensor provenance.
+// and the next orientation starts it again.
+//
+// Triggering rule (one command per control period): the attitude sample is the control clock. An
+// estimate is published for every measurement that carries an orientation sample the filter
+// reached (applied, or gated by the NIS test: the state is then the prediction to that sample
+// time), and for no other: a measurement of a slower sensor alone (velocity, 100 Hz) is fused at
+// its own sample time and publishes nothing; its information reaches the controller with the next
+// attitude sample's estimate. So each attitude sample yields exactly one estimate, one command
+// and one CAN transfer, and a sample without one downstream is a real loss. The header carries the
+// measurement's sensor provenance (the attitude sample's seq and time).
 // The health report is degraded while the filter is not initialised or a sensor is missing.
 #pragma once
 

@@ -38,12 +38,13 @@ bool valid_for_platform(std::string_view name, model::PlatformKind /*platform*/)
 ControllerSwitcher::ControllerSwitcher(model::PlatformKind platform,
                                        const model::PendulumModel& model,
                                        const control::ControlParams& params,
-                                       std::string_view initial)
-    : platform_(platform) {
+                                       std::string_view initial, const BlendParams& blend)
+    : platform_(platform), blend_(blend) {
   for (auto name : control::controller_names()) {
     if (valid_for_platform(name, platform))
       laws_.push_back(control::make_controller(name, platform, model, params));
   }
+  last_u_.assign(laws_.size(), model::Vector6d::Zero());
   active_ = find(initial);
   if (active_ < 0) {
     throw std::invalid_argument("unknown controller '" + std::string(initial) + "' for platform " +
@@ -91,21 +92,40 @@ model::Vector6d ControllerSwitcher::step(const model::Vector10d& x, double t_s) 
     return model::Vector6d::Zero();
   }
   if (pending_ >= 0) {
+    // Hand over from what was sent last (a blend's mix if one was running) to the new law.
+    outgoing_ = active_;
     active_ = pending_;
     pending_ = -1;
     needs_reset_ = true;
     ++counters_.switches;
+    if (have_sent_) {
+      blend_.start(last_t_s_, last_sent_, last_u_[static_cast<std::size_t>(outgoing_)]);
+    }
   }
   auto& law = *laws_[static_cast<std::size_t>(active_)];
   if (needs_reset_) {
     law.reset(x, t_s);
     needs_reset_ = false;
   }
-  const model::Vector6d u = law.step(x, t_s);
+  model::Vector6d u = law.step(x, t_s);
   if (!u.allFinite()) {
     ++counters_.non_finite_outputs;
     return model::Vector6d::Zero();
   }
+  last_u_[static_cast<std::size_t>(active_)] = u;
+  if (blend_.active()) {
+    const model::Vector6d u_out = laws_[static_cast<std::size_t>(outgoing_)]->step(x, t_s);
+    if (u_out.allFinite()) {
+      last_u_[static_cast<std::size_t>(outgoing_)] = u_out;
+      u = blend_.step(t_s, u_out, u);
+    } else {
+      ++counters_.non_finite_outputs;  // the outgoing law failed: the new one alone, at once
+      u = blend_.step(t_s, u, u);
+    }
+  }
+  last_sent_ = u;
+  last_t_s_ = t_s;
+  have_sent_ = true;
   return u;
 }
 

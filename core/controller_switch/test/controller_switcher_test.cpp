@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "pendant/testing/allocation_guard.hpp"
@@ -39,8 +41,10 @@ TEST_F(SwitcherTest, UnknownInitialControllerThrowsWithTheValidNames) {
   }
 }
 
-TEST_F(SwitcherTest, SwitchTakesEffectAtTheNextStepAndEqualsTheNewLaw) {
-  ControllerSwitcher s(PlatformKind::kPlanarThrust, model, params, "lqr");
+TEST_F(SwitcherTest, WithoutBlendTheSwitchTakesEffectAtTheNextStepAndEqualsTheNewLaw) {
+  BlendParams immediate;
+  immediate.window_s = 0.0;
+  ControllerSwitcher s(PlatformKind::kPlanarThrust, model, params, "lqr", immediate);
   s.step(x, 0.0);
   const auto reply = s.request("pdplus");
   EXPECT_TRUE(reply.accepted);
@@ -49,10 +53,46 @@ TEST_F(SwitcherTest, SwitchTakesEffectAtTheNextStepAndEqualsTheNewLaw) {
   const model::Vector6d u = s.step(x, 0.002);
   EXPECT_EQ(s.active_name(), "pdplus");
   EXPECT_EQ(s.counters().switches, 1u);
-  // Bumpless: the output is exactly what a fresh PD+ reset at this state asks.
+  // The output is exactly what a fresh PD+ reset at this state asks.
   auto reference = control::make_controller("pdplus", PlatformKind::kPlanarThrust, model, params);
   reference->reset(x, 0.002);
   EXPECT_TRUE(u.isApprox(reference->step(x, 0.002), 1e-12));
+}
+
+TEST_F(SwitcherTest, DefaultSwapBlendsBothLawsThenRunsTheNewLawAlone) {
+  // The laws evaluated independently at the same states.
+  auto lqr = control::make_controller("lqr", PlatformKind::kPlanarThrust, model, params);
+  auto pd = control::make_controller("pdplus", PlatformKind::kPlanarThrust, model, params);
+  ControllerSwitcher s(PlatformKind::kPlanarThrust, model, params, "lqr");
+  model::Vector10d xk = x;
+  lqr->reset(xk, 0.0);
+  s.step(xk, 0.0);
+  s.request("pdplus");
+  bool reset = false;
+  int blended = 0;
+  for (int k = 1; k < 800; ++k) {  // 1.6 s: past max_window_s (1 s) + the window
+    const double t = 0.002 * k;
+    xk(0) = 0.15 * std::cos(3.0 * t);  // a moving state, so both laws move every period
+    xk(5) = -0.45 * std::sin(3.0 * t);
+    const model::Vector6d u = s.step(xk, t);
+    if (!reset) {
+      pd->reset(xk, t);
+      reset = true;
+    }
+    const model::Vector6d a = lqr->step(xk, t), b = pd->step(xk, t);
+    EXPECT_EQ(s.active_name(), "pdplus") << "the command names the incoming law from the swap on";
+    if (s.blending()) {
+      ++blended;
+      for (int i = 0; i < 6; ++i) {
+        EXPECT_GE(u(i), std::min(a(i), b(i)) - 1e-12) << "period " << k << " axis " << i;
+        EXPECT_LE(u(i), std::max(a(i), b(i)) + 1e-12) << "period " << k << " axis " << i;
+      }
+    } else {
+      EXPECT_TRUE(u.isApprox(b, 1e-12)) << "after the blend: PD+ alone (period " << k << ")";
+    }
+  }
+  EXPECT_GE(blended, 19) << "at least the 40 ms window (the swap period plus 19)";
+  EXPECT_EQ(s.blend().counters().completed, 1u);
 }
 
 TEST_F(SwitcherTest, NonFiniteStateGivesZeroWrench) {

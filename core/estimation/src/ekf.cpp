@@ -8,15 +8,15 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 #include "pendant/sensors/measurement_models.hpp"
 
 namespace pendant::estimation {
 namespace {
 
-// Forward-mode derivatives with fixed-size derivative vectors: no heap allocation.
+// Forward-mode derivatives over the five joint angles, fixed size: no heap allocation.
 using Ad5 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 5, 1>>;
-using Ad10 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 10, 1>>;
 
 // A measurement stamped this much before the filter time still counts as "now" (clock rounding).
 constexpr double kTimeToleranceS = 1e-6;
@@ -44,51 +44,87 @@ void symmetrize(Matrix10d* p) noexcept {
 Matrix3x10d orientation_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
                                              Eigen::Matrix3d* rotation_world_body) noexcept {
   // h(q) = R_WB(q); residual and Jacobian both in the body frame at R_pred:
-  //   r = Log(R_pred^T R_meas),   H = d/dq vee(skew(R_pred^T R(q))) |_{q_pred}
-  // (vee(skew(.)) equals Log to first order at the identity, and is smooth there, unlike Log).
-  Eigen::Matrix<Ad5, 5, 1> q;
-  for (int i = 0; i < 5; ++i) q(i) = Ad5(x(i), 5, i);
-  const Eigen::Matrix<Ad5, 3, 3> rot = sensors::attitude<Ad5>(model, q);
-  Eigen::Matrix3d r_pred;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) r_pred(i, j) = rot(i, j).value();
-  }
-  const Eigen::Matrix<Ad5, 3, 3> rel = r_pred.transpose().cast<Ad5>() * rot;
-  const Ad5 e0 = 0.5 * (rel(2, 1) - rel(1, 2));
-  const Ad5 e1 = 0.5 * (rel(0, 2) - rel(2, 0));
-  const Ad5 e2 = 0.5 * (rel(1, 0) - rel(0, 1));
+  //   r = Log(R_pred^T R_meas),   H = d/dq vee(skew(R_pred^T R(q))) |_{q_pred}.
+  // Joint i turns everything after it about its world axis a_i, so dR/dq_i = [a_i]x R and
+  // R^T dR/dq_i = [R^T a_i]x: column i of H is the axis in B, i.e. H = [J_B,ang(q) 0].
+  const auto g = model::detail::chain_geometry<double>(x.head<5>(), model.params().link1_m,
+                                                       model.params().link2_m);
   Matrix3x10d h = Matrix3x10d::Zero();
-  h.block<1, 5>(0, 0) = e0.derivatives().transpose();
-  h.block<1, 5>(1, 0) = e1.derivatives().transpose();
-  h.block<1, 5>(2, 0) = e2.derivatives().transpose();
-  if (rotation_world_body != nullptr) *rotation_world_body = r_pred;
+  h.leftCols<5>() = g.r_wb.transpose() * g.axes;
+  if (rotation_world_body != nullptr) *rotation_world_body = g.r_wb;
   return h;
 }
 
-Matrix3x10d velocity_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
-                                          Vector3d* v_world_mps) noexcept {
-  Eigen::Matrix<Ad10, 10, 1> xa;
-  for (int i = 0; i < 10; ++i) xa(i) = Ad10(x(i), 10, i);
-  const Eigen::Matrix<Ad10, 3, 1> v = sensors::velocity_world<Ad10>(model, xa);
+Matrix3x10d rate_measurement_jacobian(RateSensor sensor, const model::PendulumModel& model,
+                                      const Vector10d& x, Vector3d* h_of_x) noexcept {
+  // h = J_s(q) qdot, linear in qdot: dh/dqdot = J_s(q) exactly, dh/dq by forward-mode AD over the
+  // five joint angles only (qdot enters as a constant).
+  const auto rows = [&](const auto& q) {
+    using S = typename std::decay_t<decltype(q)>::Scalar;
+    if (sensor == RateSensor::kVelocityWorld)
+      return Eigen::Matrix<S, 3, 5>(model.world_jacobian<S>(q).template topRows<3>());
+    return Eigen::Matrix<S, 3, 5>(model.body_jacobian<S>(q).template bottomRows<3>());
+  };
+  Eigen::Matrix<Ad5, 5, 1> qa;
+  for (int i = 0; i < 5; ++i) qa(i) = Ad5(x(i), 5, i);
+  const Eigen::Matrix<Ad5, 3, 5> js = rows(qa);
   Matrix3x10d h;
-  for (int i = 0; i < 3; ++i) {
-    if (v_world_mps != nullptr) (*v_world_mps)(i) = v(i).value();
-    h.row(i) = v(i).derivatives().transpose();
+  for (int r = 0; r < 3; ++r) {
+    Ad5 value(0.0);
+    for (int c = 0; c < 5; ++c) {
+      value += js(r, c) * x(5 + c);
+      h(r, 5 + c) = js(r, c).value();
+    }
+    h.block<1, 5>(r, 0) = value.derivatives().transpose();
+    if (h_of_x != nullptr) (*h_of_x)(r) = value.value();
   }
   return h;
 }
 
-Matrix3x10d angular_rate_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
-                                              Vector3d* w_body_radps) noexcept {
-  Eigen::Matrix<Ad10, 10, 1> xa;
-  for (int i = 0; i < 10; ++i) xa(i) = Ad10(x(i), 10, i);
-  const Eigen::Matrix<Ad10, 3, 1> w = sensors::angular_rate_body<Ad10>(model, xa);
-  Matrix3x10d h;
-  for (int i = 0; i < 3; ++i) {
-    if (w_body_radps != nullptr) (*w_body_radps)(i) = w(i).value();
-    h.row(i) = w(i).derivatives().transpose();
+void process_jacobian(const model::PendulumModel& model, const Vector10d& x, const Vector6d& u,
+                      Matrix10d* a) noexcept {
+  // xdot = [qdot; qddot], qddot = M(q)^-1 (J^T u - c(q, qdot) - g(q)), so
+  //   A = [0 I; dqddot/dq dqddot/dqdot].
+  // dqddot/dq by forward-mode AD over the five angles (qdot and u constant). dqddot/dqdot =
+  // -M^-1 dc/dqdot analytically: c = J^T (Lambda Jdot(qdot) qdot + b(J qdot)) with Jdot linear and
+  // the Newton-Euler bias b = [m w x v; w x I w] quadratic in qdot, so along qdot_j:
+  //   dc_j = J^T (Lambda (Jdot(e_j) qdot + Jdot(qdot) e_j) + db(nu, J e_j)).
+  const auto& p = model.params();
+  const Vector5d q = x.head<5>();
+  const Vector5d qd = x.tail<5>();
+  Eigen::Matrix<Ad5, 10, 1> xa;
+  for (int i = 0; i < 5; ++i) xa(i) = Ad5(x(i), 5, i);
+  for (int i = 5; i < 10; ++i) xa(i) = Ad5(x(i));
+  const Eigen::Matrix<Ad5, 10, 1> xdot = model.f<Ad5>(xa, u.cast<Ad5>());
+  a->setZero();
+  a->topRightCorner<5, 5>().setIdentity();
+  for (int r = 0; r < 5; ++r) a->block<1, 5>(5 + r, 0) = xdot(5 + r).derivatives().transpose();
+
+  const auto g = model::detail::chain_geometry<double>(q, p.link1_m, p.link2_m);
+  const Eigen::Matrix<double, 6, 5> jw = model::detail::world_jacobian(g);
+  const Eigen::Matrix<double, 6, 5> jb = model::detail::to_body(g.r_wb, jw);
+  const Eigen::Matrix<double, 6, 5> jb_dot = model::detail::to_body_dot<double>(
+      g.r_wb, jw, model::detail::world_jacobian_dot<double>(g, jw, qd), jw.bottomRows<3>() * qd);
+  const Eigen::Matrix<double, 6, 1> nu = jb * qd;
+  const Vector3d v = nu.head<3>(), w = nu.tail<3>();
+  const Vector3d inertia = p.inertia_kgm2;
+  const Vector3d iw = inertia.cwiseProduct(w);
+  model::Matrix5d dc;
+  for (int j = 0; j < 5; ++j) {
+    const Vector5d e = Vector5d::Unit(j);
+    const Eigen::Matrix<double, 6, 5> jb_dot_e = model::detail::to_body_dot<double>(
+        g.r_wb, jw, model::detail::world_jacobian_dot<double>(g, jw, e),
+        Vector3d(jw.block<3, 1>(3, j)));
+    Eigen::Matrix<double, 6, 1> d = jb_dot_e * qd + jb_dot.col(j);
+    const Vector3d ve = jb.block<3, 1>(0, j), we = jb.block<3, 1>(3, j);
+    d.head<3>() *= p.mass_kg;
+    d.tail<3>() = inertia.cwiseProduct(d.tail<3>());
+    d.head<3>() += p.mass_kg * (we.cross(v) + w.cross(ve));
+    d.tail<3>() += we.cross(iw) + w.cross(Vector3d(inertia.cwiseProduct(we)));
+    dc.col(j) = jb.transpose() * d;
   }
-  return h;
+  const model::Matrix5d m = jb.transpose() * model.spatial_inertia<double>() * jb;
+  a->bottomRightCorner<5, 5>() = -m.llt().solve(dc);
 }
 
 const char* to_string(EkfStatus status) noexcept {
@@ -243,17 +279,19 @@ EkfStatus Ekf::advance_to(double t_s) noexcept {
   Matrix10d a = jacobian_;
   double a_time = jacobian_time_s_;
   bool a_valid = jacobian_valid_ && jacobian_u_ == u_held_;
-  model::Matrix10x6d b;
   for (int i = 0; i < steps; ++i) {
     const double t_sub = time_s_ + h * static_cast<double>(i);
     if (!a_valid || t_sub - a_time >= params_.max_step_s - kTimeToleranceS || t_sub < a_time) {
-      model_.f_jacobians(x, u_held_, &a, &b);
+      process_jacobian(model_, x, u_held_, &a);
       a_time = t_sub;
       a_valid = true;
     }
-    // Pdot = A P + P A^T + Q with A frozen over the sub-step, classical RK4.
+    // Pdot = A P + P A^T + Q with A frozen over the sub-step, classical RK4. A = [0 I; A21 A22],
+    // so A P is P's lower half on top and a 5x10 by 10x10 product below (half a full product).
     const auto lyap = [&](const Matrix10d& pp) -> Matrix10d {
-      const Matrix10d ap = a * pp;
+      Matrix10d ap;
+      ap.topRows<5>() = pp.bottomRows<5>();
+      ap.bottomRows<5>().noalias() = a.bottomRows<5>() * pp;
       return ap + ap.transpose() + q_continuous_;
     };
     const Matrix10d k1 = lyap(p);
@@ -366,7 +404,8 @@ EkfStatus Ekf::update_velocity(double t_s, const Vector3d& v_world_mps) noexcept
   }
   if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
   Vector3d predicted;
-  const Matrix3x10d h = velocity_measurement_jacobian(model_, x_, &predicted);
+  const Matrix3x10d h =
+      rate_measurement_jacobian(RateSensor::kVelocityWorld, model_, x_, &predicted);
   return correct(kVelocity, v_world_mps - predicted, h, params_.velocity_noise_mps,
                  &counters_.velocity_updates, &counters_.gated_velocity);
 }
@@ -379,7 +418,8 @@ EkfStatus Ekf::update_angular_rate(double t_s, const Vector3d& w_body_radps) noe
   }
   if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
   Vector3d predicted;
-  const Matrix3x10d h = angular_rate_measurement_jacobian(model_, x_, &predicted);
+  const Matrix3x10d h =
+      rate_measurement_jacobian(RateSensor::kAngularRateBody, model_, x_, &predicted);
   return correct(kAngularRate, w_body_radps - predicted, h, params_.angular_rate_noise_radps,
                  &counters_.angular_rate_updates, &counters_.gated_angular_rate);
 }

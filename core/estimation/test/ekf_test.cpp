@@ -178,7 +178,8 @@ TEST(MeasurementJacobians, MatchTheModelsJacobiansAndFiniteDifferences) {
   EXPECT_TRUE(h_o.rightCols<5>().isZero());
   // Velocity: linear in qdot with J_W,lin, and its q-derivative against central differences.
   Vector3d v;
-  const Eigen::Matrix<double, 3, 10> h_v = velocity_measurement_jacobian(m, x, &v);
+  const Eigen::Matrix<double, 3, 10> h_v =
+      rate_measurement_jacobian(RateSensor::kVelocityWorld, m, x, &v);
   EXPECT_TRUE(h_v.rightCols<5>().isApprox(m.world_jacobian<double>(q).topRows<3>(), 1e-12));
   EXPECT_TRUE(v.isApprox(sensors::velocity_world<double>(m, x), 1e-14));
   for (int i = 0; i < 5; ++i) {
@@ -191,8 +192,42 @@ TEST(MeasurementJacobians, MatchTheModelsJacobiansAndFiniteDifferences) {
         (2.0 * step);
     EXPECT_TRUE(h_v.col(i).isApprox(fd, 1e-6)) << "q" << i + 1;
   }
-  const Eigen::Matrix<double, 3, 10> h_w = angular_rate_measurement_jacobian(m, x, nullptr);
+  Vector3d w;
+  const Eigen::Matrix<double, 3, 10> h_w =
+      rate_measurement_jacobian(RateSensor::kAngularRateBody, m, x, &w);
   EXPECT_TRUE(h_w.rightCols<5>().isApprox(m.body_jacobian<double>(q).bottomRows<3>(), 1e-12));
+  EXPECT_TRUE(w.isApprox(sensors::angular_rate_body<double>(m, x), 1e-14));
+  for (int i = 0; i < 5; ++i) {
+    const double step = 1e-6;
+    Vector10d plus = x, minus = x;
+    plus(i) += step;
+    minus(i) -= step;
+    const Vector3d fd = (sensors::angular_rate_body<double>(m, plus) -
+                         sensors::angular_rate_body<double>(m, minus)) /
+                        (2.0 * step);
+    EXPECT_TRUE(h_w.col(i).isApprox(fd, 1e-6)) << "q" << i + 1;
+  }
+}
+
+TEST(ProcessJacobian, EqualsTheModelsAutodiffJacobianAwayFromRest) {
+  // The prediction's A (half analytic) against the model's full forward-mode AD of f, at moving
+  // states and under a wrench, where every block of A is non-zero.
+  const model::PendulumModel m(model::PendulumParams{});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-0.6, 0.6), rate(-2.0, 2.0), force(-5.0, 5.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Vector10d x;
+    for (int i = 0; i < 5; ++i) x(i) = angle(rng);
+    for (int i = 5; i < 10; ++i) x(i) = rate(rng);
+    Vector6d u;
+    for (int i = 0; i < 6; ++i) u(i) = force(rng);
+    Matrix10d a_model, a;
+    m.f_jacobians(x, u, &a_model, nullptr);
+    process_jacobian(m, x, u, &a);
+    EXPECT_LE((a - a_model).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + a_model.cwiseAbs().maxCoeff()))
+        << "trial " << trial << "\n"
+        << a - a_model;
+  }
 }
 
 // ---- convergence ----

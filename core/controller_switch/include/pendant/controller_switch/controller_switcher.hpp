@@ -3,10 +3,11 @@
 //
 // A request is checked at once (unknown name, or not valid for this platform -> refused with a
 // reason, and the running controller stays) and takes effect at the next step(): the new law is
-// reset() with that step's state and time, then stepped, so the swap happens within one control
-// period and the commanded wrench jumps no further than the new law asks at that state (bumpless
-// in the sense of the issue: PD+ takes its reference from the state it is handed, see
-// PdPlusParams::latch_setpoint_on_reset).
+// reset() with that step's state and time and becomes the active law at once (active_name()), and
+// the command hands over from the old law to it through a BumplessBlend (bumpless_blend.hpp):
+// both laws are stepped at every estimate of the blend window and the command is their convex
+// combination, rising to the new law alone, so that no period's wrench step exceeds what either
+// law alone would do between the two periods. BlendParams::window_s = 0 swaps without blending.
 //
 // step() never returns a non-finite wrench: a non-finite state or output gives zero (the suspended
 // platform is passively stable) and is counted. request() and step() are noexcept and do not
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "pendant/control/controller.hpp"
+#include "pendant/controller_switch/bumpless_blend.hpp"
 #include "pendant/model/pendulum.hpp"
 #include "pendant/model/platform.hpp"
 
@@ -50,7 +52,8 @@ class ControllerSwitcher {
   /// unknown or not valid for the platform (the message lists the valid names), or a law fails to
   /// build (e.g. the LQR design).
   ControllerSwitcher(model::PlatformKind platform, const model::PendulumModel& model,
-                     const control::ControlParams& params, std::string_view initial);
+                     const control::ControlParams& params, std::string_view initial,
+                     const BlendParams& blend = {});
 
   /// Requests a switch to `name`, effective at the next step().
   SwitchReply request(std::string_view name) noexcept;
@@ -61,6 +64,9 @@ class ControllerSwitcher {
   /// Name of the switch pending for the next step (empty if none).
   std::string_view pending_name() const noexcept;
   const SwitcherCounters& counters() const noexcept { return counters_; }
+  /// The hand-over in progress, if any (blending() true), and its counters.
+  const BumplessBlend& blend() const noexcept { return blend_; }
+  bool blending() const noexcept { return blend_.active(); }
   model::PlatformKind platform() const noexcept { return platform_; }
 
  private:
@@ -70,6 +76,12 @@ class ControllerSwitcher {
   std::vector<std::unique_ptr<control::Controller>> laws_;
   int active_ = 0;
   int pending_ = -1;
+  int outgoing_ = -1;  ///< the law handing over while blend_ is active
+  BumplessBlend blend_;
+  std::vector<model::Vector6d> last_u_;  ///< each law's last wrench (preallocated, one per law)
+  model::Vector6d last_sent_ = model::Vector6d::Zero();  ///< the command of the last step
+  double last_t_s_ = 0.0;                                ///< its time
+  bool have_sent_ = false;
   bool needs_reset_ = true;  ///< the active law has not been reset with a real state yet
   SwitcherCounters counters_{};
 };

@@ -4,22 +4,23 @@
 // State x = [q; qdot] (rad, rad/s), the model's joint coordinates (pendant/model/pendulum.hpp).
 //
 // Prediction: between two instants, xdot = f(x, u) is integrated with the model's RK4 and the
-// covariance with Pdot = F P + P F^T + Q, also by RK4, with F = df/dx frozen at the start of each
-// sub-step (sub-steps of at most max_step_s). With F frozen, the covariance ODE is linear and RK4
-// matches its exact solution to O((|lambda| h)^5): the fastest mode of the paper's pendulum (q4/q5,
-// 30.5 rad/s at rest) gives |lambda| h = 0.06 at 2 ms, a local relative error ~1e-8. u is the body
-// wrench actually commanded, held (zero-order hold). F is re-evaluated when it is max_step_s old or
-// the held wrench changed, not at every measurement instant: the short hops between a sample time
-// and the control tick reuse it, which is the same frozen-F approximation (the state moves less
-// over a hop than over a sub-step) at half the cost.
+// covariance with Pdot = F P + P F^T + Q, also by RK4, with F = df/dx (process_jacobian: the
+// dqdot block analytic, the dq block by AD over the five angles; F = [0 I; ..] halves F P) frozen
+// at the start of each sub-step (sub-steps of at most max_step_s). With F frozen, the covariance
+// ODE is linear and RK4 matches its exact solution to O((|lambda| h)^5): the fastest mode of the
+// paper's pendulum (q4/q5, 30.5 rad/s at rest) gives |lambda| h = 0.06 at 2 ms, a local relative
+// error ~1e-8. u is the body wrench actually commanded, held (zero-order hold). F is re-evaluated
+// when it is max_step_s old or the held wrench changed, not at every measurement instant: the short
+// hops between a sample time and the control tick reuse it, which is the same frozen-F
+// approximation (the state moves less over a hop than over a sub-step) at half the cost.
 //
 // Measurements (lambda_i of the paper: a sensor that has not published is simply not applied):
 // - orientation R_WB as a unit quaternion (either sign accepted; normalised). Residual
 //   r = Log(R_pred^T R_meas), a body-frame rotation vector, so sign ambiguity and angle wrap never
-//   arise; H = d/dx vee(skew(R_pred^T R(q))) at x_pred, by forward-mode autodiff of the model's
-//   kinematics (equal to [J_B,ang(q) 0]).
-// - velocity of the platform centre of mass in the WORLD frame, m/s; H by autodiff.
-// - (optional, off by default) angular rate in the BODY frame, rad/s; H by autodiff.
+//   arise; H = d/dx vee(skew(R_pred^T R(q))) at x_pred = [J_B,ang(q) 0] (analytic).
+// - velocity of the platform centre of mass in the WORLD frame, m/s.
+// - (optional, off by default) angular rate in the BODY frame, rad/s.
+//   Both rate sensors are h = J_s(q) qdot: H = [d(J_s qdot)/dq, J_s] (rate_measurement_jacobian).
 // Each update first predicts to its own sample time with the held wrench, then applies a
 // Joseph-form correction (P stays symmetric positive definite) after a NIS chi-square gate.
 //
@@ -93,16 +94,26 @@ struct EkfParams {
 std::string validate(const EkfParams& params);
 
 using Matrix3x10d = Eigen::Matrix<double, 3, 10>;
-/// H of the orientation residual Log(R_pred^T R_meas) (body frame) at x, by autodiff; optionally
-/// R_WB(q) too. Equals [J_B,ang(q) 0]: exposed so tests can check it against the model.
+/// H of the orientation residual Log(R_pred^T R_meas) (body frame) at x: [J_B,ang(q) 0]
+/// (analytic); optionally R_WB(q) too. Exposed so tests can check it against the model.
 Matrix3x10d orientation_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
                                              Eigen::Matrix3d* rotation_world_body) noexcept;
-/// H of v_W = J_W,lin(q) qdot at x, by autodiff; optionally h(x) too.
-Matrix3x10d velocity_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
-                                          Vector3d* v_world_mps) noexcept;
-/// H of w_B = J_B,ang(q) qdot at x, by autodiff; optionally h(x) too.
-Matrix3x10d angular_rate_measurement_jacobian(const model::PendulumModel& model, const Vector10d& x,
-                                              Vector3d* w_body_radps) noexcept;
+
+/// The rate sensors, both h(x) = J_s(q) qdot: one Jacobian function serves them.
+enum class RateSensor : std::uint8_t {
+  kVelocityWorld,    ///< centre of mass velocity in W, m/s: J_s = J_W,lin
+  kAngularRateBody,  ///< angular velocity in B, rad/s: J_s = J_B,ang
+};
+/// H = [d(J_s(q) qdot)/dq, J_s(q)] at x (dq part by forward AD over q, qdot part exact);
+/// optionally h(x) too.
+Matrix3x10d rate_measurement_jacobian(RateSensor sensor, const model::PendulumModel& model,
+                                      const Vector10d& x, Vector3d* h_of_x) noexcept;
+
+/// A = df/dx at (x, u), the prediction's Jacobian: [0 I; dqddot/dq, dqddot/dqdot], the dq block by
+/// forward AD over the five angles, the dqdot block analytic (c(q, qdot) is quadratic in qdot).
+/// Equals the model's f_jacobians A to rounding (tested) at about half its cost. No allocation.
+void process_jacobian(const model::PendulumModel& model, const Vector10d& x, const Vector6d& u,
+                      Matrix10d* a) noexcept;
 
 enum class EkfStatus : std::uint8_t {
   kOk,              ///< applied
