@@ -25,11 +25,14 @@ void ServiceNode::on_configure() {
       "must be in (0, 100] Hz");
   const auto realtime = rt::load_realtime_config(service_config_->child("realtime"));
 
+  // Before the participant: the DDS vendors' receive, delivery and event threads are created with
+  // it and inherit this thread's SCHED_FIFO priority, CPU affinity and memory lock (Fast DDS 2.9
+  // has no thread settings of its own); the loop thread is this one.
+  realtime_report_ = rt::apply_realtime(realtime);
   participant_ = std::make_unique<dds::Participant>(options_.dds);
   health_ = std::make_unique<HealthReporter>(*participant_, options_.instance, health_rate);
   waitset_ = std::make_unique<dds::WaitSet>(*participant_);
   configure_node(root);
-  realtime_report_ = rt::apply_realtime(realtime);  // last: the loop thread is this one
   for (const auto& failure : realtime_report_.failures) {
     std::fprintf(stderr, "%s: warning: real-time setup: %s\n", options_.instance.c_str(),
                  failure.c_str());

@@ -7,8 +7,10 @@
 //     cpu_affinity: [1]        # CPUs the process may run on; empty = leave as is
 //     required: false          # true: failing to apply any of these is a configuration error
 //
-// Call apply_realtime() once while configuring, from the thread that runs the loop, before the
-// loop starts. On a developer machine without CAP_SYS_NICE the defaults (all off) keep working.
+// Call apply_realtime() once while configuring, from the thread that runs the loop, before any
+// DDS participant exists: threads created afterwards (the vendors' receive and delivery threads)
+// inherit the priority, the affinity and the memory lock (ServiceNode::on_configure does so). On
+// a developer machine without CAP_SYS_NICE the defaults (all off) keep working.
 #pragma once
 
 #include <string>
