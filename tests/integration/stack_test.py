@@ -304,6 +304,19 @@ def scenario_damping(args, out, c):
             "start_delay_s": args.start_delay}
 
 
+def blend_mismatch(command, estimate, law):
+    """How far `command` is from what its law asks at `estimate` (N, N m, worst axis), where a
+    command of the swap's blend window (core/controller_switch/bumpless_blend.hpp: per axis a convex
+    combination of both laws at the same estimate) counts as matching when it lies between the two
+    laws' wrenches on every axis."""
+    exact = max(abs(float(command[a]) - float(estimate[f"{law}_{a}"])) for a in AXES)
+
+    def outside(a):
+        lo, hi = sorted((float(estimate[f"lqr_{a}"]), float(estimate[f"pdplus_{a}"])))
+        return max(0.0, lo - float(command[a]), float(command[a]) - hi)
+    return min(exact, max(outside(a) for a in AXES))
+
+
 def scenario_swap(args, out, c):
     extra = ["--swap-at", str(args.swap_at), "--swap-to", args.swap_to]
     rc, wall = run_stack(args, out, extra, capture_can=False, record=("commands", "estimates"))
@@ -347,9 +360,9 @@ def scenario_swap(args, out, c):
             continue
         matched += 1
         law = law_of[int(r["controller"])]
-        worst = max(worst, min(max(abs(float(r[a]) - float(e[f"{law}_{a}"])) for a in AXES)
-                               for e in candidates))
-    c.check("every command equals its law at its estimate", matched >= 0.9 * len(commands)
+        worst = max(worst, min(blend_mismatch(r, e, law) for e in candidates))
+    c.check("every command equals its law (or, in the swap's blend, lies between both laws) at its "
+            "estimate", matched >= 0.9 * len(commands)
             and worst <= 1e-6, f"{matched} of {len(commands)} commands matched to an estimate, "
             f"max |u_published - u_law(x)| = {worst:.2e} (bound 1e-6 N, N m)")
 
