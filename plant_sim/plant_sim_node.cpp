@@ -26,8 +26,6 @@ namespace {
 constexpr std::uint64_t kOverrunNs = 50'000'000;  // later than this: slip the schedule
 constexpr double kPaperInitialQ[5] = {0.15, 0.2, 0.2, 0.0, 0.0};  // paper, section V-A
 
-}
-
 nlohmann::json to_json(const model::Vector5d& v) {
   return std::vector<double>(v.data(), v.data() + 5);
 }
