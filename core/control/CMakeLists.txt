@@ -1,6 +1,7 @@
 # pendant::control: LQR (CARE solver, controllability, linearisation), PD+, the Controller interface
 # and its factory. Pure: Eigen only, no I/O.
-add_library(pendant_control src/lqr.cpp src/pdplus.cpp src/controller.cpp)
+add_library(pendant_control src/lqr.cpp src/pdplus.cpp src/controller.cpp src/delay.cpp
+  src/delay_design.cpp)
 add_library(pendant::control ALIAS pendant_control)
 target_include_directories(pendant_control PUBLIC include)
 target_link_libraries(pendant_control PUBLIC pendant::model PRIVATE pendant::warnings)

@@ -1,6 +1,6 @@
 # pendant-offline: offline closed loop (nonlinear model + controller + bounded allocation) and its
 # plotting script. The loop itself is the library pendant::offline (no I/O) so tests can call it.
-add_library(pendant_offline src/simulation.cpp)
+add_library(pendant_offline src/simulation.cpp src/delay_sweep.cpp)
 add_library(pendant::offline ALIAS pendant_offline)
 target_include_directories(pendant_offline PUBLIC include)
 target_link_libraries(pendant_offline PUBLIC pendant::model pendant::allocation pendant::control

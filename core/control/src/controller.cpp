@@ -26,52 +26,108 @@ std::string check_vector(const char* field, const V& v, bool allow_zero) {
 
 }  // namespace
 
-std::optional<LqrParams> lqr_preset(std::string_view name) noexcept {
-  if (name == "default") return LqrParams{};
+// The delay_robust values are the output of design_lqr_for_delay / design_pdplus_for_delay
+// (delay_design.hpp) run by `pendant-offline --design` with the default DelayDesignSpec (delays
+// 0-20 ms, rotor lag 0 and 30 ms); README.md, "Presets", has the command and what they achieve.
+// DELAY_ROBUST_PRESETS_BEGIN
+constexpr double kLqrDelayRobustRScaleOd = 1.0;
+constexpr double kLqrDelayRobustRScaleUnderactuated = 1.0;
+// DELAY_ROBUST_PRESETS_END
+
+std::optional<LqrParams> lqr_preset(std::string_view name, model::PlatformKind platform) noexcept {
+  if (name == "default" || name == "paper_simulation") return LqrParams{};
   if (name == "paper_experiment") {
     LqrParams p;
     p.q_diag << 100, 100, 0.1, 0.01, 0.01, 1, 1, 0.1, 0.0001, 0.0001;
     return p;
   }
+  if (name == "delay_robust") {
+    LqrParams p;
+    p.r_diag *= platform == model::PlatformKind::kOmnidirectional
+                    ? kLqrDelayRobustRScaleOd
+                    : kLqrDelayRobustRScaleUnderactuated;
+    return p;
+  }
   return std::nullopt;
 }
+std::optional<LqrParams> lqr_preset(std::string_view name) noexcept {
+  return lqr_preset(name, model::PlatformKind::kPlanarThrust);
+}
 std::vector<std::string_view> lqr_preset_names() {
-  return {"default", "paper_experiment"};
+  return {"default", "paper_simulation", "paper_experiment", "delay_robust"};
 }
 
-std::optional<PdPlusParams> pdplus_preset(std::string_view name) noexcept {
-  if (name == "default") return PdPlusParams{};
+std::optional<PdPlusParams> pdplus_preset(std::string_view name,
+                                          model::PlatformKind /*platform*/) noexcept {
+  if (name == "default" || name == "paper_simulation") return PdPlusParams{};
   if (name == "paper_experiment") {
     PdPlusParams p;
     p.kp_underactuated << 25, 25, 0.35;
     p.kd_underactuated << 10, 10, 0.13;
     return p;
   }
+  if (name == "delay_robust") {
+    PdPlusParams p;
+    // DELAY_ROBUST_PDPLUS_BEGIN
+    p.kp_od << 400, 400, 100, 100, 100;
+    p.kd_od << 40, 40, 20, 20, 20;
+    p.kp_underactuated << 25, 25, 0.35;
+    p.kd_underactuated << 10, 10, 0.13;
+    p.kn_underactuated << 0, 0, 0, 0, 0, 0;
+    // DELAY_ROBUST_PDPLUS_END
+    return p;
+  }
   return std::nullopt;
 }
+std::optional<PdPlusParams> pdplus_preset(std::string_view name) noexcept {
+  return pdplus_preset(name, model::PlatformKind::kPlanarThrust);
+}
 std::vector<std::string_view> pdplus_preset_names() {
-  return {"default", "paper_experiment"};
+  return {"default", "paper_simulation", "paper_experiment", "delay_robust"};
 }
 
-std::string validate(const ControlParams& params) {
-  for (const std::string& problem :
-       {check_vector("lqr.q_diag", params.lqr.q_diag, true),
-        check_vector("lqr.r_diag", params.lqr.r_diag, false),
-        check_vector("pdplus.kp_od", params.pdplus.kp_od, false),
-        check_vector("pdplus.kd_od", params.pdplus.kd_od, true),
-        check_vector("pdplus.kp_underactuated", params.pdplus.kp_underactuated, false),
-        check_vector("pdplus.kd_underactuated", params.pdplus.kd_underactuated, true)}) {
+namespace {
+
+std::string validate_lqr(const LqrParams& p, const std::string& prefix) {
+  for (const std::string& problem : {check_vector((prefix + "lqr.q_diag").c_str(), p.q_diag, true),
+                                     check_vector((prefix + "lqr.r_diag").c_str(), p.r_diag, false)}) {
     if (!problem.empty()) return problem;
   }
+  return {};
+}
+
+std::string validate_pdplus(const PdPlusParams& p, const std::string& prefix) {
+  for (const std::string& problem :
+       {check_vector((prefix + "pdplus.kp_od").c_str(), p.kp_od, false),
+        check_vector((prefix + "pdplus.kd_od").c_str(), p.kd_od, true),
+        check_vector((prefix + "pdplus.kp_underactuated").c_str(), p.kp_underactuated, false),
+        check_vector((prefix + "pdplus.kd_underactuated").c_str(), p.kd_underactuated, true)}) {
+    if (!problem.empty()) return problem;
+  }
+  if (!p.kn_underactuated.allFinite()) return prefix + "pdplus.kn_underactuated: must be finite";
   for (Eigen::Index i = 0; i < 5; ++i) {
-    if (!std::isfinite(params.pdplus.setpoint_od(i))) {
+    if (!std::isfinite(p.setpoint_od(i))) {
       std::ostringstream s;
-      s << "pdplus.setpoint_od[" << i << "]: " << params.pdplus.setpoint_od(i)
-        << ": must be finite";
+      s << prefix << "pdplus.setpoint_od[" << i << "]: " << p.setpoint_od(i) << ": must be finite";
       return s.str();
     }
   }
   return {};
+}
+
+}  // namespace
+
+std::string validate(const ControlParams& params) {
+  std::string problem = validate_lqr(params.lqr, "");
+  if (problem.empty()) problem = validate_pdplus(params.pdplus, "");
+  for (std::size_t k = 0; k < 3 && problem.empty(); ++k) {
+    const std::string prefix =
+        std::string(model::to_string(static_cast<model::PlatformKind>(k))) + ".";
+    if (params.lqr_by_platform[k]) problem = validate_lqr(*params.lqr_by_platform[k], prefix);
+    if (problem.empty() && params.pdplus_by_platform[k])
+      problem = validate_pdplus(*params.pdplus_by_platform[k], prefix);
+  }
+  return problem;
 }
 
 LqrController::LqrController(model::PlatformKind platform, const model::PendulumModel& model,
@@ -98,8 +154,9 @@ std::unique_ptr<Controller> make_controller(std::string_view name, model::Platfo
                                             const ControlParams& params) {
   const std::string problem = validate(params);
   if (!problem.empty()) throw std::invalid_argument("make_controller: " + problem);
-  if (name == "lqr") return std::make_unique<LqrController>(platform, model, params.lqr);
-  if (name == "pdplus") return std::make_unique<PdPlusController>(platform, model, params.pdplus);
+  if (name == "lqr") return std::make_unique<LqrController>(platform, model, params.lqr_for(platform));
+  if (name == "pdplus")
+    return std::make_unique<PdPlusController>(platform, model, params.pdplus_for(platform));
   std::string valid;
   for (const auto n : controller_names()) valid += (valid.empty() ? "" : ", ") + std::string(n);
   throw std::invalid_argument("make_controller: unknown controller \"" + std::string(name) +

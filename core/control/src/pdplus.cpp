@@ -165,7 +165,7 @@ model::Vector6d PdPlusController::step_underactuated(const model::Vector10d& x) 
                               angle_difference(target(2), task.x(2)));
   const Eigen::Vector3d force = params_.kp_underactuated.cwiseProduct(error) -
                                 params_.kd_underactuated.cwiseProduct(task.J_u * qd) +
-                                task.mu_xn * task.v_n;
+                                task.mu_xn * task.v_n - params_.kn_underactuated * task.v_n;
   // [J^T B, -N^T] [u_p; F_n] = J_u^T F_x; J^T B = the Fx, Fy, Mz rows of the body Jacobian.
   const model::Matrix6x5d jb = model_->body_jacobian(q);
   model::Matrix5d p;

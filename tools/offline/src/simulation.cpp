@@ -1,5 +1,7 @@
 #include "pendant/offline/simulation.hpp"
 
+#include "pendant/offline/actuation_delay.hpp"
+
 #include "pendant/metrics/run_metrics.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -52,6 +54,10 @@ SimulationResult simulate(const model::PendulumModel& model,
   controller.reset(estimator != nullptr ? estimator->estimate(0.0) : x, 0.0);
 
   metrics::RunMetrics metrics(s.settle_threshold_rad);
+  const auto rotors = geometry.body.cols();
+  // Throws for a negative or non-finite delay / rotor lag. Before the first command arrives the
+  // rotors are at zero thrust.
+  ActuationDelay actuation(s.delay_s, s.rotor_time_constant_s, Eigen::VectorXd::Zero(rotors));
   for (long k = 0; k <= control_steps; ++k) {
     const double t = static_cast<double>(k) * s.dt_control_s;
     model::Vector10d x_hat = x;
@@ -66,20 +72,30 @@ SimulationResult simulate(const model::PendulumModel& model,
     }
     const auto alloc = allocator.allocate(actuated_part(geometry.kind, u_cmd));
     ++result.allocation_status_counts[static_cast<int>(alloc.status)];
-    const model::Vector6d u_applied = geometry.body * alloc.thrust_n;
-    if (estimator != nullptr) estimator->apply_wrench(u_applied);
+    actuation.push(t, alloc.thrust_n);
+    actuation.applied_at(t);
+    const allocation::ThrustVector thrust_now = actuation.rotor_thrust();
+    const model::Vector6d u_applied = geometry.body * thrust_now;
 
     // The thrust is held over the control period: the run's figures (E-hat, IAE, settling, ...)
-    // accumulate it with dt_control, exactly as plant_sim's report does (core/metrics).
-    metrics.add(t, s.dt_control_s, x.head<5>(), alloc.thrust_n, geometry.max_thrust_n,
+    // accumulate it with dt_control, exactly as plant_sim's report does (core/metrics). Without a
+    // delay or lag the rotors' thrust at t is the command of t.
+    metrics.add(t, s.dt_control_s, x.head<5>(), thrust_now, geometry.max_thrust_n,
                 alloc.reachable);
-    result.samples.push_back(Sample{t, x, x_hat, u_cmd, u_applied, alloc.thrust_n,
+    result.samples.push_back(Sample{t, x, x_hat, u_cmd, u_applied, thrust_now,
                                     model.energy(x) - rest_potential, metrics.energy_hat(),
                                     alloc.reachable});
     if (k == control_steps) break;
 
     for (long j = 0; j < substeps; ++j) {
-      x = model.rk4_step(x, u_applied, s.dt_physics_s);
+      const double a = t + static_cast<double>(j) * s.dt_physics_s;
+      // One physics step, split where a delayed command takes effect inside it.
+      actuation.advance(a, a + s.dt_physics_s,
+                        [&](double t0, double t1, const Eigen::VectorXd& thrust) {
+                          const model::Vector6d u = geometry.body * thrust;
+                          if (estimator != nullptr) estimator->apply_wrench(u);
+                          x = model.rk4_step(x, u, t1 - t0);
+                        });
       if (estimator != nullptr) {
         estimator->observe(t + static_cast<double>(j + 1) * s.dt_physics_s, x);
       }

@@ -1,11 +1,16 @@
 // The offline loop with test controllers whose effect is known independently of the loop.
 #include "pendant/offline/simulation.hpp"
 
+#include "pendant/control/delay.hpp"
+#include "pendant/control/lqr.hpp"
+#include "pendant/offline/actuation_delay.hpp"
+
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace po = pendant::offline;
 namespace pm = pendant::model;
@@ -141,5 +146,85 @@ TEST(OfflineSimulation, ClosedLoopEigenvaluesOfALinearLaw) {
     double nearest = 1e300;
     for (const auto& g : got) nearest = std::min(nearest, std::abs(g - eig.eigenvalues()(i)));
     EXPECT_LT(nearest, 1e-6 * (1.0 + std::abs(eig.eigenvalues()(i))));
+  }
+}
+
+// ---- delay (issue 22) ----
+
+// The actuation path alone on x' = F (integrated exactly piece by piece), u_k = -k x_k: the pieces
+// must reproduce x_{k+1} = x_k - k (T - f) x_{k-d} - k f x_{k-d-1} for tau = d T + f.
+TEST(ActuationDelay, ScalarLoopFollowsTheSampledDelayRecurrence) {
+  const double T = 0.002, k = 30.0;
+  for (const double tau : {0.0, 0.0007, 0.002, 0.0051, 0.02}) {
+    po::ActuationDelay line(tau, 0.0, Eigen::VectorXd::Zero(1));
+    const long d = static_cast<long>(std::floor(tau / T + 1e-9));
+    const double f = tau - static_cast<double>(d) * T;
+    std::vector<double> ref{1.0}, sim{1.0};
+    double x = 1.0;
+    for (long step = 0; step < 400; ++step) {
+      const double t = static_cast<double>(step) * T;
+      line.push(t, Eigen::VectorXd::Constant(1, -k * x));
+      for (int j = 0; j < 2; ++j) {  // two 1 ms physics steps per period
+        line.advance(t + j * 0.001, t + (j + 1) * 0.001,
+                     [&](double t0, double t1, const Eigen::VectorXd& u) { x += u(0) * (t1 - t0); });
+      }
+      sim.push_back(x);
+      auto at = [&](long i) { return i >= 0 ? ref[static_cast<std::size_t>(i)] : 0.0; };
+      ref.push_back(at(step) - k * (T - f) * at(step - d) - k * f * at(step - d - 1));
+    }
+    for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_NEAR(sim[i], ref[i], 1e-12) << tau << " " << i;
+  }
+}
+
+// A first-order lag with a constant command: the mean over a piece is the closed form
+// cmd + (F0 - cmd) (lambda / h) (1 - e^{-h / lambda}) and the state decays as e^{-t / lambda}.
+TEST(ActuationDelay, RotorLagIsTheFirstOrderResponse) {
+  po::ActuationDelay line(0.0, 0.03, Eigen::VectorXd::Zero(1));
+  line.push(0.0, Eigen::VectorXd::Constant(1, 6.0));
+  double mean = 0.0;
+  line.advance(0.0, 0.01, [&](double, double, const Eigen::VectorXd& f) { mean = f(0); });
+  EXPECT_NEAR(mean, 6.0 - 6.0 * 3.0 * (1.0 - std::exp(-1.0 / 3.0)), 1e-12);
+  EXPECT_NEAR(line.rotor_thrust()(0), 6.0 * (1.0 - std::exp(-1.0 / 3.0)), 1e-12);
+  EXPECT_THROW(po::ActuationDelay(-0.001, 0.0, Eigen::VectorXd::Zero(1)), std::invalid_argument);
+}
+
+// The simulator's delay on the nonlinear pendulum against the exact discrete analysis of its
+// linearisation (core/control delay.hpp, matrix exponentials): a linear law whose linear delay
+// margin is between 8 and 16 ms must decay from a small state at a delay below the margin and grow
+// above it, at the rate the spectral radius predicts.
+TEST(OfflineSimulation, DelayMatchesTheLinearDiscreteAnalysis) {
+  const auto& model = paper_model();
+  const auto kind = pm::PlatformKind::kPlanarThrust;
+  const auto lin = pendant::control::linearize(model, kind);
+  // A stiff LQR (R = 1e-3) so that its margin is a few ms and the pendulum's slow modes do not
+  // dominate the decay.
+  const auto lqr = pendant::control::Lqr(
+      lin.A, lin.B, Eigen::MatrixXd(pendant::control::LqrParams{}.q_diag.asDiagonal()),
+      1e-3 * Eigen::MatrixXd::Identity(3, 3));
+  pendant::control::SampledLoop loop;
+  const auto rep = pendant::control::linear_delay_margin(lin.A, lin.B, lqr.K, loop, 0.03, 0.001);
+  ASSERT_GT(rep.margin_s, 0.001);
+  ASSERT_LT(rep.margin_s, 0.025);
+  const Eigen::Matrix<double, 6, 10> k_full =
+      Eigen::MatrixXd(pm::underactuation_matrix(kind)) * lqr.K;
+  LinearController c(k_full);
+  for (const double delay : {rep.margin_s - 0.001, rep.margin_s + 0.002}) {
+    po::SimulationSettings s;
+    s.duration_s = 3.0;
+    s.initial_q << 1e-4, 1e-4, 1e-4, 0, 0;  // small: the loop is linear and far from saturation
+    s.delay_s = delay;
+    const auto r = po::simulate(model, pa::make_geometry(kind, 1e6), c, s);
+    const double rho = pendant::control::delayed_spectral_radius(lin.A, lin.B, lqr.K, delay, loop);
+    // Envelope rate over the last 2 s: max |x| in the last 0.5 s against the same 2 s earlier.
+    auto peak = [&](double t0) {
+      double m = 0.0;
+      for (const auto& smp : r.samples)
+        if (smp.t_s >= t0 && smp.t_s < t0 + 0.5) m = std::max(m, smp.x.cwiseAbs().maxCoeff());
+      return m;
+    };
+    const double measured = std::log(peak(2.5) / peak(0.5)) / 2.0;
+    const double predicted = std::log(rho) / loop.period_s;
+    EXPECT_NEAR(measured, predicted, 0.1 * std::abs(predicted) + 0.05) << "delay " << delay;
+    EXPECT_EQ(measured < 0.0, rho < 1.0) << "delay " << delay;
   }
 }

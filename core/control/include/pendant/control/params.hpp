@@ -5,7 +5,9 @@
 #pragma once
 
 #include "pendant/model/pendulum.hpp"
+#include "pendant/model/platform.hpp"
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -35,6 +37,10 @@ struct PdPlusParams {
   Vector5d kd_od = kp_od.cwiseSqrt() * 2.0;                             ///< N s/m, N m s/rad
   Eigen::Vector3d kp_underactuated{400, 400, 100};
   Eigen::Vector3d kd_underactuated = kp_underactuated.cwiseSqrt() * 2.0;
+  /// pt/ma: damping of the nullspace (the second pendulum mode, which the task x_u does not see):
+  /// F_x += -kn_underactuated v_n, v_n = N qdot (N s, N m s per rad/s of nullspace velocity).
+  /// Zero (the paper's law) by default.
+  Eigen::Matrix<double, 3, 2> kn_underactuated = Eigen::Matrix<double, 3, 2>::Zero();
   /// Task setpoint. od uses all five, pt/ma use [p_x, p_y, psi] = entries 0, 1, 4. Default 0: the
   /// hanging equilibrium q = 0 (damping about the origin).
   Vector5d setpoint_od = Vector5d::Zero();
@@ -44,23 +50,51 @@ struct PdPlusParams {
   bool latch_setpoint_on_reset = false;
 };
 
+/// Parameters of both laws. `lqr` and `pdplus` apply to every platform without an entry of its own
+/// in `lqr_by_platform` / `pdplus_by_platform` (indexed by PlatformKind: od, pt, ma); the config
+/// loader fills those from the per-platform preset selection.
 struct ControlParams {
   LqrParams lqr;
   PdPlusParams pdplus;
+  std::array<std::optional<LqrParams>, 3> lqr_by_platform{};
+  std::array<std::optional<PdPlusParams>, 3> pdplus_by_platform{};
+
+  const LqrParams& lqr_for(model::PlatformKind platform) const noexcept {
+    const auto& p = lqr_by_platform[static_cast<std::size_t>(platform)];
+    return p ? *p : lqr;
+  }
+  const PdPlusParams& pdplus_for(model::PlatformKind platform) const noexcept {
+    const auto& p = pdplus_by_platform[static_cast<std::size_t>(platform)];
+    return p ? *p : pdplus;
+  }
 };
 
-/// Named LQR presets: "default" (the paper's simulation Q, R = I) and "paper_experiment" (the Q of
-/// the paper's experiments, section V-B: diag(100, 100, 0.1, 0.01, 0.01, 1, 1, 0.1, 1e-4, 1e-4)).
+/// Named LQR presets for a platform (the weights the LQR is designed with on that platform's
+/// linear model; core/control/README.md, "Presets", has each one's measured delay margin):
+///  - "default" = "paper_simulation": the paper's simulation Q, R = I (section V-A);
+///  - "paper_experiment": the Q of the paper's experiments (section V-B),
+///    diag(100, 100, 0.1, 0.01, 0.01, 1, 1, 0.1, 1e-4, 1e-4), R = I;
+///  - "delay_robust": the paper's simulation Q with R scaled by design_lqr_for_delay
+///    (delay_design.hpp) for delays up to 20 ms with and without the 30 ms rotor lag.
+std::optional<LqrParams> lqr_preset(std::string_view name, model::PlatformKind platform) noexcept;
+/// The preset as designed for pt (the platform-independent presets are the same everywhere).
 std::optional<LqrParams> lqr_preset(std::string_view name) noexcept;
 std::vector<std::string_view> lqr_preset_names();
 
-/// Named PD+ presets: "default" (Kp = diag(400, 400, 100), Kd = 2 sqrt(Kp)) and "paper_experiment"
-/// (underactuated Kp = [25, 25, 0.35], Kd = [10, 10, 0.13], section V-B; od keeps the defaults).
+/// Named PD+ presets:
+///  - "default" = "paper_simulation": Kp = diag(400, 400, 100) (od 400, 400, 100, 100, 100),
+///    Kd = 2 sqrt(Kp) (section V-A);
+///  - "paper_experiment": pt/ma Kp = [25, 25, 0.35], Kd = [10, 10, 0.13] (section V-B); od keeps the
+///    simulation gains (the paper has no od experiment);
+///  - "delay_robust": design_pdplus_for_delay's gains, with the nullspace damping on pt/ma.
+std::optional<PdPlusParams> pdplus_preset(std::string_view name,
+                                          model::PlatformKind platform) noexcept;
 std::optional<PdPlusParams> pdplus_preset(std::string_view name) noexcept;
 std::vector<std::string_view> pdplus_preset_names();
 
 /// Empty when valid, otherwise "field: value: reason" for the first problem (Q must be finite and
-/// >= 0, R finite and > 0, Kp finite and > 0, Kd finite and >= 0, setpoint finite).
+/// >= 0, R finite and > 0, Kp finite and > 0, Kd finite and >= 0, kn and setpoint finite), for the
+/// base parameters and every per-platform entry.
 std::string validate(const ControlParams& params);
 
 }  // namespace pendant::control

@@ -6,6 +6,11 @@
 // rotor thrusts are held (zero-order hold) until the next control sample, and the plant receives
 // the body wrench those bounded thrusts actually produce, u = body_matrix * F (not the commanded
 // u).
+//
+// Delay (issue 22): with delay_s > 0 the thrusts computed at t_k reach the plant at t_k + delay_s
+// (a transport delay from sensing to actuation on top of the sample-and-hold), and with
+// rotor_time_constant_s > 0 each rotor follows them through a first-order lag (the ESC model of
+// plant_sim's simulated ESCs). See actuation_delay.hpp.
 #pragma once
 
 #include "pendant/allocation/allocator.hpp"
@@ -28,6 +33,8 @@ struct SimulationSettings {
       (model::Vector5d() << 0.15, 0.2, 0.2, 0.0, 0.0).finished();  ///< paper V-A
   model::Vector5d initial_qdot = model::Vector5d::Zero();
   double settle_threshold_rad = 0.01;  ///< |q_i| bound of settling_time_s
+  double delay_s = 0.0;                ///< sensing-to-actuation transport delay, s (>= 0)
+  double rotor_time_constant_s = 0.0;  ///< first-order rotor lag, s (0: none)
 };
 
 /// One control sample (the state at t, what was commanded, what the rotors produced until t + dt).
@@ -36,8 +43,8 @@ struct Sample {
   model::Vector10d x;                ///< true state
   model::Vector10d x_hat;            ///< what the controller saw (= x without an estimator)
   model::Vector6d commanded_wrench;  ///< controller output, body frame
-  model::Vector6d applied_wrench;    ///< body_matrix * F, body frame
-  allocation::ThrustVector thrust_n;
+  model::Vector6d applied_wrench;    ///< body_matrix * F of the rotors at t, body frame
+  allocation::ThrustVector thrust_n;  ///< rotor thrusts at t (the command of t - delay, lagged)
   double mechanical_energy_j;  ///< kinetic + potential relative to the hanging rest
   double energy_hat;           ///< E-hat accumulated up to and including this sample
   bool reachable;
@@ -65,7 +72,7 @@ struct SimulationResult {
 /// from the simulated multi-rate sensors, which sample the true state after every physics step;
 /// without it, on the true state.
 /// @throws std::invalid_argument for inconsistent settings (non-positive steps, dt_physics not
-///         dividing dt_control, non-finite initial state).
+///         dividing dt_control, non-finite initial state, negative delay or rotor lag).
 SimulationResult simulate(const model::PendulumModel& model,
                           const allocation::PlatformGeometry& geometry,
                           control::Controller& controller, const SimulationSettings& settings,

@@ -13,6 +13,12 @@
 //       kd_underactuated: [40, 40, 20]     # default 2 sqrt(kp_underactuated)
 //       setpoint_od: [0, 0, 0, 0, 0]
 //       latch_setpoint_on_reset: false
+//       kn_underactuated: [0, 0, 0, 0, 0, 0]  # pt/ma nullspace damping, row-major 3x2 (Fx; Fy; Mz)
+//       pt: {preset: paper_experiment}     # per platform (od | pt | ma): the same keys, applied
+//                                          # on top of the section's for that platform only
+//
+// A preset resolves per platform (lqr_preset(name, platform)): delay_robust has its own values for
+// od and for pt/ma.
 #pragma once
 
 #include "pendant/config/config_node.hpp"
@@ -20,7 +26,8 @@
 
 namespace pendant::control {
 
-/// Reads the mapping `node` (usually root.child("control")); absent keys keep the defaults.
+/// Reads the mapping `node` (usually root.child("control")); absent keys keep the defaults. Fills
+/// lqr_by_platform / pdplus_by_platform for od, pt and ma; lqr / pdplus are pt's.
 /// @throws config::ConfigError naming file, field and value on an unknown key or invalid value.
 ControlParams load_control_params(const config::ConfigNode& node);
 
