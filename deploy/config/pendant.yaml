@@ -26,14 +26,18 @@ sensors:                     # what the flight controller provides (plant_sim si
 estimator: {}                # EKF noise and gating (core/estimation/include/pendant/estimation/ekf.hpp)
 
 control:                     # LQR weights and PD+ gains (core/control/include/pendant/control/params.hpp)
+  # Presets (core/control/README.md, "Presets", has each one's measured delay margin):
+  #   paper_simulation (= default) | paper_experiment | delay_robust.
+  # delay_robust is designed for the stack's latency: stable and damped for any sensor-to-motor
+  # delay up to esc_output's max_source_age_ms (20 ms), with and without the ESCs' 30 ms rotor lag
+  # (core/control delay_design.hpp). The paper's simulation PD+ gains assume no delay (their yaw
+  # loop goes unstable with a few ms); its experimental gains leave the second pendulum mode
+  # (4.86 Hz) nearly undamped. A preset is chosen per law and may be overridden per platform
+  # (od | pt | ma), e.g. `pdplus: {preset: delay_robust, pt: {preset: paper_experiment}}`.
   lqr:
-    preset: default          # default (paper's simulation Q, R = I) | paper_experiment
+    preset: delay_robust
   pdplus:
-    # The paper's experimental gains (section V-B: Kp = [25, 25, 0.35], Kd = [10, 10, 0.13] for x, y,
-    # psi). The simulation gains (preset: default, Kp = diag(400, 400, 100), Kd = 2 sqrt(Kp)) assume
-    # no delay: their yaw loop (Kd / Izz ~ 290 rad/s) goes unstable with the few milliseconds of
-    # sensor-to-motor latency a real stack has (measured here: ~4 ms median under user-mode-linux).
-    preset: paper_experiment
+    preset: delay_robust
 
 esc_output:                  # watchdog: zero thrust when commands stop or their source is stale
   # 18, not 20: the zero must be on the bus within 20 ms of the last command (issue 6); esc_output

@@ -30,8 +30,9 @@ std::string check_vector(const char* field, const V& v, bool allow_zero) {
 // (delay_design.hpp) run by `pendant-offline --design` with the default DelayDesignSpec (delays
 // 0-20 ms, rotor lag 0 and 30 ms); README.md, "Presets", has the command and what they achieve.
 // DELAY_ROBUST_PRESETS_BEGIN
-constexpr double kLqrDelayRobustRScaleOd = 1.0;
-constexpr double kLqrDelayRobustRScaleUnderactuated = 1.0;
+// R = diag(r_force * [1, 1, 1], r_moment * [1, 1, 1]) with the paper's simulation Q.
+constexpr double kLqrDelayRobustOd[2] = {0.0559321, 64.4894};  // r_force, r_moment
+constexpr double kLqrDelayRobustUnderactuated[2] = {0.0353308, 8.37177};
 // DELAY_ROBUST_PRESETS_END
 
 std::optional<LqrParams> lqr_preset(std::string_view name, model::PlatformKind platform) noexcept {
@@ -43,9 +44,10 @@ std::optional<LqrParams> lqr_preset(std::string_view name, model::PlatformKind p
   }
   if (name == "delay_robust") {
     LqrParams p;
-    p.r_diag *= platform == model::PlatformKind::kOmnidirectional
-                    ? kLqrDelayRobustRScaleOd
-                    : kLqrDelayRobustRScaleUnderactuated;
+    const double* r = platform == model::PlatformKind::kOmnidirectional
+                          ? kLqrDelayRobustOd
+                          : kLqrDelayRobustUnderactuated;
+    p.r_diag << r[0], r[0], r[0], r[1], r[1], r[1];
     return p;
   }
   return std::nullopt;
@@ -69,11 +71,11 @@ std::optional<PdPlusParams> pdplus_preset(std::string_view name,
   if (name == "delay_robust") {
     PdPlusParams p;
     // DELAY_ROBUST_PDPLUS_BEGIN
-    p.kp_od << 400, 400, 100, 100, 100;
-    p.kd_od << 40, 40, 20, 20, 20;
-    p.kp_underactuated << 25, 25, 0.35;
-    p.kd_underactuated << 10, 10, 0.13;
-    p.kn_underactuated << 0, 0, 0, 0, 0, 0;
+    p.kp_od << 124.599, 124.599, 0.134599, 0.134599, 7.43967;
+    p.kd_od << 45.8939, 45.8939, 0.772588, 0.772588, 1.2455;
+    p.kp_underactuated << 0.63663, 0.63663, 0.485805;
+    p.kd_underactuated << 35.8311, 35.8311, 0.37134;
+    p.kn_underactuated << 0.709884, 9.79914, -14.1199, 6.57472, 0, 0;
     // DELAY_ROBUST_PDPLUS_END
     return p;
   }

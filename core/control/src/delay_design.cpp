@@ -74,6 +74,17 @@ Eigen::VectorXd nelder_mead(const std::function<double(const Eigen::VectorXd&)>&
   return pts[best];
 }
 
+// Worst rho plus a steep penalty where the stability lags decay slower than min_decay_per_s.
+double design_objective(const RobustnessReport& r, const DelayDesignSpec& spec) {
+  const double limit = std::exp(-spec.min_decay_per_s * spec.period_s);
+  return r.worst_spectral_radius + 100.0 * std::max(0.0, r.stability_worst_spectral_radius - limit);
+}
+
+bool meets_spec(const RobustnessReport& r, const DelayDesignSpec& spec) {
+  (void)spec;  // min_decay_per_s is a target of the objective; stability is the requirement
+  return r.worst_spectral_radius < 1.0 && r.stability_worst_spectral_radius < 1.0;
+}
+
 Eigen::MatrixXd actuated_b(const model::PendulumModel& model, model::PlatformKind platform) {
   return linearize(model, platform).B;
 }
@@ -98,6 +109,14 @@ RobustnessReport delay_robustness(const Eigen::MatrixXd& A, const Eigen::MatrixX
         rep.worst_delay_s = tau;
         rep.worst_time_constant_s = lag;
       }
+    }
+  }
+  for (const double lag : spec.stability_time_constants_s) {
+    loop.actuator_time_constant_s = lag;
+    for (long i = 0; i <= count; ++i) {
+      const double tau = static_cast<double>(i) * spec.delay_step_s;
+      rep.stability_worst_spectral_radius = std::max(
+          rep.stability_worst_spectral_radius, delayed_spectral_radius(A, B, K, tau, loop));
     }
   }
   rep.nominal_decay_per_s = decay_rate_per_s(rep.nominal_spectral_radius, spec.period_s);
@@ -131,51 +150,42 @@ LqrDelayDesign design_lqr_for_delay(const model::PendulumModel& model,
   const Eigen::MatrixXd q = weights.q_diag.asDiagonal();
   const Eigen::MatrixXd r = sel.transpose() * weights.r_diag.asDiagonal() * sel;
   LqrDelayDesign out;
-  auto gain = [&](double log10_scale) {
-    return Lqr(lin.A, lin.B, q, r * std::pow(10.0, log10_scale)).K;
+  // Diagonal of R' in the actuated axes: force axes scaled by e^th(0), moment axes by e^th(1).
+  const Eigen::VectorXd axis_is_moment =
+      sel.transpose() * (Eigen::VectorXd(6) << 0, 0, 0, 1, 1, 1).finished();
+  auto gain = [&](const Eigen::VectorXd& th) {
+    Eigen::VectorXd scale(sel.cols());
+    for (Eigen::Index i = 0; i < scale.size(); ++i)
+      scale(i) = std::exp(std::clamp(axis_is_moment(i) > 0.5 ? th(1) : th(0), -12.0, 14.0));
+    return Lqr(lin.A, lin.B, q, scale.asDiagonal() * r).K;
   };
-  auto worst = [&](double log10_scale) {
+  auto objective = [&](const Eigen::VectorXd& th) {
+    return design_objective(delay_robustness(lin.A, lin.B, gain(th), spec), spec);
+  };
+  // Start from the best of a coarse scan of a common scale, then both scales free.
+  Eigen::VectorXd th = Eigen::VectorXd::Zero(2);
+  double best = objective(th);
+  ++out.evaluations;
+  for (double s = -3.0; s <= 9.0 + 1e-9; s += 1.5) {
+    const Eigen::VectorXd c = Eigen::VectorXd::Constant(2, s);
+    const double v = objective(c);
     ++out.evaluations;
-    return delay_robustness(lin.A, lin.B, gain(log10_scale), spec).worst_spectral_radius;
-  };
-  // Coarse scan of log10 r over [-2, 5], then golden section around the best point.
-  double best_s = 0.0, best_v = worst(0.0);
-  for (double s = -2.0; s <= 5.0 + 1e-9; s += 0.5) {
-    const double v = worst(s);
-    if (v < best_v) {
-      best_v = v;
-      best_s = s;
+    if (v < best) {
+      best = v;
+      th = c;
     }
   }
-  double lo = best_s - 0.5, hi = best_s + 0.5;
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  double c = hi - g * (hi - lo), d = lo + g * (hi - lo);
-  double fc = worst(c), fd = worst(d);
-  for (int it = 0; it < 30; ++it) {
-    if (fc < fd) {
-      hi = d;
-      d = c;
-      fd = fc;
-      c = hi - g * (hi - lo);
-      fc = worst(c);
-    } else {
-      lo = c;
-      c = d;
-      fc = fd;
-      d = lo + g * (hi - lo);
-      fd = worst(d);
-    }
-  }
-  const double s = fc < fd ? c : d;
-  const double chosen = (fc < fd ? fc : fd) < best_v ? s : best_s;
-  out.r_scale = std::pow(10.0, chosen);
+  th = nelder_mead(objective, th, Eigen::VectorXd::Constant(2, 1.0), 80, &out.evaluations);
+  out.r_force = std::exp(th(0));
+  out.r_moment = std::exp(th(1));
   out.params = weights;
-  out.params.r_diag *= out.r_scale;
-  out.K = gain(chosen);
+  out.params.r_diag.head<3>() *= out.r_force;
+  out.params.r_diag.tail<3>() *= out.r_moment;
+  out.K = gain(th);
   out.robustness = delay_robustness(lin.A, lin.B, out.K, spec);
-  out.unscaled = delay_robustness(lin.A, lin.B, gain(0.0), spec);
-  if (!(out.robustness.worst_spectral_radius < 1.0))
-    throw std::runtime_error("design_lqr_for_delay: no R scale in [1e-2, 1e5] is stable over the "
+  out.unscaled = delay_robustness(lin.A, lin.B, gain(Eigen::VectorXd::Zero(2)), spec);
+  if (!meets_spec(out.robustness, spec))
+    throw std::runtime_error("design_lqr_for_delay: no R scaling found that is stable over the "
                              "whole delay grid (worst spectral radius " +
                              std::to_string(out.robustness.worst_spectral_radius) + ")");
   return out;
@@ -203,7 +213,10 @@ PdPlusDelayDesign design_pdplus_for_delay(const model::PendulumModel& model,
     } else {
       p.kp_underactuated << e(0), e(0), e(1);
       p.kd_underactuated << e(2), e(2), e(3);
-      for (int i = 0; i < 6; ++i) p.kn_underactuated(i / 2, i % 2) = th(4 + i);
+      // Only the force rows: a nullspace term on Mz turns the yaw (a full turn from the paper's
+      // initial condition), which cables do not tolerate.
+      p.kn_underactuated.setZero();
+      for (int i = 0; i < 4; ++i) p.kn_underactuated(i / 2, i % 2) = th(4 + i);
     }
     return p;
   };
@@ -215,13 +228,13 @@ PdPlusDelayDesign design_pdplus_for_delay(const model::PendulumModel& model,
         std::log(std::max(start.kd_od(4), 1e-3));
     step = Eigen::VectorXd::Constant(6, 0.7);
   } else {
-    th0.resize(10);
+    th0.resize(8);
     th0 << std::log(start.kp_underactuated(0)), std::log(start.kp_underactuated(2)),
         std::log(std::max(start.kd_underactuated(0), 1e-3)),
-        std::log(std::max(start.kd_underactuated(2), 1e-3)), 0, 0, 0, 0, 0, 0;
-    for (int i = 0; i < 6; ++i) th0(4 + i) = start.kn_underactuated(i / 2, i % 2);
-    step.resize(10);
-    step << 0.7, 0.7, 0.7, 0.7, 2, 2, 2, 2, 2, 2;
+        std::log(std::max(start.kd_underactuated(2), 1e-3)), 0, 0, 0, 0;
+    for (int i = 0; i < 4; ++i) th0(4 + i) = start.kn_underactuated(i / 2, i % 2);
+    step.resize(8);
+    step << 0.7, 0.7, 0.7, 0.7, 2, 2, 2, 2;
   }
   PdPlusDelayDesign out;
   auto gain = [&](const PdPlusParams& p) {
@@ -230,14 +243,22 @@ PdPlusDelayDesign design_pdplus_for_delay(const model::PendulumModel& model,
     return linear_gain(model, platform, "pdplus", cp);
   };
   auto objective = [&](const Eigen::VectorXd& th) {
-    return delay_robustness(a, b, gain(to_params(th)), spec).worst_spectral_radius;
+    return design_objective(delay_robustness(a, b, gain(to_params(th)), spec), spec);
   };
   out.start = delay_robustness(a, b, gain(start), spec);
-  const Eigen::VectorXd best = nelder_mead(objective, th0, step, max_iterations, &out.evaluations);
+  // Phase 1 (from a start that may be unstable with delay): the worst rho over every lag alike,
+  // which is smooth enough to walk into the stable region; phase 2: the design objective.
+  auto phase1 = [&](const Eigen::VectorXd& th) {
+    const RobustnessReport r = delay_robustness(a, b, gain(to_params(th)), spec);
+    return std::max(r.worst_spectral_radius, r.stability_worst_spectral_radius);
+  };
+  const Eigen::VectorXd mid = nelder_mead(phase1, th0, step, max_iterations / 2, &out.evaluations);
+  const Eigen::VectorXd best =
+      nelder_mead(objective, mid, step * 0.5, max_iterations, &out.evaluations);
   out.params = to_params(best);
   out.K = gain(out.params);
   out.robustness = delay_robustness(a, b, out.K, spec);
-  if (!(out.robustness.worst_spectral_radius < 1.0))
+  if (!meets_spec(out.robustness, spec))
     throw std::runtime_error("design_pdplus_for_delay: the result is not stable over the whole "
                              "delay grid (worst spectral radius " +
                              std::to_string(out.robustness.worst_spectral_radius) + ")");

@@ -146,7 +146,7 @@ int run_sweep(const pendant::model::PendulumModel& model, double max_thrust,
                           pendant::model::PlatformKind::kMinimalActuated}) {
     const auto geometry = pendant::allocation::make_geometry(kind, max_thrust);
     for (const std::string law : {"lqr", "pdplus"}) {
-      for (const std::string preset : pendant::offline::sweep_presets(law)) {
+      for (const std::string& preset : pendant::offline::sweep_presets(law)) {
         const auto params = pendant::offline::preset_params(law, preset, kind);
         const auto m = pendant::offline::measure_delay_margin(model, geometry, law, params, base,
                                                               options);
@@ -195,17 +195,20 @@ int run_design(const pendant::model::PendulumModel& model, const fs::path& dir) 
                 {"worst_delay_ms", r.worst_delay_s * 1e3},
                 {"worst_rotor_lag_ms", r.worst_time_constant_s * 1e3},
                 {"nominal_decay_per_s", r.nominal_decay_per_s},
-                {"worst_decay_per_s", r.worst_decay_per_s}};
+                {"worst_decay_per_s", r.worst_decay_per_s},
+                {"stability_worst_spectral_radius", r.stability_worst_spectral_radius}};
   };
   for (const auto kind :
        {pendant::model::PlatformKind::kOmnidirectional, pendant::model::PlatformKind::kPlanarThrust}) {
     const std::string name(pendant::model::to_string(kind));
     const auto lqr = pc::design_lqr_for_delay(model, kind, *pc::lqr_preset("paper_simulation"), spec);
-    std::printf("%s lqr: r_scale %.6g  worst rho %.6f (unscaled %.6f)  decay %.3f/s (unscaled %.3f/s)\n",
-                name.c_str(), lqr.r_scale, lqr.robustness.worst_spectral_radius,
+    std::printf("%s lqr: r_force %.6g r_moment %.6g  worst rho %.6f (unscaled %.6f)  decay %.3f/s "
+                "(unscaled %.3f/s), with the rotor lag %.3f/s\n",
+                name.c_str(), lqr.r_force, lqr.r_moment, lqr.robustness.worst_spectral_radius,
                 lqr.unscaled.worst_spectral_radius, lqr.robustness.worst_decay_per_s,
-                lqr.unscaled.worst_decay_per_s);
-    out[name]["lqr"] = {{"r_scale", lqr.r_scale}, {"robustness", report(lqr.robustness)},
+                lqr.unscaled.worst_decay_per_s,
+                pc::decay_rate_per_s(lqr.robustness.stability_worst_spectral_radius, spec.period_s));
+    out[name]["lqr"] = {{"r_force", lqr.r_force}, {"r_moment", lqr.r_moment}, {"robustness", report(lqr.robustness)},
                         {"unscaled", report(lqr.unscaled)}, {"evaluations", lqr.evaluations}};
     const auto start = *pc::pdplus_preset("paper_experiment");
     const auto pd = pc::design_pdplus_for_delay(model, kind, start, spec);

@@ -9,11 +9,13 @@
 // every delay". Both designs keep the law's structure (a gain on x, no predictor state), so the
 // controller service stays stateless and the bumpless swap is unchanged.
 //
-//  - LQR: K(r) = lqr(A, B, Q, r R) for the configured weights; r > 0 chosen (golden section on
-//    log r after a coarse scan) to minimise the worst rho. Larger r lowers the loop's crossover,
-//    which is what buys delay margin; the weights' shape (the paper's Q) is kept.
+//  - LQR: K = lqr(A, B, Q, R') for the configured Q and R' = R with its force rows (Fx, Fy, Fz)
+//    scaled by r_f and its moment rows (Mx, My, Mz) by r_m, chosen (Nelder-Mead on log r) to
+//    minimise the worst rho. A larger r lowers that loop's crossover, which is what buys delay
+//    margin (the fast attitude loops need it, the slow swing does not); Q (the paper's) is kept.
 //  - PD+: Kp, Kd (x/y equal, yaw separate; od: x/y, roll/pitch, yaw) and, for pt/ma, the nullspace
-//    damping gain D_n (F_x += -D_n v_n, pdplus.hpp), chosen by Nelder-Mead on their logarithms
+//    damping gain D_n (F_x += -D_n v_n, pdplus.hpp; its Fx and Fy rows only: a term on Mz spins the
+//    yaw a full turn from the paper's initial condition), chosen by Nelder-Mead on their logarithms
 //    (D_n entries signed) from the given start, minimising the worst rho of the linearised law.
 //
 // Configuration-time code (seconds of linear algebra): run it offline (`pendant-offline --design`)
@@ -35,12 +37,19 @@ struct DelayDesignSpec {
   double period_s = 0.002;      ///< controller period (500 Hz)
   double max_delay_s = 0.020;   ///< esc_output's max_source_age_ms
   double delay_step_s = 0.002;  ///< delay grid 0, step, ..., max
-  /// Actuator lags the law must tolerate: none (plant_sim applying esc_output's thrust reports) and
-  /// the simulated ESCs' rotor lag (core/motor, 30 ms).
-  std::vector<double> actuator_time_constants_s{0.0, 0.03};
+  /// Actuator lags over which the worst spectral radius is minimised: none (plant_sim applying
+  /// esc_output's thrust reports; the issue's transport delay alone).
+  std::vector<double> actuator_time_constants_s{0.0};
+  /// Lags at which the loop must stay stable at every grid delay (the result is refused otherwise)
+  /// and should decay at >= min_decay_per_s (a penalty of the objective): the simulated ESCs' rotor
+  /// lag (core/motor, 30 ms).
+  std::vector<double> stability_time_constants_s{0.03};
+  double min_decay_per_s = 0.1;
 };
 
 struct RobustnessReport {
+  /// Over the stability lags (DelayDesignSpec::stability_time_constants_s); 0 if there are none.
+  double stability_worst_spectral_radius = 0.0;
   double nominal_spectral_radius = 0.0;  ///< no delay, no lag
   double worst_spectral_radius = 0.0;    ///< max over the (delay, lag) grid
   double worst_delay_s = 0.0;
@@ -61,16 +70,17 @@ Eigen::MatrixXd linear_gain(const model::PendulumModel& model, model::PlatformKi
                             const std::string& law, const ControlParams& params);
 
 struct LqrDelayDesign {
-  LqrParams params;          ///< the weights with r_diag scaled by r_scale
-  double r_scale = 1.0;      ///< the chosen factor on R
+  LqrParams params;          ///< the weights with r_diag scaled by r_force / r_moment
+  double r_force = 1.0;      ///< the chosen factor on R's Fx, Fy, Fz entries
+  double r_moment = 1.0;     ///< on Mx, My, Mz
   Eigen::MatrixXd K;         ///< m x 10
   RobustnessReport robustness;
   RobustnessReport unscaled;  ///< the given weights (r_scale = 1), for comparison
   int evaluations = 0;
 };
 
-/// @throws std::invalid_argument / std::runtime_error as Lqr(); std::runtime_error when no r in
-///         [1e-2, 1e5] gives a loop stable over the whole grid.
+/// @throws std::invalid_argument / std::runtime_error as Lqr(); std::runtime_error when the result
+///         is not stable over the whole grid.
 LqrDelayDesign design_lqr_for_delay(const model::PendulumModel& model,
                                     model::PlatformKind platform, const LqrParams& weights,
                                     const DelayDesignSpec& spec);
