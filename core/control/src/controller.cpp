@@ -91,8 +91,9 @@ std::vector<std::string_view> pdplus_preset_names() {
 namespace {
 
 std::string validate_lqr(const LqrParams& p, const std::string& prefix) {
-  for (const std::string& problem : {check_vector((prefix + "lqr.q_diag").c_str(), p.q_diag, true),
-                                     check_vector((prefix + "lqr.r_diag").c_str(), p.r_diag, false)}) {
+  for (const std::string& problem :
+       {check_vector((prefix + "lqr.q_diag").c_str(), p.q_diag, true),
+        check_vector((prefix + "lqr.r_diag").c_str(), p.r_diag, false)}) {
     if (!problem.empty()) return problem;
   }
   return {};
@@ -156,7 +157,8 @@ std::unique_ptr<Controller> make_controller(std::string_view name, model::Platfo
                                             const ControlParams& params) {
   const std::string problem = validate(params);
   if (!problem.empty()) throw std::invalid_argument("make_controller: " + problem);
-  if (name == "lqr") return std::make_unique<LqrController>(platform, model, params.lqr_for(platform));
+  if (name == "lqr")
+    return std::make_unique<LqrController>(platform, model, params.lqr_for(platform));
   if (name == "pdplus")
     return std::make_unique<PdPlusController>(platform, model, params.pdplus_for(platform));
   std::string valid;

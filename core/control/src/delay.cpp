@@ -16,7 +16,7 @@ namespace {
 
 // [e^{A h}, int_0^h e^{A s} ds B] from the exponential of [A, B; 0, 0] h.
 std::pair<Eigen::MatrixXd, Eigen::MatrixXd> zoh(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
-                                               double h) {
+                                                double h) {
   const auto n = a.rows();
   const auto m = b.cols();
   if (h <= 0.0) return {Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Zero(n, m)};

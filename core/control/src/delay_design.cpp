@@ -29,7 +29,8 @@ Eigen::VectorXd nelder_mead(const std::function<double(const Eigen::VectorXd&)>&
   std::vector<std::size_t> order(pts.size());
   for (int it = 0; it < iterations; ++it) {
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return val[a] < val[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return val[a] < val[b]; });
     const std::size_t best = order.front(), worst = order.back(), second = order[order.size() - 2];
     if (val[worst] - val[best] < 1e-10) break;
     Eigen::VectorXd centroid = Eigen::VectorXd::Zero(n);
@@ -69,8 +70,8 @@ Eigen::VectorXd nelder_mead(const std::function<double(const Eigen::VectorXd&)>&
       }
     }
   }
-  const auto best = static_cast<std::size_t>(
-      std::min_element(val.begin(), val.end()) - val.begin());
+  const auto best =
+      static_cast<std::size_t>(std::min_element(val.begin(), val.end()) - val.begin());
   return pts[best];
 }
 
@@ -115,8 +116,8 @@ RobustnessReport delay_robustness(const Eigen::MatrixXd& A, const Eigen::MatrixX
     loop.actuator_time_constant_s = lag;
     for (long i = 0; i <= count; ++i) {
       const double tau = static_cast<double>(i) * spec.delay_step_s;
-      rep.stability_worst_spectral_radius = std::max(
-          rep.stability_worst_spectral_radius, delayed_spectral_radius(A, B, K, tau, loop));
+      rep.stability_worst_spectral_radius = std::max(rep.stability_worst_spectral_radius,
+                                                     delayed_spectral_radius(A, B, K, tau, loop));
     }
   }
   rep.nominal_decay_per_s = decay_rate_per_s(rep.nominal_spectral_radius, spec.period_s);
@@ -142,9 +143,8 @@ Eigen::MatrixXd linear_gain(const model::PendulumModel& model, model::PlatformKi
   return k;
 }
 
-LqrDelayDesign design_lqr_for_delay(const model::PendulumModel& model,
-                                    model::PlatformKind platform, const LqrParams& weights,
-                                    const DelayDesignSpec& spec) {
+LqrDelayDesign design_lqr_for_delay(const model::PendulumModel& model, model::PlatformKind platform,
+                                    const LqrParams& weights, const DelayDesignSpec& spec) {
   const LinearModel lin = linearize(model, platform);
   const Eigen::MatrixXd sel = model::underactuation_matrix(platform);
   const Eigen::MatrixXd q = weights.q_diag.asDiagonal();
@@ -185,9 +185,10 @@ LqrDelayDesign design_lqr_for_delay(const model::PendulumModel& model,
   out.robustness = delay_robustness(lin.A, lin.B, out.K, spec);
   out.unscaled = delay_robustness(lin.A, lin.B, gain(Eigen::VectorXd::Zero(2)), spec);
   if (!meets_spec(out.robustness, spec))
-    throw std::runtime_error("design_lqr_for_delay: no R scaling found that is stable over the "
-                             "whole delay grid (worst spectral radius " +
-                             std::to_string(out.robustness.worst_spectral_radius) + ")");
+    throw std::runtime_error(
+        "design_lqr_for_delay: no R scaling found that is stable over the "
+        "whole delay grid (worst spectral radius " +
+        std::to_string(out.robustness.worst_spectral_radius) + ")");
   return out;
 }
 
@@ -259,9 +260,10 @@ PdPlusDelayDesign design_pdplus_for_delay(const model::PendulumModel& model,
   out.K = gain(out.params);
   out.robustness = delay_robustness(a, b, out.K, spec);
   if (!meets_spec(out.robustness, spec))
-    throw std::runtime_error("design_pdplus_for_delay: the result is not stable over the whole "
-                             "delay grid (worst spectral radius " +
-                             std::to_string(out.robustness.worst_spectral_radius) + ")");
+    throw std::runtime_error(
+        "design_pdplus_for_delay: the result is not stable over the whole "
+        "delay grid (worst spectral radius " +
+        std::to_string(out.robustness.worst_spectral_radius) + ")");
   return out;
 }
 

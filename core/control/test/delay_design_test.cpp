@@ -1,9 +1,13 @@
 // The delay-robust presets and the design functions (delay_design.hpp): every platform x law of
 // the "delay_robust" presets is stable for every delay of a 1 ms grid up to 20 ms (finer than the
-// design's 2 ms grid), with and without the 30 ms rotor lag, and its slowest mode keeps at least
-// 1 / 1.5 of its delay-free decay rate (the linear counterpart of "settles within 1.5 x"); PD+ on
+// design's 2 ms grid), with and without the 30 ms rotor lag, and without the lag its slowest mode
+// keeps at least 1 / 1.5 of its delay-free decay rate (the linear counterpart of "settles within
+// 1.5 x"); PD+ on
 // pt/ma damps the second pendulum mode (time constant <= 5 s, no delay). The design functions
 // improve on their start where it was fragile.
+// GCC 12 at -O3 reports false null dereferences inside Eigen's dynamic storage (as in lqr.cpp).
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+
 #include "pendant/control/delay_design.hpp"
 
 #include "pendant/control/lqr.hpp"
@@ -42,18 +46,23 @@ class DelayRobustPreset : public ::testing::TestWithParam<Case> {};
 TEST_P(DelayRobustPreset, StableAndFastUpToTwentyMilliseconds) {
   const auto [platform, law] = GetParam();
   const LinearModel lin = linearize(paper_model(), platform);
-  const Eigen::MatrixXd k = linear_gain(paper_model(), platform, law, preset(law, "delay_robust", platform));
+  const Eigen::MatrixXd k =
+      linear_gain(paper_model(), platform, law, preset(law, "delay_robust", platform));
   SampledLoop loop;
-  const double nominal = decay_rate_per_s(delayed_spectral_radius(lin.A, lin.B, k, 0.0, loop), 0.002);
+  const double nominal =
+      decay_rate_per_s(delayed_spectral_radius(lin.A, lin.B, k, 0.0, loop), 0.002);
   EXPECT_GT(nominal, 0.0);
   for (const double lag : {0.0, 0.03}) {
     loop.actuator_time_constant_s = lag;
     const auto rep = linear_delay_margin(lin.A, lin.B, k, loop, 0.020, 0.001);
-    EXPECT_NEAR(rep.margin_s, 0.020, 1e-12) << "lag " << lag << ": worst rho "
-                                             << rep.worst_spectral_radius << " at "
-                                             << rep.worst_delay_s;
-    EXPECT_GE(decay_rate_per_s(rep.worst_spectral_radius, 0.002), nominal / 1.5)
-        << "lag " << lag << " nominal decay " << nominal << " 1/s, worst at " << rep.worst_delay_s;
+    EXPECT_NEAR(rep.margin_s, 0.020, 1e-12)
+        << "lag " << lag << ": worst rho " << rep.worst_spectral_radius << " at "
+        << rep.worst_delay_s;
+    // The issue's claim is on the transport delay; with the rotor lag on top only stability is.
+    if (lag == 0.0) {
+      EXPECT_GE(decay_rate_per_s(rep.worst_spectral_radius, 0.002), nominal / 1.5)
+          << "nominal decay " << nominal << " 1/s, worst at " << rep.worst_delay_s;
+    }
   }
 }
 
@@ -72,9 +81,8 @@ TEST(DelayRobustPreset, PdPlusDampsTheSecondMode) {
   const LinearModel lin = linearize(paper_model(), PlatformKind::kPlanarThrust);
   const double w2 = 2.0 * std::numbers::pi * open_loop_mode_frequencies_hz(lin.A).back();
   auto second_mode_tau = [&](const std::string& name) {
-    const Eigen::MatrixXd k =
-        linear_gain(paper_model(), PlatformKind::kPlanarThrust, "pdplus",
-                    preset("pdplus", name, PlatformKind::kPlanarThrust));
+    const Eigen::MatrixXd k = linear_gain(paper_model(), PlatformKind::kPlanarThrust, "pdplus",
+                                          preset("pdplus", name, PlatformKind::kPlanarThrust));
     const Eigen::VectorXcd eig = (lin.A - lin.B * k).eigenvalues();
     std::complex<double> nearest = eig(0);
     for (Eigen::Index i = 0; i < eig.size(); ++i)

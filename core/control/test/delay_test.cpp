@@ -2,6 +2,9 @@
 // (stable iff k tau < pi/2; sampled and held, the roots of z^{d+1}(z - 1) + k (T - f) z + k f), a
 // double integrator under PD (delay margin = phase margin / crossover frequency), and a first-order
 // actuator lag in the loop (k / (s (lambda s + 1))).
+// GCC 12 at -O3 reports false null dereferences inside Eigen's dynamic storage (as in lqr.cpp).
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+
 #include "pendant/control/delay.hpp"
 
 #include <gtest/gtest.h>
@@ -13,7 +16,9 @@
 namespace pendant::control {
 namespace {
 
-Eigen::MatrixXd scalar(double v) { return Eigen::MatrixXd::Constant(1, 1, v); }
+Eigen::MatrixXd scalar(double v) {
+  return Eigen::MatrixXd::Constant(1, 1, v);
+}
 
 // Largest root modulus of z^{d+1}(z - 1) + k (T - f) z + k f (coefficients low to high).
 double scalar_root_radius(double k, double T, double tau) {
@@ -80,7 +85,8 @@ TEST(DelayedLoop, DoubleIntegratorUnderPdPhaseMargin) {
 TEST(DelayedLoop, ActuatorLagPhaseMargin) {
   const double k = 200.0, lambda = 0.003;  // crossover 177 rad/s, margin 6.1 ms
   // w^2 (1 + lambda^2 w^2) = k^2.
-  const double w2 = (-1.0 + std::sqrt(1.0 + 4.0 * lambda * lambda * k * k)) / (2.0 * lambda * lambda);
+  const double w2 =
+      (-1.0 + std::sqrt(1.0 + 4.0 * lambda * lambda * k * k)) / (2.0 * lambda * lambda);
   const double w = std::sqrt(w2);
   const double margin = (std::numbers::pi / 2.0 - std::atan(lambda * w)) / w;
   SampledLoop loop;
@@ -98,8 +104,9 @@ TEST(DelayedLoop, RejectsBadArguments) {
   EXPECT_THROW(delayed_closed_loop(scalar(0.0), scalar(1.0), scalar(1.0), 0.0, loop),
                std::invalid_argument);
   loop.period_s = 0.002;
-  EXPECT_THROW(delayed_closed_loop(scalar(0.0), Eigen::MatrixXd::Ones(2, 1), scalar(1.0), 0.0, loop),
-               std::invalid_argument);
+  EXPECT_THROW(
+      delayed_closed_loop(scalar(0.0), Eigen::MatrixXd::Ones(2, 1), scalar(1.0), 0.0, loop),
+      std::invalid_argument);
 }
 
 }  // namespace

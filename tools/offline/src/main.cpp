@@ -111,8 +111,8 @@ void write_csv(const fs::path& file, const pendant::offline::SimulationResult& r
   }
 }
 
-// The law changes at t_swap: the new one is reset with the state it takes over at and stepped in the
-// same sample, as core/controller_switch does in the stack.
+// The law changes at t_swap: the new one is reset with the state it takes over at and stepped in
+// the same sample, as core/controller_switch does in the stack.
 class SwappingController final : public pendant::control::Controller {
  public:
   SwappingController(std::unique_ptr<pendant::control::Controller> first,
@@ -141,15 +141,15 @@ int run_sweep(const pendant::model::PendulumModel& model, double max_thrust,
               const pendant::offline::SimulationSettings& base,
               const pendant::offline::SweepOptions& options, const fs::path& dir) {
   json rows = json::array();
-  for (const auto kind : {pendant::model::PlatformKind::kOmnidirectional,
-                          pendant::model::PlatformKind::kPlanarThrust,
-                          pendant::model::PlatformKind::kMinimalActuated}) {
+  for (const auto kind :
+       {pendant::model::PlatformKind::kOmnidirectional, pendant::model::PlatformKind::kPlanarThrust,
+        pendant::model::PlatformKind::kMinimalActuated}) {
     const auto geometry = pendant::allocation::make_geometry(kind, max_thrust);
     for (const std::string law : {"lqr", "pdplus"}) {
       for (const std::string& preset : pendant::offline::sweep_presets(law)) {
         const auto params = pendant::offline::preset_params(law, preset, kind);
-        const auto m = pendant::offline::measure_delay_margin(model, geometry, law, params, base,
-                                                              options);
+        const auto m =
+            pendant::offline::measure_delay_margin(model, geometry, law, params, base, options);
         json row;
         row["platform"] = std::string(pendant::model::to_string(kind));
         row["law"] = law;
@@ -157,16 +157,20 @@ int run_sweep(const pendant::model::PendulumModel& model, double max_thrust,
         row["settling_s"] = m.settling_s ? json(*m.settling_s) : json(nullptr);
         row["margin_ms"] = m.margin_s ? json(*m.margin_s * 1e3) : json(nullptr);
         row["margin_is_lower_bound"] = m.margin_at_limit;
-        row["first_failure_ms"] = m.first_failure_s ? json(*m.first_failure_s * 1e3) : json(nullptr);
-        row["settling_at_20ms_s"] = m.settling_at_20ms_s ? json(*m.settling_at_20ms_s) : json(nullptr);
+        row["first_failure_ms"] =
+            m.first_failure_s ? json(*m.first_failure_s * 1e3) : json(nullptr);
+        row["settling_at_20ms_s"] =
+            m.settling_at_20ms_s ? json(*m.settling_at_20ms_s) : json(nullptr);
         row["runs"] = m.runs;
         rows.push_back(row);
-        std::printf("%s %-6s %-16s settle %6s s  margin %s ms%s  (20 ms: %s s)\n",
-                    std::string(pendant::model::to_string(kind)).c_str(), law.c_str(),
-                    preset.c_str(), m.settling_s ? std::to_string(*m.settling_s).substr(0, 5).c_str() : "never",
-                    m.margin_s ? std::to_string(std::lround(*m.margin_s * 1e3)).c_str() : "none",
-                    m.margin_at_limit ? "+" : "",
-                    m.settling_at_20ms_s ? std::to_string(*m.settling_at_20ms_s).substr(0, 5).c_str() : "never");
+        std::printf(
+            "%s %-6s %-16s settle %6s s  margin %s ms%s  (20 ms: %s s)\n",
+            std::string(pendant::model::to_string(kind)).c_str(), law.c_str(), preset.c_str(),
+            m.settling_s ? std::to_string(*m.settling_s).substr(0, 5).c_str() : "never",
+            m.margin_s ? std::to_string(std::lround(*m.margin_s * 1e3)).c_str() : "none",
+            m.margin_at_limit ? "+" : "",
+            m.settling_at_20ms_s ? std::to_string(*m.settling_at_20ms_s).substr(0, 5).c_str()
+                                 : "never");
         std::fflush(stdout);
       }
     }
@@ -198,32 +202,39 @@ int run_design(const pendant::model::PendulumModel& model, const fs::path& dir) 
                 {"worst_decay_per_s", r.worst_decay_per_s},
                 {"stability_worst_spectral_radius", r.stability_worst_spectral_radius}};
   };
-  for (const auto kind :
-       {pendant::model::PlatformKind::kOmnidirectional, pendant::model::PlatformKind::kPlanarThrust}) {
+  for (const auto kind : {pendant::model::PlatformKind::kOmnidirectional,
+                          pendant::model::PlatformKind::kPlanarThrust}) {
     const std::string name(pendant::model::to_string(kind));
-    const auto lqr = pc::design_lqr_for_delay(model, kind, *pc::lqr_preset("paper_simulation"), spec);
-    std::printf("%s lqr: r_force %.6g r_moment %.6g  worst rho %.6f (unscaled %.6f)  decay %.3f/s "
-                "(unscaled %.3f/s), with the rotor lag %.3f/s\n",
-                name.c_str(), lqr.r_force, lqr.r_moment, lqr.robustness.worst_spectral_radius,
-                lqr.unscaled.worst_spectral_radius, lqr.robustness.worst_decay_per_s,
-                lqr.unscaled.worst_decay_per_s,
-                pc::decay_rate_per_s(lqr.robustness.stability_worst_spectral_radius, spec.period_s));
-    out[name]["lqr"] = {{"r_force", lqr.r_force}, {"r_moment", lqr.r_moment}, {"robustness", report(lqr.robustness)},
-                        {"unscaled", report(lqr.unscaled)}, {"evaluations", lqr.evaluations}};
+    const auto lqr =
+        pc::design_lqr_for_delay(model, kind, *pc::lqr_preset("paper_simulation"), spec);
+    std::printf(
+        "%s lqr: r_force %.6g r_moment %.6g  worst rho %.6f (unscaled %.6f)  decay %.3f/s "
+        "(unscaled %.3f/s), with the rotor lag %.3f/s\n",
+        name.c_str(), lqr.r_force, lqr.r_moment, lqr.robustness.worst_spectral_radius,
+        lqr.unscaled.worst_spectral_radius, lqr.robustness.worst_decay_per_s,
+        lqr.unscaled.worst_decay_per_s,
+        pc::decay_rate_per_s(lqr.robustness.stability_worst_spectral_radius, spec.period_s));
+    out[name]["lqr"] = {{"r_force", lqr.r_force},
+                        {"r_moment", lqr.r_moment},
+                        {"robustness", report(lqr.robustness)},
+                        {"unscaled", report(lqr.unscaled)},
+                        {"evaluations", lqr.evaluations}};
     const auto start = *pc::pdplus_preset("paper_experiment");
     const auto pd = pc::design_pdplus_for_delay(model, kind, start, spec);
     const auto& p = pd.params;
-    std::printf("%s pdplus: worst rho %.6f (start %.6f) decay %.3f/s (start %.3f/s), %d evaluations\n",
-                name.c_str(), pd.robustness.worst_spectral_radius, pd.start.worst_spectral_radius,
-                pd.robustness.worst_decay_per_s, pd.start.worst_decay_per_s, pd.evaluations);
-    std::printf("  kp_od %s\n  kd_od %s\n  kp_ua %s\n  kd_ua %s\n  kn_ua %s\n",
-                to_json_vector(p.kp_od).dump().c_str(), to_json_vector(p.kd_od).dump().c_str(),
-                to_json_vector(p.kp_underactuated).dump().c_str(),
-                to_json_vector(p.kd_underactuated).dump().c_str(),
-                to_json_vector(Eigen::Map<const Eigen::Matrix<double, 6, 1>>(
-                                   Eigen::Matrix<double, 2, 3>(p.kn_underactuated.transpose()).data()))
-                    .dump()
-                    .c_str());
+    std::printf(
+        "%s pdplus: worst rho %.6f (start %.6f) decay %.3f/s (start %.3f/s), %d evaluations\n",
+        name.c_str(), pd.robustness.worst_spectral_radius, pd.start.worst_spectral_radius,
+        pd.robustness.worst_decay_per_s, pd.start.worst_decay_per_s, pd.evaluations);
+    std::printf(
+        "  kp_od %s\n  kd_od %s\n  kp_ua %s\n  kd_ua %s\n  kn_ua %s\n",
+        to_json_vector(p.kp_od).dump().c_str(), to_json_vector(p.kd_od).dump().c_str(),
+        to_json_vector(p.kp_underactuated).dump().c_str(),
+        to_json_vector(p.kd_underactuated).dump().c_str(),
+        to_json_vector(Eigen::Map<const Eigen::Matrix<double, 6, 1>>(
+                           Eigen::Matrix<double, 2, 3>(p.kn_underactuated.transpose()).data()))
+            .dump()
+            .c_str());
     out[name]["pdplus"] = {{"kp_od", to_json_vector(p.kp_od)},
                            {"kd_od", to_json_vector(p.kd_od)},
                            {"kp_underactuated", to_json_vector(p.kp_underactuated)},
@@ -248,7 +259,8 @@ int main(int argc, char** argv) {
   std::string python = "/usr/bin/python3";
   double duration = 15.0;
   bool plot = false;
-  app.add_option("--platform", platform_name, "od | pt | ma (required unless --delay-sweep/--design)")
+  app.add_option("--platform", platform_name,
+                 "od | pt | ma (required unless --delay-sweep/--design)")
       ->check(CLI::IsMember({"od", "pt", "ma"}));
   app.add_option("--controller", controller_name,
                  "lqr | pdplus (required unless --delay-sweep/--design)")
@@ -287,8 +299,8 @@ int main(int argc, char** argv) {
   app.add_option("--initial", initial_text,
                  "initial joint angles q1,q2,q3,q4,q5 (rad); default the paper's 0.15,0.2,0.2,0,0");
   auto* config_opt = app.add_option("--config", config_file,
-                 "YAML with model:, control:, allocation:, simulation: sections")
-      ->check(CLI::ExistingFile);
+                                    "YAML with model:, control:, allocation:, simulation: sections")
+                         ->check(CLI::ExistingFile);
   std::string stack_config;
   app.add_option("--stack-config", stack_config,
                  "the stack's config (deploy/config/pendant.yaml): its model: and control: "
@@ -315,9 +327,8 @@ int main(int argc, char** argv) {
     if (stack_config.empty()) {
       root.check_keys({"model", "control", "allocation", "simulation", "estimation", "sensors"});
     }
-    const auto stack_root = stack_config.empty()
-                                ? root
-                                : pendant::config::ConfigNode::load_file(stack_config);
+    const auto stack_root =
+        stack_config.empty() ? root : pendant::config::ConfigNode::load_file(stack_config);
     const pendant::model::PendulumModel model(
         pendant::model::load_pendulum_params(stack_root.child("model")));
     pendant::control::ControlParams control_params =

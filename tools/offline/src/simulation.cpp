@@ -80,8 +80,7 @@ SimulationResult simulate(const model::PendulumModel& model,
     // The thrust is held over the control period: the run's figures (E-hat, IAE, settling, ...)
     // accumulate it with dt_control, exactly as plant_sim's report does (core/metrics). Without a
     // delay or lag the rotors' thrust at t is the command of t.
-    metrics.add(t, s.dt_control_s, x.head<5>(), thrust_now, geometry.max_thrust_n,
-                alloc.reachable);
+    metrics.add(t, s.dt_control_s, x.head<5>(), thrust_now, geometry.max_thrust_n, alloc.reachable);
     result.samples.push_back(Sample{t, x, x_hat, u_cmd, u_applied, thrust_now,
                                     model.energy(x) - rest_potential, metrics.energy_hat(),
                                     alloc.reachable});

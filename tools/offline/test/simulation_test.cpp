@@ -165,14 +165,16 @@ TEST(ActuationDelay, ScalarLoopFollowsTheSampledDelayRecurrence) {
       const double t = static_cast<double>(step) * T;
       line.push(t, Eigen::VectorXd::Constant(1, -k * x));
       for (int j = 0; j < 2; ++j) {  // two 1 ms physics steps per period
-        line.advance(t + j * 0.001, t + (j + 1) * 0.001,
-                     [&](double t0, double t1, const Eigen::VectorXd& u) { x += u(0) * (t1 - t0); });
+        line.advance(
+            t + j * 0.001, t + (j + 1) * 0.001,
+            [&](double t0, double t1, const Eigen::VectorXd& u) { x += u(0) * (t1 - t0); });
       }
       sim.push_back(x);
       auto at = [&](long i) { return i >= 0 ? ref[static_cast<std::size_t>(i)] : 0.0; };
       ref.push_back(at(step) - k * (T - f) * at(step - d) - k * f * at(step - d - 1));
     }
-    for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_NEAR(sim[i], ref[i], 1e-12) << tau << " " << i;
+    for (std::size_t i = 0; i < ref.size(); ++i)
+      ASSERT_NEAR(sim[i], ref[i], 1e-12) << tau << " " << i;
   }
 }
 
@@ -208,22 +210,25 @@ TEST(OfflineSimulation, DelayMatchesTheLinearDiscreteAnalysis) {
   const Eigen::Matrix<double, 6, 10> k_full =
       Eigen::MatrixXd(pm::underactuation_matrix(kind)) * lqr.K;
   LinearController c(k_full);
-  for (const double delay : {rep.margin_s - 0.001, rep.margin_s + 0.002}) {
+  for (const double delay : {rep.margin_s - 0.001, rep.margin_s + 0.001}) {
+    const double rho = pendant::control::delayed_spectral_radius(lin.A, lin.B, lqr.K, delay, loop);
+    const double predicted = std::log(rho) / loop.period_s;
+    // Two envelope windows far enough apart for the rate to show, close enough that a growing run
+    // stays small (e^12 at most from 1e-7 rad): the loop stays linear.
+    const double gap = std::min(2.0, 12.0 / std::abs(predicted));
+    const double width = std::min(0.5, gap / 2.0);
     po::SimulationSettings s;
-    s.duration_s = 3.0;
-    s.initial_q << 1e-4, 1e-4, 1e-4, 0, 0;  // small: the loop is linear and far from saturation
+    s.duration_s = 0.3 + gap + width;
+    s.initial_q << 1e-7, 1e-7, 1e-7, 0, 0;
     s.delay_s = delay;
     const auto r = po::simulate(model, pa::make_geometry(kind, 1e6), c, s);
-    const double rho = pendant::control::delayed_spectral_radius(lin.A, lin.B, lqr.K, delay, loop);
-    // Envelope rate over the last 2 s: max |x| in the last 0.5 s against the same 2 s earlier.
     auto peak = [&](double t0) {
       double m = 0.0;
       for (const auto& smp : r.samples)
-        if (smp.t_s >= t0 && smp.t_s < t0 + 0.5) m = std::max(m, smp.x.cwiseAbs().maxCoeff());
+        if (smp.t_s >= t0 && smp.t_s < t0 + width) m = std::max(m, smp.x.cwiseAbs().maxCoeff());
       return m;
     };
-    const double measured = std::log(peak(2.5) / peak(0.5)) / 2.0;
-    const double predicted = std::log(rho) / loop.period_s;
+    const double measured = std::log(peak(0.3 + gap) / peak(0.3)) / gap;
     EXPECT_NEAR(measured, predicted, 0.1 * std::abs(predicted) + 0.05) << "delay " << delay;
     EXPECT_EQ(measured < 0.0, rho < 1.0) << "delay " << delay;
   }

@@ -2,9 +2,9 @@
 
 #include <array>
 #include <cmath>
-#include <vector>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace pendant::control {
 namespace {
@@ -45,7 +45,8 @@ void apply_lqr(const config::ConfigNode& node, model::PlatformKind platform, Lqr
     const std::string preset = node.require<std::string>("preset");
     const auto found = lqr_preset(preset, platform);
     if (!found)
-      node.fail("preset", preset, "unknown preset (valid: " + preset_list(lqr_preset_names()) + ")");
+      node.fail("preset", preset,
+                "unknown preset (valid: " + preset_list(lqr_preset_names()) + ")");
     p = *found;
   }
   p.q_diag = read_vector<10>(node, "q_diag", p.q_diag, true);
@@ -98,9 +99,14 @@ void apply_pdplus(const config::ConfigNode& node, model::PlatformKind platform, 
 }
 
 std::vector<std::string> pdplus_keys() {
-  return {"preset",           "kp_od",       "kd_od",
-          "kp_underactuated", "kd_underactuated", "kn_underactuated",
-          "setpoint_od",      "latch_setpoint_on_reset"};
+  return {"preset",
+          "kp_od",
+          "kd_od",
+          "kp_underactuated",
+          "kd_underactuated",
+          "kn_underactuated",
+          "setpoint_od",
+          "latch_setpoint_on_reset"};
 }
 
 PdPlusParams load_pdplus(const config::ConfigNode& node, model::PlatformKind platform) {

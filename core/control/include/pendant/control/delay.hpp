@@ -1,15 +1,16 @@
 // The sampled, delayed loop in discrete time: exact analysis of a static state feedback
-// u_k = -K x_k computed every T, held (zero-order hold), reaching the plant tau later and, optionally,
-// through a first-order actuator lag w' = (u_held(t - tau) - w) / lambda.
+// u_k = -K x_k computed every T, held (zero-order hold), reaching the plant tau later and,
+// optionally, through a first-order actuator lag w' = (u_held(t - tau) - w) / lambda.
 //
 // With tau = d T + f (d whole periods, 0 <= f < T) the plant sees u_{k-d-1} on [t_k, t_k + f) and
 // u_{k-d} on [t_k + f, t_{k+1}), so with xa = [x; w] (xa = x without a lag):
 //   xa_{k+1} = Phi xa_k + Gamma_0 u_{k-d} + Gamma_1 u_{k-d-1},
-//   Phi = e^{Aa T},  Gamma_0 = int_0^{T-f} e^{Aa s} ds Ba,  Gamma_1 = e^{Aa (T-f)} int_0^f e^{Aa s} ds Ba,
+//   Phi = e^{Aa T},  Gamma_0 = int_0^{T-f} e^{Aa s} ds Ba,  Gamma_1 = e^{Aa (T-f)} int_0^f e^{Aa s}
+//   ds Ba,
 // exactly (matrix exponentials of [Aa, Ba; 0, 0]). The closed loop acts on
-// z_k = [xa_k; u_{k-1}; ...; u_{k-d-1}]; it is asymptotically stable iff its spectral radius is < 1.
-// For x' = u, u = -k x this is z^{d+1} (z - 1) + k (T - f) z + k f = 0, whose stability limit tends
-// to k tau = pi / 2 as T -> 0 (tested).
+// z_k = [xa_k; u_{k-1}; ...; u_{k-d-1}]; it is asymptotically stable iff its spectral radius is
+// < 1. For x' = u, u = -k x this is z^{d+1} (z - 1) + k (T - f) z + k f = 0, whose stability limit
+// tends to k tau = pi / 2 as T -> 0 (tested).
 //
 // Configuration-time code: allocates, may throw.
 #pragma once
@@ -21,11 +22,12 @@
 namespace pendant::control {
 
 struct SampledLoop {
-  double period_s = 0.002;             ///< T, the controller's period (500 Hz)
+  double period_s = 0.002;                ///< T, the controller's period (500 Hz)
   double actuator_time_constant_s = 0.0;  ///< lambda, first-order actuator lag (0: none)
 };
 
-/// Phi_cl of the delayed closed loop on z = [x; w; u_{k-1}; ...; u_{k-d-1}] (A n x n, B n x m, K m x n).
+/// Phi_cl of the delayed closed loop on z = [x; w; u_{k-1}; ...; u_{k-d-1}] (A n x n, B n x m, K m
+/// x n).
 /// @throws std::invalid_argument on inconsistent sizes, a non-positive period, a negative delay or
 ///         lag.
 Eigen::MatrixXd delayed_closed_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,

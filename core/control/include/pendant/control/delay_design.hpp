@@ -70,10 +70,10 @@ Eigen::MatrixXd linear_gain(const model::PendulumModel& model, model::PlatformKi
                             const std::string& law, const ControlParams& params);
 
 struct LqrDelayDesign {
-  LqrParams params;          ///< the weights with r_diag scaled by r_force / r_moment
-  double r_force = 1.0;      ///< the chosen factor on R's Fx, Fy, Fz entries
-  double r_moment = 1.0;     ///< on Mx, My, Mz
-  Eigen::MatrixXd K;         ///< m x 10
+  LqrParams params;       ///< the weights with r_diag scaled by r_force / r_moment
+  double r_force = 1.0;   ///< the chosen factor on R's Fx, Fy, Fz entries
+  double r_moment = 1.0;  ///< on Mx, My, Mz
+  Eigen::MatrixXd K;      ///< m x 10
   RobustnessReport robustness;
   RobustnessReport unscaled;  ///< the given weights (r_scale = 1), for comparison
   int evaluations = 0;
@@ -81,9 +81,8 @@ struct LqrDelayDesign {
 
 /// @throws std::invalid_argument / std::runtime_error as Lqr(); std::runtime_error when the result
 ///         is not stable over the whole grid.
-LqrDelayDesign design_lqr_for_delay(const model::PendulumModel& model,
-                                    model::PlatformKind platform, const LqrParams& weights,
-                                    const DelayDesignSpec& spec);
+LqrDelayDesign design_lqr_for_delay(const model::PendulumModel& model, model::PlatformKind platform,
+                                    const LqrParams& weights, const DelayDesignSpec& spec);
 
 struct PdPlusDelayDesign {
   PdPlusParams params;

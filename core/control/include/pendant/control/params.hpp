@@ -84,7 +84,8 @@ std::vector<std::string_view> lqr_preset_names();
 /// Named PD+ presets:
 ///  - "default" = "paper_simulation": Kp = diag(400, 400, 100) (od 400, 400, 100, 100, 100),
 ///    Kd = 2 sqrt(Kp) (section V-A);
-///  - "paper_experiment": pt/ma Kp = [25, 25, 0.35], Kd = [10, 10, 0.13] (section V-B); od keeps the
+///  - "paper_experiment": pt/ma Kp = [25, 25, 0.35], Kd = [10, 10, 0.13] (section V-B); od keeps
+///  the
 ///    simulation gains (the paper has no od experiment);
 ///  - "delay_robust": design_pdplus_for_delay's gains, with the nullspace damping on pt/ma.
 std::optional<PdPlusParams> pdplus_preset(std::string_view name,

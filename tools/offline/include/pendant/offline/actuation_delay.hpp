@@ -4,9 +4,9 @@
 //
 // A command issued at t_k is applied from t_k + delay_s until the next command's application time
 // (zero-order hold, shifted). The rotor thrust follows the applied command through
-// dF/dt = (F_cmd - F) / tau (tau = 0: F = F_cmd). `advance(a, b)` walks [a, b] in pieces on which the
-// applied command is constant and reports, per piece, the mean rotor thrust over it (exact for the
-// first-order lag under a constant command), which the plant integrates as a held input.
+// dF/dt = (F_cmd - F) / tau (tau = 0: F = F_cmd). `advance(a, b)` walks [a, b] in pieces on which
+// the applied command is constant and reports, per piece, the mean rotor thrust over it (exact for
+// the first-order lag under a constant command), which the plant integrates as a held input.
 //
 // Offline-only (allocates its queue); no I/O.
 #pragma once
@@ -31,9 +31,9 @@ class ActuationDelay {
       throw std::invalid_argument("actuation delay: delay_s: " + std::to_string(delay_s) +
                                   ": must be finite and >= 0");
     if (!(rotor_time_constant_s >= 0.0) || !std::isfinite(rotor_time_constant_s))
-      throw std::invalid_argument("actuation delay: rotor_time_constant_s: " +
-                                  std::to_string(rotor_time_constant_s) +
-                                  ": must be finite and >= 0");
+      throw std::invalid_argument(
+          "actuation delay: rotor_time_constant_s: " + std::to_string(rotor_time_constant_s) +
+          ": must be finite and >= 0");
   }
 
   /// Queues a command issued at t_issue (non-decreasing over calls).

@@ -24,10 +24,10 @@ struct SweepOptions {
 };
 
 struct DelayMargin {
-  std::optional<double> settling_s;       ///< delay-free; nullopt: never damps
-  std::optional<double> margin_s;         ///< nullopt: never damps, even without delay
-  bool margin_at_limit = false;           ///< still damping at max_delay_s (margin is a bound)
-  std::optional<double> first_failure_s;  ///< the first grid delay that did not damp in time
+  std::optional<double> settling_s;          ///< delay-free; nullopt: never damps
+  std::optional<double> margin_s;            ///< nullopt: never damps, even without delay
+  bool margin_at_limit = false;              ///< still damping at max_delay_s (margin is a bound)
+  std::optional<double> first_failure_s;     ///< the first grid delay that did not damp in time
   std::optional<double> settling_at_20ms_s;  ///< settling with a 20 ms delay (the staleness bound)
   int runs = 0;
 };

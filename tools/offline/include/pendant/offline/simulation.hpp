@@ -40,13 +40,13 @@ struct SimulationSettings {
 /// One control sample (the state at t, what was commanded, what the rotors produced until t + dt).
 struct Sample {
   double t_s;
-  model::Vector10d x;                ///< true state
-  model::Vector10d x_hat;            ///< what the controller saw (= x without an estimator)
-  model::Vector6d commanded_wrench;  ///< controller output, body frame
-  model::Vector6d applied_wrench;    ///< body_matrix * F of the rotors at t, body frame
+  model::Vector10d x;                 ///< true state
+  model::Vector10d x_hat;             ///< what the controller saw (= x without an estimator)
+  model::Vector6d commanded_wrench;   ///< controller output, body frame
+  model::Vector6d applied_wrench;     ///< body_matrix * F of the rotors at t, body frame
   allocation::ThrustVector thrust_n;  ///< rotor thrusts at t (the command of t - delay, lagged)
-  double mechanical_energy_j;  ///< kinetic + potential relative to the hanging rest
-  double energy_hat;           ///< E-hat accumulated up to and including this sample
+  double mechanical_energy_j;         ///< kinetic + potential relative to the hanging rest
+  double energy_hat;                  ///< E-hat accumulated up to and including this sample
   bool reachable;
 };
 
