@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -136,12 +137,69 @@ void print_transfer(const dc::Transfer& t) {
   }
 }
 
+const char* kind_name(dc::MessageKind k) {
+  switch (k) {
+    case dc::MessageKind::kRawCommand:
+      return "uavcan.equipment.esc.RawCommand";
+    case dc::MessageKind::kEscStatus:
+      return "uavcan.equipment.esc.Status";
+    case dc::MessageKind::kNodeStatus:
+      return "uavcan.protocol.NodeStatus";
+    case dc::MessageKind::kNone:
+      break;
+  }
+  return "?";
+}
+
+// Where each partial transfer started, per (source node, type): the line its report names.
+class StartLines {
+ public:
+  void set(const dc::CanFrame& f, std::size_t line) {
+    const dc::ParsedId id = dc::parse_id(f.id);
+    lines_[key(id.source_node, id.type_id)] = line;
+  }
+  std::size_t get(const dc::DroppedTransfer& d) const {
+    for (const auto* t : {&dc::kRawCommandType, &dc::kEscStatusType, &dc::kNodeStatusType}) {
+      if (t->kind != d.kind) continue;
+      const auto it = lines_.find(key(d.source_node, t->id));
+      return it == lines_.end() ? 0 : it->second;
+    }
+    return 0;
+  }
+
+ private:
+  static std::uint32_t key(std::uint8_t node, std::uint16_t type) {
+    return std::uint32_t{node} << 16 | type;
+  }
+  std::map<std::uint32_t, std::size_t> lines_;
+};
+
+// A partial transfer given up on, on its own line like every malformed input: the line of its
+// first frame, the reason, what it was, and where (or why) the decoder gave up on it.
+void print_dropped(std::size_t line_no, const dc::DroppedTransfer& d, const StartLines& starts) {
+  std::printf("line %zu: malformed: %s: node %u tid %u %s, %u frame%s", starts.get(d),
+              dc::to_string(d.reason), d.source_node, d.transfer_id, kind_name(d.kind), d.frames,
+              d.frames == 1 ? "" : "s");
+  switch (d.reason) {
+    case dc::DecodeError::kInterrupted:
+      std::printf(", a new transfer started at line %zu\n", line_no);
+      break;
+    case dc::DecodeError::kTransferTimeout:
+      std::printf(", no end of transfer within the transfer timeout (line %zu)\n", line_no);
+      break;
+    default:
+      std::printf(", no end of transfer before the end of the input\n");
+      break;
+  }
+}
+
 int decode_stdin() {
   dc::Decoder decoder;
   std::string line;
   std::size_t line_no = 0;
   ParsedLine p;
   dc::Transfer t;
+  StartLines starts;
   while (std::getline(std::cin, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -153,18 +211,29 @@ int decode_stdin() {
       std::printf("line %zu: ignored: standard-id frame (DroneCAN uses 29-bit ids)\n", line_no);
       continue;
     }
+    // candump -L lines carry the receive time: a transfer left open longer than the timeout is
+    // reported when the log has moved past it (cansend lines have no time: only at the end).
+    if (p.t_ns != 0) {
+      decoder.expire(p.t_ns,
+                     [&](const dc::DroppedTransfer& d) { print_dropped(line_no, d, starts); });
+    }
     const dc::FeedResult r = decoder.feed(p.frame, p.t_ns, t);
+    if (r.dropped.reason != dc::DecodeError::kNone) print_dropped(line_no, r.dropped, starts);
     if (r.outcome == dc::FeedResult::kComplete) {
       print_transfer(t);
     } else if (r.outcome == dc::FeedResult::kMalformed) {
       std::printf("line %zu: malformed: %s\n", line_no, dc::to_string(r.error));
+    } else if (p.frame.len > 0 && dc::parse_tail(p.frame.data[p.frame.len - 1]).start) {
+      starts.set(p.frame, line_no);
     }
   }
+  decoder.flush([&](const dc::DroppedTransfer& d) { print_dropped(line_no, d, starts); });
   const auto& c = decoder.counters();
   std::fprintf(
       stderr,
       "frames %llu transfers %llu malformed %llu (unknown type %llu, missing start %llu, "
-      "bad toggle %llu, bad crc %llu, wrong length %llu, timeout %llu, interrupted %llu)\n",
+      "bad toggle %llu, bad crc %llu, wrong length %llu, timed out %llu, interrupted %llu, "
+      "incomplete %llu)\n",
       static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.transfers),
       static_cast<unsigned long long>(c.malformed()),
       static_cast<unsigned long long>(c.unknown_type),
@@ -172,7 +241,8 @@ int decode_stdin() {
       static_cast<unsigned long long>(c.bad_toggle), static_cast<unsigned long long>(c.bad_crc),
       static_cast<unsigned long long>(c.wrong_length),
       static_cast<unsigned long long>(c.transfer_timeout),
-      static_cast<unsigned long long>(c.interrupted));
+      static_cast<unsigned long long>(c.interrupted),
+      static_cast<unsigned long long>(c.incomplete));
   return 0;
 }
 

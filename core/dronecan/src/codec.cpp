@@ -101,12 +101,16 @@ std::uint16_t float16_from_float(float value) noexcept {
   const auto sign = static_cast<std::uint16_t>((f >> 16) & 0x8000u);
   const std::uint32_t exp = (f >> 23) & 0xFFu;
   std::uint32_t mant = f & 0x7FFFFFu;
-  if (exp == 0xFF) {  // inf / NaN (keep a quiet NaN)
+  if (exp == 0xFF) {  // inf / NaN stay what they are (keep a quiet NaN)
     return static_cast<std::uint16_t>(sign | 0x7C00u | (mant ? 0x200u : 0u));
   }
+  // DSDL's default cast mode is saturated (spec 3.x "Cast mode"; libuavcan's FloatSpec::saturate
+  // applies it to finite values only): a finite value beyond the float16 range becomes +-65504.
+  if ((f & 0x7FFFFFFFu) > std::bit_cast<std::uint32_t>(kFloat16Max)) {
+    return static_cast<std::uint16_t>(sign | kFloat16MaxBits);
+  }
   const int e = static_cast<int>(exp) - 127 + 15;
-  if (e >= 31) return static_cast<std::uint16_t>(sign | 0x7C00u);  // overflow -> inf
-  if (e <= 0) {                                                    // subnormal or zero
+  if (e <= 0) {  // subnormal or zero
     if (e < -10) return sign;
     mant |= 0x800000u;
     const auto shift = static_cast<unsigned>(14 - e);
@@ -118,7 +122,8 @@ std::uint16_t float16_from_float(float value) noexcept {
   }
   std::uint32_t half = (static_cast<std::uint32_t>(e) << 10) | (mant >> 13);
   const std::uint32_t rem = mant & 0x1FFFu;
-  if (rem > 0x1000u || (rem == 0x1000u && (half & 1u))) ++half;  // may carry into inf: correct
+  // Round to nearest even; |value| <= 65504 here, so the carry never reaches the exponent 31.
+  if (rem > 0x1000u || (rem == 0x1000u && (half & 1u))) ++half;
   return static_cast<std::uint16_t>(sign | half);
 }
 

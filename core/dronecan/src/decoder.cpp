@@ -17,6 +17,9 @@ std::size_t type_slot(MessageKind kind) noexcept {
   }
 }
 
+constexpr MessageKind kSlotKinds[] = {MessageKind::kRawCommand, MessageKind::kEscStatus,
+                                      MessageKind::kNodeStatus};
+
 }  // namespace
 
 const char* to_string(DecodeError e) noexcept {
@@ -40,9 +43,11 @@ const char* to_string(DecodeError e) noexcept {
     case DecodeError::kWrongLength:
       return "wrong length";
     case DecodeError::kTransferTimeout:
-      return "transfer timeout";
+      return "timed out transfer";
     case DecodeError::kInterrupted:
       return "interrupted transfer";
+    case DecodeError::kIncomplete:
+      return "incomplete transfer";
   }
   return "?";
 }
@@ -81,8 +86,23 @@ FeedResult Decoder::fail(DecodeError e) noexcept {
     case DecodeError::kInterrupted:
       ++counters_.interrupted;
       break;
+    case DecodeError::kIncomplete:
+      ++counters_.incomplete;
+      break;
   }
-  return FeedResult{FeedResult::kMalformed, e};
+  return FeedResult{FeedResult::kMalformed, e, {}};
+}
+
+DroppedTransfer Decoder::drop(RxState& s, std::size_t index, DecodeError reason) noexcept {
+  s.active = false;
+  --partial_;
+  count(reason);
+  return DroppedTransfer{reason,
+                         kSlotKinds[index % kTypes],
+                         static_cast<std::uint8_t>(index / kTypes),
+                         s.transfer_id,
+                         s.frames,
+                         s.start_ns};
 }
 
 bool Decoder::finish(const DataTypeInfo& type, const std::uint8_t* payload, std::size_t len,
@@ -113,15 +133,22 @@ FeedResult Decoder::feed(const CanFrame& frame, std::uint64_t t_ns, Transfer& ou
 
   const TailByte tail = parse_tail(frame.data[frame.len - 1]);
   const std::size_t data_len = frame.len - 1u;
+  const std::size_t index = id.source_node * kTypes + type_slot(type->kind);
+  RxState& s = states_[index];
+  // A result that also reports the partial transfer this frame ended (if any).
+  DroppedTransfer dropped;
+  auto with_dropped = [&dropped](FeedResult r) {
+    r.dropped = dropped;
+    return r;
+  };
 
   if (tail.start && tail.end) {  // single-frame transfer: no CRC, toggle must be 0
     if (tail.toggle) return fail(DecodeError::kBadToggle);
-    RxState& s = states_[id.source_node * kTypes + type_slot(type->kind)];
-    if (s.active) {  // a multi-frame transfer from this node was cut short
-      s.active = false;
-      fail(DecodeError::kInterrupted);
+    // A multi-frame transfer from this node was cut short.
+    if (s.active) dropped = drop(s, index, DecodeError::kInterrupted);
+    if (!finish(*type, frame.data, data_len, out)) {
+      return with_dropped(fail(DecodeError::kWrongLength));
     }
-    if (!finish(*type, frame.data, data_len, out)) return fail(DecodeError::kWrongLength);
     s.transfer_id = static_cast<std::uint8_t>((tail.transfer_id + 1) % kTransferIdModulo);
     s.last_ns = t_ns;
     out.priority = id.priority;
@@ -130,19 +157,16 @@ FeedResult Decoder::feed(const CanFrame& frame, std::uint64_t t_ns, Transfer& ou
     out.timestamp_ns = t_ns;
     out.frame_count = 1;
     ++counters_.transfers;
-    return FeedResult{FeedResult::kComplete, DecodeError::kNone};
+    return with_dropped(FeedResult{FeedResult::kComplete, DecodeError::kNone, {}});
   }
 
-  RxState& s = states_[id.source_node * kTypes + type_slot(type->kind)];
   if (tail.start) {
     // Start of a multi-frame transfer: the first frame must be full (CRC + 5 payload bytes).
     if (tail.toggle) return fail(DecodeError::kBadToggle);
-    if (s.active) {
-      s.active = false;
-      fail(DecodeError::kInterrupted);
-    }
-    if (frame.len != 8) return fail(DecodeError::kWrongLength);
+    if (s.active) dropped = drop(s, index, DecodeError::kInterrupted);
+    if (frame.len != 8) return with_dropped(fail(DecodeError::kWrongLength));
     s.active = true;
+    ++partial_;
     s.start_ns = t_ns;
     s.last_ns = t_ns;
     s.transfer_id = tail.transfer_id;
@@ -152,24 +176,21 @@ FeedResult Decoder::feed(const CanFrame& frame, std::uint64_t t_ns, Transfer& ou
     std::copy(frame.data, frame.data + data_len, s.buf.begin());
     s.len = static_cast<std::uint8_t>(data_len);
     s.crc = static_cast<std::uint16_t>(s.buf[0] | (s.buf[1] << 8));
-    return FeedResult{FeedResult::kIncomplete, DecodeError::kNone};
+    return with_dropped(FeedResult{FeedResult::kIncomplete, DecodeError::kNone, {}});
   }
 
   // Continuation or end frame.
   if (!s.active) return fail(DecodeError::kMissingStart);
   if (t_ns - s.start_ns > timeout_ns_) {
-    s.active = false;
-    fail(DecodeError::kTransferTimeout);
-    return fail(DecodeError::kMissingStart);
+    dropped = drop(s, index, DecodeError::kTransferTimeout);
+    return with_dropped(fail(DecodeError::kMissingStart));
   }
   if (tail.transfer_id != s.transfer_id) return fail(DecodeError::kMissingStart);
   if (tail.toggle != s.next_toggle) return fail(DecodeError::kBadToggle);  // e.g. a duplicate
-  if (!tail.end && frame.len != 8) {
+  if ((!tail.end && frame.len != 8) || s.len + data_len > s.buf.size() ||
+      s.len + data_len > type->max_payload_bytes + 2u) {
     s.active = false;
-    return fail(DecodeError::kWrongLength);
-  }
-  if (s.len + data_len > s.buf.size() || s.len + data_len > type->max_payload_bytes + 2u) {
-    s.active = false;
+    --partial_;
     return fail(DecodeError::kWrongLength);
   }
   std::copy(frame.data, frame.data + data_len, s.buf.begin() + s.len);
@@ -177,9 +198,10 @@ FeedResult Decoder::feed(const CanFrame& frame, std::uint64_t t_ns, Transfer& ou
   s.next_toggle = !s.next_toggle;
   s.last_ns = t_ns;
   ++s.frames;
-  if (!tail.end) return FeedResult{FeedResult::kIncomplete, DecodeError::kNone};
+  if (!tail.end) return FeedResult{FeedResult::kIncomplete, DecodeError::kNone, {}};
 
   s.active = false;
+  --partial_;
   const std::span<const std::uint8_t> payload(s.buf.data() + 2, s.len - 2u);
   if (crc16_ccitt_false(type->crc_seed, payload) != s.crc) {
     return fail(DecodeError::kBadCrc);
@@ -192,7 +214,7 @@ FeedResult Decoder::feed(const CanFrame& frame, std::uint64_t t_ns, Transfer& ou
   out.timestamp_ns = s.start_ns;
   out.frame_count = s.frames;
   ++counters_.transfers;
-  return FeedResult{FeedResult::kComplete, DecodeError::kNone};
+  return FeedResult{FeedResult::kComplete, DecodeError::kNone, {}};
 }
 
 }  // namespace pendant::dronecan

@@ -3,7 +3,9 @@
 // here as a string of '0'/'1' characters), and IEEE 754 binary16 encodings.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -257,7 +259,6 @@ TEST(Float16, KnownEncodings) {
   EXPECT_EQ(dc::float16_from_float(1.0f), 0x3C00);
   EXPECT_EQ(dc::float16_from_float(-2.0f), 0xC000);
   EXPECT_EQ(dc::float16_from_float(65504.0f), 0x7BFF);          // largest finite
-  EXPECT_EQ(dc::float16_from_float(1e6f), 0x7C00);              // overflow -> inf
   EXPECT_EQ(dc::float16_from_float(6.103515625e-05f), 0x0400);  // smallest normal
   EXPECT_EQ(dc::float16_from_float(5.9604645e-08f), 0x0001);    // smallest subnormal
   EXPECT_EQ(dc::float16_from_float(0.0f), 0x0000);
@@ -271,4 +272,74 @@ TEST(Float16, KnownEncodings) {
     if ((half & 0x7C00) == 0x7C00 && (half & 0x3FF)) continue;
     EXPECT_EQ(dc::float16_from_float(dc::float_from_float16(half)), half);
   }
+}
+
+// DSDL's saturated cast (the default cast mode; libuavcan's FloatSpec<16, CastModeSaturate> clamps
+// finite values to +-65504 and leaves infinity and NaN alone): beyond the range is +-max, not inf.
+TEST(Float16, SaturatedCastBeyondTheRange) {
+  for (const float v :
+       {65504.0f, 65519.0f, 65520.0f, 65536.0f, 1e6f, 3e38f, std::numeric_limits<float>::max()}) {
+    EXPECT_EQ(dc::float16_from_float(v), 0x7BFF) << v;
+    EXPECT_EQ(dc::float16_from_float(-v), 0xFBFF) << -v;
+  }
+  // 65520 is the IEEE midpoint between 65504 and 65536 (which would be infinity): still 65504.
+  EXPECT_EQ(dc::float_from_float16(dc::float16_from_float(65520.0f)), 65504.0f);
+  EXPECT_EQ(dc::float16_from_float(std::numeric_limits<float>::infinity()), 0x7C00);
+  EXPECT_EQ(dc::float16_from_float(-std::numeric_limits<float>::infinity()), 0xFC00);
+  const std::uint16_t nan = dc::float16_from_float(std::numeric_limits<float>::quiet_NaN());
+  EXPECT_EQ(nan & 0x7C00, 0x7C00);
+  EXPECT_NE(nan & 0x03FF, 0);
+  EXPECT_TRUE(std::isnan(dc::float_from_float16(nan)));
+}
+
+TEST(Float16, RoundToNearestEvenTies) {
+  EXPECT_EQ(dc::float16_from_float(1.0f + 0x1p-11f), 0x3C00);      // 1 | 1+2^-10: even is 1
+  EXPECT_EQ(dc::float16_from_float(1.0f + 3 * 0x1p-11f), 0x3C02);  // 1+2^-10 | 1+2^-9: even up
+  EXPECT_EQ(dc::float16_from_float(2049.0f), 0x6800);              // 2048 | 2050: 2048
+  EXPECT_EQ(dc::float16_from_float(2051.0f), 0x6802);              // 2050 | 2052: 2052
+  EXPECT_EQ(dc::float16_from_float(65488.0f), 0x7BFE);             // 65472 | 65504: 65472
+  EXPECT_EQ(dc::float16_from_float(-65488.0f), 0xFBFE);
+  EXPECT_EQ(dc::float16_from_float(65489.0f), 0x7BFF);      // just above the tie
+  EXPECT_EQ(dc::float16_from_float(0x1p-25f), 0x0000);      // 0 | smallest subnormal: 0
+  EXPECT_EQ(dc::float16_from_float(3 * 0x1p-25f), 0x0002);  // subnormal 1 | 2: 2
+  EXPECT_EQ(dc::float16_from_float(-3 * 0x1p-25f), 0x8002);
+}
+
+// Against a brute-force oracle: between every two adjacent finite halves a < b, the midpoint goes
+// to the one with the even encoding, and the floats just below / above it to a / b.
+TEST(Float16, EveryMidpointRoundsToNearestEven) {
+  for (std::uint32_t h = 0; h < 0x7BFF; ++h) {
+    const auto lo = static_cast<std::uint16_t>(h);
+    const auto hi = static_cast<std::uint16_t>(h + 1);
+    const float a = dc::float_from_float16(lo);
+    const float b = dc::float_from_float16(hi);
+    const float mid = a + (b - a) / 2;  // exact: a half's 11-bit significand plus one bit
+    ASSERT_EQ(dc::float16_from_float(mid), (lo & 1u) ? hi : lo) << mid;
+    ASSERT_EQ(dc::float16_from_float(std::nextafter(mid, 0.0f)), lo) << mid;
+    ASSERT_EQ(dc::float16_from_float(std::nextafter(mid, b)), hi) << mid;
+    ASSERT_EQ(dc::float16_from_float(-mid), ((lo & 1u) ? hi : lo) | 0x8000u) << -mid;
+  }
+  // Past the last half: everything finite saturates.
+  for (float v = 65504.0f; v < 1e38f; v *= 1.5f) ASSERT_EQ(dc::float16_from_float(v), 0x7BFF) << v;
+}
+
+// The example: a Status with voltage 65536 carries 0x7BFF (bytes FF 7B), not 0x7C00.
+TEST(Float16, StatusVoltageBeyondTheRangeOnTheWire) {
+  dc::EscStatus st;
+  st.voltage_v = 65536.0f;
+  st.current_a = -1e6f;
+  st.temperature_k = std::numeric_limits<float>::infinity();
+  std::array<std::uint8_t, 14> out{};
+  ASSERT_EQ(dc::serialize(st, out), 14u);
+  EXPECT_EQ(out[4], 0xFF);  // voltage follows the 32-bit error_count, little-endian
+  EXPECT_EQ(out[5], 0x7B);
+  EXPECT_EQ(out[6], 0xFF);  // current -65504
+  EXPECT_EQ(out[7], 0xFB);
+  EXPECT_EQ(out[8], 0x00);  // temperature +inf stays inf
+  EXPECT_EQ(out[9], 0x7C);
+  dc::EscStatus back;
+  ASSERT_TRUE(dc::deserialize(out, back));
+  EXPECT_EQ(back.voltage_v, 65504.0f);
+  EXPECT_EQ(back.current_a, -65504.0f);
+  EXPECT_TRUE(std::isinf(back.temperature_k));
 }

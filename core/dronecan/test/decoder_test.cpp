@@ -204,3 +204,107 @@ TEST(Decoder, EncodeAndFeedDoNotAllocate) {
   EXPECT_EQ(guard.allocations(), 0u);
   EXPECT_EQ(dec.counters().transfers, 64u);
 }
+
+// Incomplete transfers (issue 21): each partial transfer the decoder gives up on is reported once,
+// with its reason, source, transfer id and frame count, and counted like any malformed input.
+TEST(Decoder, LastFrameNeverArrivesIsIncompleteAtTheEnd) {
+  dc::Decoder dec;
+  dc::Transfer t;
+  dc::FrameBatch eight;  // 3 frames
+  ASSERT_TRUE(dc::encode(make_cmd(8, 10), {16, 10, 7}, eight));
+  EXPECT_EQ(dec.feed(eight.frames[0], 0, t).outcome, dc::FeedResult::kIncomplete);
+  EXPECT_EQ(dec.feed(eight.frames[1], 0, t).outcome, dc::FeedResult::kIncomplete);
+  EXPECT_EQ(dec.partial_transfers(), 1u);
+  std::vector<dc::DroppedTransfer> dropped;
+  EXPECT_EQ(dec.flush([&](const dc::DroppedTransfer& d) { dropped.push_back(d); }), 1u);
+  ASSERT_EQ(dropped.size(), 1u);
+  EXPECT_EQ(dropped[0].reason, dc::DecodeError::kIncomplete);
+  EXPECT_EQ(dropped[0].kind, dc::MessageKind::kRawCommand);
+  EXPECT_EQ(dropped[0].source_node, 10);
+  EXPECT_EQ(dropped[0].transfer_id, 7);
+  EXPECT_EQ(dropped[0].frames, 2);
+  EXPECT_EQ(dec.counters().incomplete, 1u);
+  EXPECT_EQ(dec.counters().malformed(), 1u);
+  EXPECT_EQ(dec.partial_transfers(), 0u);
+  EXPECT_EQ(dec.flush([](const dc::DroppedTransfer&) { FAIL() << "reported twice"; }), 0u);
+  // The lone end frame that follows is a continuation without a start.
+  EXPECT_EQ(dec.feed(eight.frames[2], 0, t).error, dc::DecodeError::kMissingStart);
+}
+
+TEST(Decoder, InterruptedTransferIsReportedWithTheFrameThatEndedIt) {
+  dc::Decoder dec;
+  dc::Transfer t;
+  dc::FrameBatch eight, six, four;
+  ASSERT_TRUE(dc::encode(make_cmd(8, 10), {16, 10, 3}, eight));
+  ASSERT_TRUE(dc::encode(make_cmd(6, 20), {16, 10, 4}, six));
+  ASSERT_TRUE(dc::encode(make_cmd(4, 30), {16, 10, 5}, four));  // single frame
+  dec.feed(eight.frames[0], 0, t);
+  // A new multi-frame start from the same node: the old one is dropped, the new one goes on.
+  auto r = dec.feed(six.frames[0], 0, t);
+  EXPECT_EQ(r.outcome, dc::FeedResult::kIncomplete);
+  EXPECT_EQ(r.dropped.reason, dc::DecodeError::kInterrupted);
+  EXPECT_EQ(r.dropped.transfer_id, 3);
+  EXPECT_EQ(r.dropped.frames, 1);
+  // A single-frame transfer interrupts the six-ESC one and is itself complete.
+  r = dec.feed(four.frames[0], 0, t);
+  EXPECT_EQ(r.outcome, dc::FeedResult::kComplete);
+  EXPECT_EQ(t.raw_command.count, 4);
+  EXPECT_EQ(r.dropped.reason, dc::DecodeError::kInterrupted);
+  EXPECT_EQ(r.dropped.transfer_id, 4);
+  // Another source's transfer interrupts nothing.
+  dc::FrameBatch other;
+  ASSERT_TRUE(dc::encode(make_cmd(8, 1), {16, 11, 3}, other));
+  dec.feed(eight.frames[0], 0, t);
+  EXPECT_EQ(dec.feed(other.frames[0], 0, t).dropped.reason, dc::DecodeError::kNone);
+  EXPECT_EQ(dec.counters().interrupted, 2u);
+  EXPECT_EQ(dec.counters().malformed(), 2u);
+  EXPECT_EQ(dec.partial_transfers(), 2u);
+}
+
+TEST(Decoder, StalePartialTransferTimesOutWithoutAnotherFrame) {
+  dc::Decoder dec(1'000'000);  // 1 ms
+  dc::Transfer t;
+  dc::FrameBatch eight;
+  ASSERT_TRUE(dc::encode(make_cmd(8, 10), {16, 10, 9}, eight));
+  dec.feed(eight.frames[0], 10'000'000, t);
+  dec.feed(eight.frames[1], 10'500'000, t);
+  std::vector<dc::DroppedTransfer> dropped;
+  auto collect = [&](const dc::DroppedTransfer& d) { dropped.push_back(d); };
+  EXPECT_EQ(dec.expire(11'000'000, collect), 0u);  // exactly the timeout: not yet
+  EXPECT_EQ(dec.expire(11'000'001, collect), 1u);
+  ASSERT_EQ(dropped.size(), 1u);
+  EXPECT_EQ(dropped[0].reason, dc::DecodeError::kTransferTimeout);
+  EXPECT_EQ(dropped[0].source_node, 10);
+  EXPECT_EQ(dropped[0].transfer_id, 9);
+  EXPECT_EQ(dropped[0].frames, 2);
+  EXPECT_EQ(dropped[0].start_ns, 10'000'000u);
+  EXPECT_EQ(dec.counters().transfer_timeout, 1u);
+  EXPECT_EQ(dec.partial_transfers(), 0u);
+  // The late end frame: a continuation without a start, not a second timeout.
+  EXPECT_EQ(dec.feed(eight.frames[2], 11'100'000, t).error, dc::DecodeError::kMissingStart);
+  EXPECT_EQ(dec.counters().transfer_timeout, 1u);
+  // Without expire(), the late continuation itself reports the timed-out transfer.
+  dec.feed(eight.frames[0], 20'000'000, t);
+  const auto r = dec.feed(eight.frames[1], 22'000'000, t);
+  EXPECT_EQ(r.error, dc::DecodeError::kMissingStart);
+  EXPECT_EQ(r.dropped.reason, dc::DecodeError::kTransferTimeout);
+  EXPECT_EQ(r.dropped.frames, 1);
+  EXPECT_EQ(dec.counters().transfer_timeout, 2u);
+}
+
+TEST(Decoder, ExpireAndFlushDoNotAllocate) {
+  dc::Decoder dec(1000);
+  dc::Transfer t;
+  dc::FrameBatch eight;
+  ASSERT_TRUE(dc::encode(make_cmd(8, 10), {16, 10, 9}, eight));
+  pendant::testing::AllocationGuard guard;
+  std::size_t n = 0;
+  for (std::uint8_t node = 1; node <= 127; ++node) {
+    dc::CanFrame f = eight.frames[0];
+    f.id = dc::make_message_id(16, 1030, node);
+    dec.feed(f, 0, t);
+  }
+  n += dec.expire(5000);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(n, 127u);
+}

@@ -113,8 +113,14 @@ bool deserialize(std::span<const std::uint8_t> payload, RawCommand& out) noexcep
 bool deserialize(std::span<const std::uint8_t> payload, EscStatus& out) noexcept;
 bool deserialize(std::span<const std::uint8_t> payload, NodeStatus& out) noexcept;
 
-/// IEEE 754 binary16 <-> float (round to nearest even; overflow to infinity).
+/// Largest finite IEEE 754 binary16 value and its encoding (0xFBFF for -65504).
+inline constexpr float kFloat16Max = 65504.0f;
+inline constexpr std::uint16_t kFloat16MaxBits = 0x7BFF;
+
+/// float -> IEEE 754 binary16 with DSDL's saturated cast: round to nearest even, a finite value
+/// beyond +-65504 saturates to +-65504 (0x7BFF / 0xFBFF); infinity and NaN stay infinity and NaN.
 std::uint16_t float16_from_float(float value) noexcept;
+/// IEEE 754 binary16 -> float (exact).
 float float_from_float16(std::uint16_t half) noexcept;
 
 // ---- identifiers and tail byte (spec 4.1.1) ----

@@ -24,6 +24,7 @@ enum class DecodeError : std::uint8_t {
   kWrongLength,      ///< payload length invalid for the type, or a short non-final frame
   kTransferTimeout,  ///< a partial transfer went stale (its frames were dropped)
   kInterrupted,      ///< a new start arrived while a transfer was still being reassembled
+  kIncomplete,       ///< a partial transfer still open at the end of the input (flush())
 };
 const char* to_string(DecodeError e) noexcept;
 
@@ -40,9 +41,10 @@ struct DecoderCounters {
   std::uint64_t wrong_length = 0;
   std::uint64_t transfer_timeout = 0;
   std::uint64_t interrupted = 0;
+  std::uint64_t incomplete = 0;
   std::uint64_t malformed() const noexcept {
     return empty_frame + service_frame + anonymous + unknown_type + missing_start + bad_toggle +
-           bad_crc + wrong_length + transfer_timeout + interrupted;
+           bad_crc + wrong_length + transfer_timeout + interrupted + incomplete;
   }
 };
 
@@ -58,10 +60,25 @@ struct Transfer {
   NodeStatus node_status;  ///< valid when kind == kNodeStatus
 };
 
+/// A partial multi-frame transfer the decoder gave up on: its frames are dropped, and it is counted
+/// under its reason like any other malformed input.
+struct DroppedTransfer {
+  DecodeError reason = DecodeError::kNone;  ///< kInterrupted, kTransferTimeout or kIncomplete
+  MessageKind kind = MessageKind::kNone;
+  std::uint8_t source_node = 0;
+  std::uint8_t transfer_id = 0;
+  std::uint8_t frames = 0;     ///< frames received before it was dropped
+  std::uint64_t start_ns = 0;  ///< time of its first frame, as passed to feed()
+};
+
 struct FeedResult {
   enum Outcome : std::uint8_t { kIncomplete, kComplete, kMalformed };
   Outcome outcome = kIncomplete;
   DecodeError error = DecodeError::kNone;  ///< set when kMalformed
+  /// The partial transfer of the same source and type that this frame ended, besides its own
+  /// outcome: reason kInterrupted (a new start) or kTransferTimeout (a continuation after the
+  /// timeout); reason kNone when there was none.
+  DroppedTransfer dropped;
 };
 
 class Decoder {
@@ -74,6 +91,29 @@ class Decoder {
 
   /// Feeds one frame received at `t_ns` (monotonic). On kComplete, `out` holds the transfer.
   FeedResult feed(const CanFrame& frame, std::uint64_t t_ns, Transfer& out) noexcept;
+
+  /// Drops every partial transfer whose first frame is more than the transfer timeout older than
+  /// `now_ns`, counts each as kTransferTimeout and passes it to `on_dropped(const
+  /// DroppedTransfer&)`. Returns how many. Call it periodically (a service: every loop): a
+  /// transfer whose last frame never arrives is otherwise noticed only when its source sends again.
+  template <class OnDropped>
+  std::size_t expire(std::uint64_t now_ns, OnDropped&& on_dropped) noexcept {
+    if (partial_ == 0) return 0;
+    return drop_if(DecodeError::kTransferTimeout, on_dropped, [&](const RxState& s) {
+      return now_ns > s.start_ns && now_ns - s.start_ns > timeout_ns_;
+    });
+  }
+  std::size_t expire(std::uint64_t now_ns) noexcept {
+    return expire(now_ns, [](const DroppedTransfer&) {});
+  }
+  /// End of the input (a log ends, a service stops): drops every partial transfer as kIncomplete.
+  template <class OnDropped>
+  std::size_t flush(OnDropped&& on_dropped) noexcept {
+    if (partial_ == 0) return 0;
+    return drop_if(DecodeError::kIncomplete, on_dropped, [](const RxState&) { return true; });
+  }
+  /// Partial transfers being reassembled now.
+  std::size_t partial_transfers() const noexcept { return partial_; }
 
   const DecoderCounters& counters() const noexcept { return counters_; }
   void reset_counters() noexcept { counters_ = {}; }
@@ -96,12 +136,26 @@ class Decoder {
   };
 
   FeedResult fail(DecodeError e) noexcept;
+  void count(DecodeError e) noexcept { fail(e); }
+  /// Ends `s` (slot `index`) as dropped for `reason`: counted, described for the caller.
+  DroppedTransfer drop(RxState& s, std::size_t index, DecodeError reason) noexcept;
+  template <class OnDropped, class Pred>
+  std::size_t drop_if(DecodeError reason, OnDropped& on_dropped, Pred pred) noexcept {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < states_.size() && partial_ > 0; ++i) {
+      if (!states_[i].active || !pred(states_[i])) continue;
+      on_dropped(drop(states_[i], i, reason));
+      ++n;
+    }
+    return n;
+  }
   bool finish(const DataTypeInfo& type, const std::uint8_t* payload, std::size_t len,
               Transfer& out) noexcept;
 
   std::uint64_t timeout_ns_;
   DecoderCounters counters_;
   std::array<RxState, (kMaxNodeId + 1) * kTypes> states_{};
+  std::size_t partial_ = 0;  ///< states_ entries with active set
 };
 
 }  // namespace pendant::dronecan
