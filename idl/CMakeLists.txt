@@ -14,7 +14,8 @@ find_program(PENDANT_FASTDDSGEN fastddsgen REQUIRED)
 find_program(PENDANT_GEN_PYTHON NAMES python3 REQUIRED)
 
 # Dependency order: a file's includes come before it.
-set(PENDANT_IDL_STEMS header sensors measurement estimate control actuation commands diagnostics)
+set(PENDANT_IDL_STEMS header sensors measurement estimate control actuation commands diagnostics
+    sim)
 set(idl_files "")
 foreach(stem IN LISTS PENDANT_IDL_STEMS)
   list(APPEND idl_files ${CMAKE_CURRENT_SOURCE_DIR}/${stem}.idl)

@@ -5,3 +5,8 @@ target_link_libraries(plant_sim PRIVATE pendant::service pendant::model_config p
                       pendant::socketcan pendant::ingest pendant::metrics nlohmann_json::nlohmann_json
                       pendant::warnings)
 install(TARGETS plant_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# --remote-escs: the thrusts of ESC nodes in another process (tools/esc_nodes), pure and tested.
+target_sources(plant_sim PRIVATE remote_escs.cpp)
+pendant_add_gtest(NAME plant_sim_remote_escs_test SOURCES test/remote_escs_test.cpp remote_escs.cpp
+  LINK pendant::msg pendant::allocation LABELS unit TIMEOUT 30)

@@ -88,6 +88,9 @@ void PlantSimNode::add_options(CLI::App& app) {
   app.add_option("--seed", seed_, "sensor noise seed (overrides services.plant_sim.seed)");
   app.add_option("--out", out_dir_,
                  "write summary.json, timeseries.csv and latency.csv here at exit");
+  app.add_flag("--remote-escs", remote_escs_cli_,
+               "with --can none: the ESC nodes run on a bus elsewhere (esc_nodes); apply the "
+               "thrusts they decoded from the frames (pendant/sim/esc_node_thrusts)");
   app.add_flag(
       "--start-on-arm", start_on_arm_,
       "hold the initial state until armed (an arm command, or esc_output reporting armed)");
@@ -149,6 +152,16 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
     can_options.receive_buffer_bytes = 1 << 20;
     can_.emplace(socketcan::SocketCan::open(iface, can_options));
   }
+  if (remote_escs_cli_) {
+    if (can_) {
+      throw config::ConfigError("--remote-escs: --can '" + iface +
+                                "': the ESC nodes are either here on the bus or remote; use --can "
+                                "none with --remote-escs");
+    }
+    // Silent reports for longer than the nodes' own command watchdog: the rotors spin down.
+    remote_escs_.emplace(escs_.size(), esc.get_positive("watchdog_timeout_s", 0.1));
+    remote_reader_ = participant().create_reader<msg::EscNodeThrusts>("stream");
+  }
 
   attitude_ = participant().create_writer<msg::Attitude>("sensor");
   velocity_ = participant().create_writer<msg::Velocity>("sensor");
@@ -179,6 +192,10 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   h.add_counter("tx_dropped", &tx_dropped_);
   h.add_counter("esc_watchdog", &esc_watchdog_trips_);
   h.add_counter("non_finite_state", &non_finite_state_);
+  if (remote_escs_) {
+    h.add_counter("remote_reports", &remote_reports_);
+    h.add_counter("remote_silences", &remote_silences_);
+  }
 }
 
 void PlantSimNode::spin_once(dds::WaitSet& /*waitset*/) {
@@ -214,9 +231,19 @@ void PlantSimNode::tick(std::uint64_t now_ns) noexcept {
       escs_[i]->poll(now_ns, *this);
       thrust(static_cast<Eigen::Index>(i)) = escs_[i]->thrust_n();
       trips += escs_[i]->watchdog_trips();
+    } else if (remote_escs_) {
+      thrust(static_cast<Eigen::Index>(i)) = remote_escs_->thrust_n(i, now_ns);
     } else {
       thrust(static_cast<Eigen::Index>(i)) = reported_thrust_n_[i];  // --can none
     }
+  }
+  if (remote_escs_) {  // the remote nodes' bus counters, as plant_sim's own nodes would count them
+    trips = remote_escs_->watchdog_trips();
+    commands_rx_ = remote_escs_->commands();
+    status_tx_ = remote_escs_->status_sent();
+    malformed_rx_ = remote_escs_->malformed_rx();
+    remote_reports_ = remote_escs_->reports();
+    remote_silences_ = remote_escs_->silences();
   }
   esc_watchdog_trips_ = trips;
   applied_wrench_ = geometry_->body * thrust + disturbance_at(t_s_);
@@ -280,6 +307,10 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
     }
     active_controller_ = name;
   }
+  if (remote_escs_) {
+    msg::EscNodeThrusts r;
+    while (remote_reader_.take(r)) remote_escs_->on_report(r, rt::monotonic_ns());
+  }
   msg::MotorThrusts m;
   while (thrust_report_.take(m)) {
     // esc_output saying "armed" starts the run too: the operator's arm command is written once and
@@ -300,6 +331,7 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
 
 void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
   if (!can_) return;
+  observer_.expire(now_ns);  // a transfer whose last frame never came: timed out, counted
   const std::uint64_t realtime_offset = realtime_minus_monotonic_ns();
   socketcan::RxFrame rx;
   while (can_->receive(rx, 0)) {
@@ -309,7 +341,8 @@ void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
     dronecan::Transfer t;
     // Fed with the kernel receive time, so t.timestamp_ns is the first frame's receive time.
     const auto r = observer_.feed(rx.frame, rx_mono, t);
-    if (r.outcome == dronecan::FeedResult::kMalformed) ++malformed_rx_;
+    // Every malformed input, unfinished transfers (interrupted, timed out) included.
+    malformed_rx_ = observer_.counters().malformed();
     if (r.outcome != dronecan::FeedResult::kComplete ||
         t.kind != dronecan::MessageKind::kRawCommand)
       continue;

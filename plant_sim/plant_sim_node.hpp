@@ -27,6 +27,9 @@
 //
 // --can none: no bus (DDS-only latency runs on a kernel without CAN); the ESC nodes are not
 // simulated and the thrusts esc_output reports on MotorThrusts act on the model directly.
+// --can none --remote-escs: the ESC nodes run on a bus elsewhere (tools/esc_nodes, beside
+// esc_output in a user-mode-linux guest) and the thrusts they decoded from the frames act
+// (remote_escs.hpp), so the loop still closes through DroneCAN frames.
 #pragma once
 
 #include <array>
@@ -44,6 +47,7 @@
 #include "pendant/sensors/sensor_simulator.hpp"
 #include "pendant/service/service_node.hpp"
 #include "pendant/socketcan/socketcan.hpp"
+#include "remote_escs.hpp"
 
 namespace pendant::plant_sim {
 
@@ -93,6 +97,7 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   std::string out_dir_;
   std::uint64_t seed_ = 1;
   bool start_on_arm_ = false;
+  bool remote_escs_cli_ = false;
 
   // simulation
   model::PlatformKind platform_ = model::PlatformKind::kPlanarThrust;
@@ -128,6 +133,10 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   std::uint64_t last_disturbance_request_ = 0;
   bool last_reachable_ = true;
   std::array<double, allocation::kMaxRotors> reported_thrust_n_{};  ///< --can none: what acts
+  std::optional<RemoteEscModel> remote_escs_;  ///< --remote-escs: what acts instead
+  dds::Reader<msg::EscNodeThrusts> remote_reader_;
+  std::uint64_t remote_reports_ = 0;
+  std::uint64_t remote_silences_ = 0;
 
   // latency trace (tools/latency): preallocated for max_duration_s, stops recording when full
   struct TraceRecord {

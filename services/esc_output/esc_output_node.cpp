@@ -42,6 +42,8 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
   priority_ = static_cast<std::uint8_t>(prio);
   keepalive_period_ns_ = static_cast<std::uint64_t>(1e9 / svc.get_positive("keepalive_hz", 100.0));
   telemetry_period_ns_ = static_cast<std::uint64_t>(1e9 / svc.get_positive("telemetry_hz", 10.0));
+  // An ESC without a Status for this long is flagged as not reporting (ESCs send at ~50 Hz).
+  const double esc_timeout_ms = svc.get_positive("esc_status_timeout_ms", 500.0);
 
   logic_.emplace(allocation::make_geometry(platform),
                  actuation::load_esc_output_params(root.child("esc_output")));
@@ -50,6 +52,9 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
   if (iface != "none") {  // none: no bus, MotorThrusts only (deploy/latency --dds-only)
     can_.emplace(socketcan::SocketCan::open(iface, can_options));  // throws naming the interface
   }
+  // No bus, no ESCs to expect; on a bus every rotor's ESC is in the report, reporting or not.
+  esc_tracker_.emplace(can_ ? static_cast<std::uint32_t>(logic_->geometry().body.cols()) : 0u,
+                       static_cast<std::uint64_t>(esc_timeout_ms * 1e6));
 
   wrench_ = participant().create_reader<msg::WrenchCommand>("command");
   arm_ = participant().create_reader<msg::ArmCommand>("state");
@@ -200,34 +205,25 @@ void EscOutputNode::report(const actuation::EscOutput& out,
 
 void EscOutputNode::drain_can(std::uint64_t now_ns) noexcept {
   if (!can_) return;
+  decoder_.expire(now_ns);  // a Status whose last frame never came: timed out, counted
   socketcan::RxFrame rx;
   while (can_->receive(rx, 0)) {
     dronecan::Transfer t;
     const auto r = decoder_.feed(rx.frame, now_ns, t);
-    if (r.outcome == dronecan::FeedResult::kMalformed) ++malformed_frames_;
     if (r.outcome != dronecan::FeedResult::kComplete || t.kind != dronecan::MessageKind::kEscStatus)
       continue;
     ++status_frames_;
-    const auto& s = t.esc_status;
-    const std::uint32_t index = s.esc_index;
-    if (index >= esc_.esc.size()) continue;
-    auto& e = esc_.esc[index];
-    e.index = index;
-    e.error_count = s.error_count;
-    e.voltage = s.voltage_v;
-    e.current = s.current_a;
-    e.temperature = s.temperature_k;
-    e.rpm = s.rpm;
-    e.power_rating_pct = s.power_rating_pct;
-    e.timestamp_received = now_ns;
-    if (index + 1 > esc_.count) esc_.count = index + 1;
+    esc_tracker_->on_status(t.esc_status, t.source_node, now_ns);
   }
+  // Every malformed input, unfinished transfers (interrupted, timed out) included.
+  malformed_frames_ = decoder_.counters().malformed();
   can_errors_ = can_->counters().tx_errors + can_->counters().rx_errors;
   bus_off_ = can_->counters().bus_off_events;
 }
 
 void EscOutputNode::publish_telemetry(std::uint64_t now_ns) noexcept {
   last_telemetry_ns_ = now_ns;
+  esc_tracker_->fill(now_ns, esc_);
   esc_.header = service::source_header(now_ns, telemetry_seq_++);
   esc_.watchdog_tripped =
       last_reason_ == ZeroReason::kCommandTimeout || last_reason_ == ZeroReason::kFailsafe;

@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 
+#include "esc_telemetry.hpp"
 #include "pendant/actuation/esc_output_logic.hpp"
 #include "pendant/dronecan/decoder.hpp"
 #include "pendant/msg/all.hpp"
@@ -35,7 +36,8 @@ class EscOutputNode final : public service::ServiceNode {
  protected:
   void configure_node(const config::ConfigNode& root) override;
   std::vector<std::string> extra_service_keys() const override {
-    return {"can_interface", "node_id", "priority", "keepalive_hz", "telemetry_hz"};
+    return {"can_interface", "node_id",      "priority",
+            "keepalive_hz",  "telemetry_hz", "esc_status_timeout_ms"};
   }
   void on_deactivate() override;
 
@@ -70,6 +72,7 @@ class EscOutputNode final : public service::ServiceNode {
   std::uint64_t last_arm_request_ = 0;
   actuation::ZeroReason last_reason_ = actuation::ZeroReason::kNone;
   msg::EscTelemetry esc_{};
+  std::optional<EscTelemetryTracker> esc_tracker_;  ///< the ESCs' Status transfers (esc_)
   std::uint64_t seq_ = 0;
   std::uint64_t telemetry_seq_ = 0;
 

@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "esc_view.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/msg/all.hpp"
 #include "pendant/rt/clock.hpp"
@@ -344,6 +345,7 @@ nlohmann::json to_json(const StackView& view) {
   if (view.active_controller()) {
     j["active_controller"] = std::string(text_of(view.active_controller()->controller_name));
   }
+  if (view.esc_telemetry()) j["esc"] = esc_json(*view.esc_telemetry());
   return j;
 }
 
@@ -389,16 +391,7 @@ void print_table(const StackView& view) {
       std::printf(" %5.2f", t.thrust[i]);
     std::printf("%s\n", t.reachable ? "" : "  (wrench not reachable)");
   }
-  if (view.esc_telemetry()) {
-    const auto& t = *view.esc_telemetry();
-    std::printf("ESC  idx    rpm   V      A     errors%s\n",
-                t.watchdog_tripped ? "   WATCHDOG TRIPPED" : "");
-    for (std::uint32_t i = 0; i < t.count && i < t.esc.size(); ++i) {
-      const auto& e = t.esc[i];
-      std::printf("     %3u %6d %5.1f %6.2f %6u\n", e.index, e.rpm, static_cast<double>(e.voltage),
-                  static_cast<double>(e.current), e.error_count);
-    }
-  }
+  if (view.esc_telemetry()) print_esc_table(*view.esc_telemetry(), now - view.esc_received_ns());
   if (!view.hop_latency().empty()) {
     // Age of the sensor sample when each stage published (the hop is the step between stages).
     std::printf("latency from the sensor sample (stage: mean / max us):");

@@ -45,6 +45,7 @@ bool StackView::poll() {
   msg::EscTelemetry t;
   while (esc_reader_.take(t)) {
     esc_ = t;
+    esc_received_ns_ = now;
     any = true;
   }
   msg::MotorThrusts m;

@@ -39,6 +39,8 @@ class StackView {
   const std::map<std::string, ServiceEntry>& services() const { return services_; }
   const std::optional<msg::ActiveController>& active_controller() const { return active_; }
   const std::optional<msg::EscTelemetry>& esc_telemetry() const { return esc_; }
+  /// When the newest ESC telemetry arrived, ns CLOCK_MONOTONIC.
+  std::uint64_t esc_received_ns() const { return esc_received_ns_; }
   const std::optional<msg::MotorThrusts>& thrusts() const { return thrusts_; }
   /// Keyed "1 ingest", "2 estimator", "3 controller", "4 esc_output" (chain order).
   const std::map<std::string, HopLatency>& hop_latency() const { return hops_; }
@@ -57,6 +59,7 @@ class StackView {
   std::map<std::string, ServiceEntry> services_;
   std::optional<msg::ActiveController> active_;
   std::optional<msg::EscTelemetry> esc_;
+  std::uint64_t esc_received_ns_ = 0;
   std::optional<msg::MotorThrusts> thrusts_;
   std::map<std::string, HopLatency> hops_;
   void add_age(const char* stage, const msg::SampleHeader& h);
