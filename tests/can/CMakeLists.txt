@@ -34,8 +34,9 @@ pendant_add_test(NAME with_vcan_harness_test
   COMMAND ${CMAKE_SOURCE_DIR}/tests/can/with_vcan_test.sh ${CMAKE_SOURCE_DIR}/deploy/with-vcan
   LABELS can TIMEOUT 90)
 
-# esc_output and plant_sim on one bus: unfinished transfers (timed out, interrupted) injected with
-# cansend are counted in both services' health; esc_output's ESC telemetry flags ESCs that stop.
+# esc_output and the simulated ESC nodes (tools/esc_nodes) on one bus: unfinished transfers (timed
+# out, interrupted) injected with cansend are counted in both health reports; esc_output's ESC
+# telemetry flags ESCs that stop.
 find_program(PENDANT_CAN_TEST_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
 pendant_add_test(NAME can_unfinished_transfers_test
   COMMAND ${PENDANT_CAN_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/unfinished_transfers_test.py

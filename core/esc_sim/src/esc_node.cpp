@@ -94,6 +94,7 @@ void EscNode::on_frame(const CanFrame& frame, std::uint64_t t_ns) noexcept {
 }
 
 void EscNode::poll(std::uint64_t t_ns, FrameSink& sink) noexcept {
+  decoder_.expire(t_ns);  // a transfer whose last frame never came: timed out, counted
   advance(t_ns);
   if (t_ns >= next_status_ns_) {
     send_status(sink);
