@@ -60,8 +60,8 @@ void EscNodesNode::send(const dronecan::CanFrame& frame) noexcept {
 
 void EscNodesNode::spin_once(dds::WaitSet& /*waitset*/) {
   // Block on the bus for at most 5 ms (every wake-up costs a trap in a user-mode-linux guest): the
-  // nodes' Status deadlines (20 ms), watchdogs (100 ms) and the 10 ms report need no finer poll, and
-  // a command is handled as soon as its last frame is in.
+  // nodes' Status deadlines (20 ms), watchdogs (100 ms) and the 10 ms report need no finer poll,
+  // and a command is handled as soon as its last frame is in.
   socketcan::RxFrame rx;
   bool got = can_->receive(rx, 5);
   const std::uint64_t before = commands_;
