@@ -332,6 +332,8 @@ void PlantSimNode::read_topics(std::uint64_t /*now_ns*/) noexcept {
 void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
   if (!can_) return;
   observer_.expire(now_ns);  // a transfer whose last frame never came: timed out, counted
+  // Every malformed input, unfinished transfers (interrupted, timed out) included.
+  malformed_rx_ = observer_.counters().malformed();
   const std::uint64_t realtime_offset = realtime_minus_monotonic_ns();
   socketcan::RxFrame rx;
   while (can_->receive(rx, 0)) {
@@ -341,7 +343,6 @@ void PlantSimNode::read_bus(std::uint64_t now_ns) noexcept {
     dronecan::Transfer t;
     // Fed with the kernel receive time, so t.timestamp_ns is the first frame's receive time.
     const auto r = observer_.feed(rx.frame, rx_mono, t);
-    // Every malformed input, unfinished transfers (interrupted, timed out) included.
     malformed_rx_ = observer_.counters().malformed();
     if (r.outcome != dronecan::FeedResult::kComplete ||
         t.kind != dronecan::MessageKind::kRawCommand)

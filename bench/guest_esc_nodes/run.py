@@ -83,7 +83,7 @@ def one_run(with_nodes, duration, out):
     s = json.loads((out / "summary.json").read_text())
     svc = s.get("services", {})
     esc = svc.get("esc_output", {}).get("counters", {})
-    plant = s.get("plant_counters", {})
+    plant = svc.get("plant_sim", {}).get("counters", {})
     lat = s.get("can_latency", {})
     span = (sampler.peak_t - sampler.first_t) if sampler.first_t is not None else 0.0
     return {
@@ -92,7 +92,7 @@ def one_run(with_nodes, duration, out):
         "p50_ms": (lat.get("p50_us") or 0) / 1000, "p99_ms": (lat.get("p99_us") or 0) / 1000,
         "stale": esc.get("stale_source"), "timeouts": esc.get("timeouts"),
         "esc_status": esc.get("esc_status"), "status_tx": plant.get("status_tx"),
-        "plant_commands_rx": plant.get("commands_rx"),
+        "plant_commands_rx": plant.get("commands_rx"), "esc_commands": esc.get("commands"),
         "guest_cpu_s": sampler.peak, "guest_cpu_pct": 100 * (sampler.peak - (sampler.first or 0)) / span if span > 0 else None,
         "wall_s": time.monotonic() - t0,
     }
@@ -109,33 +109,52 @@ def main():
     ap.add_argument("--duration", type=float, default=20.0)
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_guest_esc_nodes"))
     ap.add_argument("--json", default=str(ROOT / "bench" / "results" / "guest_esc_nodes.json"))
+    ap.add_argument("--rows", default=None,
+                    help="rebuild the JSON from this run's printed rows (and --out's run dirs)")
+    ap.add_argument("--uptime-before", default=None, help="with --rows: the uptime printed then")
     args = ap.parse_args()
     mode = subprocess.run([str(ROOT / "deploy" / "with-vcan"), "--mode"], capture_output=True,
                           text=True).stdout.strip()
-    if mode != "uml-vcan" or os.geteuid() != 0 or not Path("/dev/net/tun").exists():
+    if not args.rows and mode != "uml-vcan" or os.geteuid() != 0 or not Path("/dev/net/tun").exists():
         print(f"guest_esc_nodes: needs a kernel without CAN, root and /dev/net/tun (mode {mode})")
         return 77
     uptime_before = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+    print(f"uptime before: {uptime_before}", flush=True)
     rows = []
     order = [True, False, False, True] * args.pairs
-    for i, with_nodes in enumerate(order):
-        r = one_run(with_nodes, args.duration, Path(args.out) / f"run{i}_{'nodes' if with_nodes else 'none'}")
-        rows.append(r)
-        print(json.dumps(r), flush=True)
+    if args.rows:  # rebuild the JSON from recorded rows (their run dirs give the counters)
+        for line in Path(args.rows).read_text().splitlines():
+            if line.startswith("{"):
+                rows.append(json.loads(line))
+        for i, r in enumerate(rows):
+            d = Path(args.out) / f"run{i}_{'nodes' if r['esc_nodes'] else 'none'}"
+            svc = json.loads((d / "summary.json").read_text()).get("services", {})
+            r["status_tx"] = svc.get("plant_sim", {}).get("counters", {}).get("status_tx")
+            r["esc_commands"] = svc.get("esc_output", {}).get("counters", {}).get("commands")
+        uptime_before = args.uptime_before or uptime_before
+    else:
+        for i, with_nodes in enumerate(order):
+            r = one_run(with_nodes, args.duration,
+                        Path(args.out) / f"run{i}_{'nodes' if with_nodes else 'none'}")
+            rows.append(r)
+            print(json.dumps(r), flush=True)
     uptime_after = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+    print(f"uptime before: {uptime_before}; after: {uptime_after}")
     cols = ["ESC nodes in the guest", "run", "settling s", "latency p50 ms", "latency p99 ms",
-            "stale refused", "command timeouts", "esc_output Status", "Status frames sent",
-            "guest CPU %"]
+            "commands at esc_output", "stale refused", "command timeouts", "esc_output Status rx",
+            "Status frames sent", "guest CPU %"]
     table = [[("yes" if r["esc_nodes"] else "no"), i, r["settling_s"], round(r["p50_ms"], 2),
-              round(r["p99_ms"], 2), r["stale"], r["timeouts"], r["esc_status"], r["status_tx"],
+              round(r["p99_ms"], 2), r.get("esc_commands"), r["stale"], r["timeouts"],
+              r["esc_status"], r["status_tx"],
               None if r["guest_cpu_pct"] is None else round(r["guest_cpu_pct"], 1)]
              for i, r in enumerate(rows)]
     summary = []
     for flag in (True, False):
         sel = [r for r in rows if r["esc_nodes"] == flag]
-        summary.append([("yes" if flag else "no"), len(sel), med(sel, "settling_s"), med(sel, "p50_ms"),
-                        med(sel, "p99_ms"), med(sel, "stale"), med(sel, "timeouts"),
-                        med(sel, "esc_status"), med(sel, "status_tx"), med(sel, "guest_cpu_pct")])
+        summary.append([("yes" if flag else "no"), len(sel), med(sel, "settling_s"),
+                        med(sel, "p50_ms"), med(sel, "p99_ms"), med(sel, "esc_commands"),
+                        med(sel, "stale"), med(sel, "timeouts"), med(sel, "esc_status"),
+                        med(sel, "status_tx"), med(sel, "guest_cpu_pct")])
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
     cpu = next((l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
