@@ -1,14 +1,16 @@
 #!/usr/bin/python3
-"""What the simulated ESC nodes in the user-mode-linux guest cost (issue 21): the main job
-(`deploy/run-sim --can uml-esc`: esc_output and vcan0 in the guest, the rest natively) with the ESC
-nodes beside esc_output (default: plant_sim applies the thrusts they decoded from the frames) and
-without them (PENDANT_GUEST_ESC_NODES=0: plant_sim applies esc_output's MotorThrusts reports),
+"""What the simulated ESC nodes in the user-mode-linux guest cost (issue 21): the main job on the
+guest bus (`pendant sim --bus guest`: esc_output and vcan0 in the guest, the rest natively) with the
+ESC nodes beside esc_output (default: plant_sim applies the thrusts they decoded from the frames)
+and without them (`--no-esc-nodes`: plant_sim applies esc_output's MotorThrusts reports),
 alternated ABBA so load drift hits both alike. Per run: settling time, sensor-sample-to-CAN-frame
 latency (the guest's candump), commands esc_output refused as stale, the Status frames the loop
 saw, and the guest's CPU (host CPU time of the run's user-mode-linux processes over the run).
 
-  bench/guest_esc_nodes/run.py [--pairs 1] [--duration 20] [--out out/bench_guest_esc_nodes]
-                               [--json bench/results/guest_esc_nodes.json]
+  bench/guest_esc_nodes/run.py [--pairs 1] [--duration 20] [--swap-at 10]
+                               [--out out/bench_guest_esc_nodes]
+                               [--json bench/results/guest_esc_nodes.json] [-- SIM ARGS...]
+SIM ARGS go to every run (e.g. `-- --platform ma`).
 Needs root and /dev/net/tun (the TAP link), a release build, and a kernel without CAN (or it
 exits 77).
 """
@@ -25,6 +27,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
+BIN = ROOT / "build" / os.environ.get("PENDANT_PRESET", "release") / "bin"
+PYTHON = "/usr/bin/python3"
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 
 
@@ -69,22 +73,32 @@ class CpuSampler(threading.Thread):
             time.sleep(0.5)
 
 
-def one_run(with_nodes, duration, out):
-    env = dict(os.environ, PENDANT_GUEST_ESC_NODES="1" if with_nodes else "0")
+def sim(args, with_nodes, out):
+    """The launcher's timed run on the guest bus (the release build's binaries)."""
+    argv = [PYTHON, "-m", "pendant_launch", "sim", "--bin", str(BIN), "--bus", "guest",
+            "--duration", f"{args.duration:g}", "--swap-at", f"{args.swap_at:g}",
+            "--out", str(out)] + ([] if with_nodes else ["--no-esc-nodes"]) + args.sim_args
+    return subprocess.run(argv, env=dict(os.environ, PYTHONPATH=str(ROOT / "launch")),
+                          capture_output=True, text=True)
+
+
+def one_run(args, with_nodes, out):
     out.mkdir(parents=True, exist_ok=True)
     sampler = CpuSampler(str(out))
     sampler.start()
     t0 = time.monotonic()
-    r = subprocess.run([str(ROOT / "deploy" / "run-sim"), "--can", "uml-esc", "--duration",
-                        str(duration), "--out", str(out)], env=env, capture_output=True, text=True)
+    r = sim(args, with_nodes, out)
     sampler.stop = True
     sampler.join()
-    (out / "run-sim.log").write_text(r.stdout + r.stderr)
-    s = json.loads((out / "summary.json").read_text())
+    (out / "sim.log").write_text(r.stdout + r.stderr)
+    try:
+        s = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        s = {}
     svc = s.get("services", {})
     esc = svc.get("esc_output", {}).get("counters", {})
     plant = svc.get("plant_sim", {}).get("counters", {})
-    lat = s.get("can_latency", {})
+    lat = s.get("latency", {})
     span = (sampler.peak_t - sampler.first_t) if sampler.first_t is not None else 0.0
     return {
         "esc_nodes": with_nodes, "rc": r.returncode, "ok": s.get("ok", False),
@@ -107,16 +121,20 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--pairs", type=int, default=1, help="ABBA blocks (4 runs each)")
     ap.add_argument("--duration", type=float, default=20.0)
+    ap.add_argument("--swap-at", type=float, default=10.0)
+    ap.add_argument("sim_args", nargs="*", help="after --: more arguments of every pendant sim")
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_guest_esc_nodes"))
     ap.add_argument("--json", default=str(ROOT / "bench" / "results" / "guest_esc_nodes.json"))
     ap.add_argument("--rows", default=None,
                     help="rebuild the JSON from this run's printed rows (and --out's run dirs)")
     ap.add_argument("--uptime-before", default=None, help="with --rows: the uptime printed then")
     args = ap.parse_args()
-    mode = subprocess.run([str(ROOT / "deploy" / "with-vcan"), "--mode"], capture_output=True,
-                          text=True).stdout.strip()
-    if not args.rows and mode != "uml-vcan" or os.geteuid() != 0 or not Path("/dev/net/tun").exists():
-        print(f"guest_esc_nodes: needs a kernel without CAN, root and /dev/net/tun (mode {mode})")
+    sys.path.insert(0, str(ROOT / "launch"))
+    from pendant_launch import bus
+    from pendant_launch.bus import guest
+    if not args.rows and (bus.vcan_available() or not guest.available()):
+        print("guest_esc_nodes: needs a kernel without CAN (else the nodes run in plant_sim), "
+              f"root and /dev/net/tun ({guest.unavailable_reason() or 'this kernel has CAN'})")
         return 77
     uptime_before = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     print(f"uptime before: {uptime_before}", flush=True)
@@ -134,7 +152,7 @@ def main():
         uptime_before = args.uptime_before or uptime_before
     else:
         for i, with_nodes in enumerate(order):
-            r = one_run(with_nodes, args.duration,
+            r = one_run(args, with_nodes,
                         Path(args.out) / f"run{i}_{'nodes' if with_nodes else 'none'}")
             rows.append(r)
             print(json.dumps(r), flush=True)
@@ -162,7 +180,9 @@ def main():
     result = {
         "id": "guest_esc_nodes",
         "title": "Simulated ESC nodes beside esc_output in the user-mode-linux guest: what they cost",
-        "command": f"bench/guest_esc_nodes/run.py --pairs {args.pairs} --duration {args.duration:g}",
+        "command": f"bench/guest_esc_nodes/run.py --pairs {args.pairs} --duration "
+                   f"{args.duration:g} --swap-at {args.swap_at:g}"
+                   + (" -- " + " ".join(args.sim_args) if args.sim_args else ""),
         "date": datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0).isoformat(),
         "commit": commit,
         "host": f"{os.cpu_count()} cores, {cpu}, kernel {platform.release()}, loaded by other jobs "
@@ -173,12 +193,13 @@ def main():
              "columns": ["ESC nodes in the guest", "runs"] + cols[2:], "rows": summary},
             {"caption": "Every run, in the order run", "columns": cols, "rows": table}],
         "notes": [
-            "Main job: deploy/run-sim --can uml-esc (pt / lqr, swap to pdplus at 10 s, Cyclone DDS): "
-            "esc_output and vcan0 in a user-mode-linux guest, the rest natively over a TAP link.",
+            f"Main job: pendant sim --bus guest (pt / lqr, swap to pdplus at {args.swap_at:g} s, "
+            "Cyclone DDS): esc_output and vcan0 in a user-mode-linux guest, the rest natively over "
+            "a TAP link.",
             "yes: tools/esc_nodes runs 6 simulated DroneCAN ESC nodes on the guest's vcan0; they "
             "decode esc_output's RawCommand frames, answer with esc.Status (50 Hz each) and "
             "NodeStatus, and publish the decoded thrusts (pendant/sim/esc_node_thrusts) that "
-            "plant_sim --remote-escs applies. no (PENDANT_GUEST_ESC_NODES=0): plant_sim applies "
+            "plant_sim --remote-escs applies. no (--no-esc-nodes): plant_sim applies "
             "esc_output's MotorThrusts reports and no Status frame is sent.",
             "Settling: every |q_i| < 0.01 rad from then on (plant_sim summary). Latency: attitude "
             "sample publish -> kernel receive of the last RawCommand frame (candump in the guest, "

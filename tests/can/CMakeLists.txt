@@ -1,5 +1,5 @@
-# CAN tests on vcan0 (label `can`): every one runs through deploy/with-vcan (VCAN), natively where
-# the kernel has CAN and in user-mode-linux otherwise, so none is ever skipped.
+# CAN tests on vcan0 (label `can`): every one runs through launch/with-bus (VCAN), natively where
+# the kernel has CAN and in the guest bus's virtual machine otherwise, so none is ever skipped.
 add_executable(pendant_esc_host esc_host.cpp)
 target_link_libraries(pendant_esc_host PRIVATE pendant::esc_sim pendant::socketcan CLI11::CLI11
   nlohmann_json::nlohmann_json pendant::warnings)
@@ -31,7 +31,7 @@ pendant_add_gtest(NAME can_noise_test SOURCES can_noise_test.cpp
 
 # The harness itself: exit status and output pass through, the mode is exported.
 pendant_add_test(NAME with_vcan_harness_test
-  COMMAND ${CMAKE_SOURCE_DIR}/tests/can/with_vcan_test.sh ${CMAKE_SOURCE_DIR}/deploy/with-vcan
+  COMMAND ${CMAKE_SOURCE_DIR}/tests/can/with_vcan_test.sh ${PENDANT_VCAN_HARNESS}
   LABELS can TIMEOUT 90)
 
 # esc_output and the simulated ESC nodes (tools/esc_nodes) on one bus: unfinished transfers (timed

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""esc_output and the simulated ESC nodes on one bus (run inside deploy/with-vcan): unfinished
+"""esc_output and the simulated ESC nodes on one bus (run inside launch/with-bus): unfinished
 DroneCAN transfers are counted in the health of both, and esc_output's ESC telemetry flags ESCs that
 stop reporting (issue 21).
 

@@ -1,6 +1,6 @@
 // esc_nodes: the simulated DroneCAN ESC nodes (core/esc_sim) as a process of their own, for a bus
-// that plant_sim cannot reach: beside esc_output in the user-mode-linux guest of `deploy/stack run
-// --esc-in-uml` (this kernel has no CAN). Simulation only: it stands in for the real ESCs.
+// that plant_sim does not see: the launcher runs it beside esc_output there (launch/stack.yaml,
+// `remote_escs`). Simulation only: it stands in for the real ESCs.
 //
 // One node per rotor (node ids esc_sim.first_node_id.., ESC index = rotor index) listens on the
 // bus, decodes esc_output's RawCommand frames, integrates its rotor lag and answers with esc.Status
