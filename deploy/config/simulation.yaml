@@ -7,3 +7,9 @@ esc_output:
   # shares the guest's one CPU with the bus): a stall longer than the vehicle's latch_after_ms
   # would latch failsafe and end the run at zero thrust. 0: never latch; the watchdog still zeroes.
   latch_after_ms: 0
+esc_sim:
+  # The simulated ESC nodes' esc.Status rate (real ESCs send at their firmware's rate). At 50 Hz six
+  # nodes put about 900 frames/s on the bus; where the nodes share one slow CPU with esc_output
+  # (bench/guest_esc_nodes) that starves esc_output of commands. 10 Hz still refreshes esc_output's
+  # ESC telemetry five times within its reporting timeout (esc_status_timeout_ms, 500 ms).
+  status_rate_hz: 10

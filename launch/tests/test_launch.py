@@ -101,7 +101,9 @@ class Configuration(unittest.TestCase):
         vehicle = yaml.safe_load(config.VEHICLE.read_text())
         self.assertEqual(vehicle["esc_output"]["latch_after_ms"], 500)
         overlay = yaml.safe_load(config.SIMULATION.read_text())
-        self.assertEqual(overlay, {"esc_output": {"latch_after_ms": 0}})
+        # latch off; the simulated ESC nodes' Status rate (esc_sim: the simulation's own section)
+        self.assertEqual(overlay, {"esc_output": {"latch_after_ms": 0},
+                                   "esc_sim": {"status_rate_hz": 10}})
         with tempfile.TemporaryDirectory() as tmp:
             merged = yaml.safe_load(config.write(tmp, settings={"sensors": {
                 "orientation_rate_hz": 1000}}).read_text())
