@@ -16,7 +16,7 @@ find_program(PENDANT_GEN_PYTHON NAMES python3 REQUIRED)
 # Dependency order: a file's includes come before it. px4/: PX4's px4_msgs types (module
 # px4_msgs::msg::dds_, the names the Micro XRCE-DDS Agent puts on the wire; px4/README.md).
 set(PENDANT_IDL_FILES header sensors measurement estimate control actuation commands diagnostics
-    px4/px4_msgs)
+    sim px4/px4_msgs)
 set(PENDANT_IDL_STEMS "")
 set(idl_files "")
 foreach(file IN LISTS PENDANT_IDL_FILES)

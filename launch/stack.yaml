@@ -8,6 +8,10 @@ processes:                 # in start order: consumers first, so the first sampl
   esc_output:
     args: [--platform, "{platform}", --can, "{bus_iface}"]
     placement: bus         # beside the bus (a bus provider may run it elsewhere: bus/guest)
+  esc_nodes:               # the simulated ESC nodes (tools/esc_nodes) on a bus plant_sim does not
+    args: [--platform, "{platform}", --can, "{bus_iface}"]   # see: they answer esc_output there
+    placement: bus
+    enabled_by: remote_escs
   controller:
     args: [--platform, "{platform}", --controller, "{controller}"]
   controller_standby:      # hot standby: the same law on command channel 1 (core/actuation)
@@ -68,3 +72,10 @@ options:
     metavar: "T,S[;T,S...]"
     help: "--fc px4: the simulated PX4's clock jumps by S s at T s of the run (';' between steps)"
     args: {plant_sim: [--px4-clock-step, "{px4_clock_steps}"]}
+  remote_escs:             # set by the bus, no flag: true where the ESC nodes run beside the bus
+    set_by: bus
+    help: "plant_sim applies the thrusts the ESC nodes beside the bus decoded from the frames"
+    args: {plant_sim: [--remote-escs]}
+  no_esc_nodes:
+    help: "no ESC nodes beside a bus plant_sim does not see: plant_sim applies esc_output's thrust
+      reports (comparison runs: bench/guest_esc_nodes)"

@@ -31,6 +31,9 @@
 //
 // --fc px4: the flight controller is a simulated PX4 on uXRCE-DDS (px4_fc.hpp) instead: PX4's
 // topics replace the sensor topics, ActuatorMotors (offboard, direct actuator) replace the CAN bus.
+// --can none --remote-escs: the ESC nodes run on a bus elsewhere (tools/esc_nodes, beside
+// esc_output on a bus plant_sim does not see) and the thrusts they decoded from the frames act
+// (remote_escs.hpp), so the loop still closes through DroneCAN frames.
 #pragma once
 
 #include <array>
@@ -49,6 +52,7 @@
 #include "pendant/service/service_node.hpp"
 #include "pendant/socketcan/socketcan.hpp"
 #include "px4_fc.hpp"
+#include "remote_escs.hpp"
 
 namespace pendant::plant_sim {
 
@@ -103,6 +107,7 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   Px4FcOptions px4_options_;
   std::optional<Px4FlightController> px4_;                              ///< --fc px4
   Eigen::Quaterniond last_q_ned_frd_ = Eigen::Quaterniond::Identity();  ///< for odometry's q
+  bool remote_escs_cli_ = false;
 
   // simulation
   model::PlatformKind platform_ = model::PlatformKind::kPlanarThrust;
@@ -138,6 +143,10 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   std::uint64_t last_disturbance_request_ = 0;
   bool last_reachable_ = true;
   std::array<double, allocation::kMaxRotors> reported_thrust_n_{};  ///< --can none: what acts
+  std::optional<RemoteEscModel> remote_escs_;  ///< --remote-escs: what acts instead
+  dds::Reader<msg::EscNodeThrusts> remote_reader_;
+  std::uint64_t remote_reports_ = 0;
+  std::uint64_t remote_silences_ = 0;
 
   // raw latency trace (launch/pendant_launch/analysis.py): preallocated for max_duration_s, stops
   // recording when full

@@ -114,6 +114,9 @@ class Stack:
         values = dict(opts.options, platform=opts.platform, controller=opts.controller,
                       dds=opts.dds, bus_iface=self.bus.iface, plant_iface=self.bus.plant_iface(),
                       out=str(plant_out) if plant_out else None)
+        # Values of the bus (stack.yaml `set_by: bus`): the ESC nodes beside a bus plant_sim does
+        # not see, unless --no-esc-nodes (plant_sim then applies esc_output's thrust reports).
+        values["remote_escs"] = self.bus.escs_beside_bus() and not values.get("no_esc_nodes")
         self.specs = stack.processes(self.desc, values, opts.bin)
         self.common_env = stack.common_env(self.desc, values)
         self.log_dir = Path(log_dir)
@@ -125,11 +128,22 @@ class Stack:
         return ctl.env_for(self.bus, vendor, self.config)
 
     def build(self, restart_plant):
+        """The supervised processes: the host's in order, then those on the bus as the provider
+        places them (one supervised process may host several services)."""
+        on_bus = []
         for s in self.specs:
             p = Process(s.name, s.argv, dict(self.env(s.vendor), **s.env), self.log_dir,
                         restart=restart_plant or not s.ends_run, placement=s.placement)
-            self.procs.append(self.bus.wrap(p) if s.placement == "bus" else p)
+            (on_bus if s.placement == "bus" else self.procs).append(p)
+        placed = self.bus.place(on_bus)
+        at = next((i for i, s in enumerate(self.specs) if s.placement == "bus"), len(self.specs))
+        at = sum(1 for s in self.specs[:at] if s.placement != "bus")  # where the first one was
+        self.procs[at:at] = placed
         return self.procs
+
+    def service_names(self):
+        """Every service of the run (what `pendantctl wait --ready` waits for), wherever it runs."""
+        return [s.name for s in self.specs]
 
     def operator_env(self):
         return dict(self.env(stack.vendor_of(self.desc, self.opts.dds, "controller")),
@@ -160,7 +174,7 @@ def run(opts, stop_flag=None):
         start_all(procs, bus, out, stop_flag, start_order(opts.start_order, procs, opts.start_seed),
                   opts.start_delay)
         env = st.operator_env()
-        ctl.pendantctl(opts.bin, env, "wait", "--ready", ",".join(p.name for p in procs),
+        ctl.pendantctl(opts.bin, env, "wait", "--ready", ",".join(st.service_names()),
                        "--timeout", str(opts.ready_timeout), timeout=opts.ready_timeout + 10)
         log("all processes report active; arming")
         session = ctl.OperatorSession(opts.bin, env, out / "logs" / "pendantctl_session.log")

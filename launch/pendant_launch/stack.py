@@ -5,7 +5,8 @@ the processes: `args: {process: [...]}` appends arguments, `env: {process|all: {
 environment, and a process with `enabled_by: NAME` / `disabled_by: NAME` runs only with / without
 that switch. An option with `choices:` may map a value to its own `args`/`env` and a `bus` under
 `values: {VALUE: {...}}` (`--fc px4`: other processes' arguments, and no CAN bus). Templates use str.format names: the run's values (platform, controller, bus_iface,
-plant_iface, out) and every option by its name.
+plant_iface, out) and every option by its name. An option with `set_by: bus` is no flag: the run
+sets it from the bus provider (scenario.Stack), and it maps onto processes like the others.
 """
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,6 +45,8 @@ def load(path=DEFAULT):
                 raise ValueError(f"{path}: processes.{name}.{key}: '{p[key]}' is not an option")
     for name, o in options.items():
         o = o or {}
+        if o.get("set_by", "flag") not in ("flag", "bus"):
+            raise ValueError(f"{path}: options.{name}.set_by: '{o['set_by']}': must be flag or bus")
         per_value = o.get("values") or {}
         if set(per_value) - set(o.get("choices") or []):
             raise ValueError(f"{path}: options.{name}.values: {sorted(per_value)} not all in "
@@ -77,6 +80,8 @@ def add_options(parser, desc):
     """One flag per run option (--no-plant, --standby, --initial Q, ...)."""
     for name, o in (desc.get("options") or {}).items():
         o = o or {}
+        if o.get("set_by") == "bus":
+            continue
         flag = "--" + name.replace("_", "-")
         if o.get("args") or o.get("env") or o.get("choices"):
             # const: the value of the bare flag (a path relative to the repository)

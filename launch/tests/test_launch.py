@@ -97,6 +97,22 @@ class StackDescription(unittest.TestCase):
         self.assertNotIn("--fc", s["imu_ingest"].argv)
         self.assertEqual(stack.bus_of(self.desc, sim, "auto"), "auto")
 
+    def test_esc_nodes_beside_a_bus_plant_sim_does_not_see(self):
+        s = self.specs()  # remote_escs unset: plant_sim's own ESC nodes, or no bus
+        self.assertNotIn("esc_nodes", s)
+        self.assertNotIn("--remote-escs", s["plant_sim"].argv)
+        s = self.specs(remote_escs=True)
+        self.assertEqual(list(s)[:2], ["esc_output", "esc_nodes"])
+        self.assertEqual(s["esc_nodes"].argv, ["/b/esc_nodes", "--platform", "ma", "--can",
+                                               "vcan0"])
+        self.assertEqual(s["esc_nodes"].placement, "bus")
+        self.assertEqual(s["plant_sim"].argv[-1], "--remote-escs")
+        ap = argparse.ArgumentParser()
+        stack.add_options(ap, self.desc)  # set by the bus: no flag; --no-esc-nodes is one
+        flags = {a.option_strings[0] for a in ap._actions if a.option_strings}
+        self.assertIn("--no-esc-nodes", flags)
+        self.assertNotIn("--remote-escs", flags)
+
     def test_mixed_vendor_map(self):
         s = self.specs(dds="mixed")
         self.assertEqual({n: p.vendor for n, p in s.items()},
@@ -119,7 +135,9 @@ class Configuration(unittest.TestCase):
         vehicle = yaml.safe_load(config.VEHICLE.read_text())
         self.assertEqual(vehicle["esc_output"]["latch_after_ms"], 500)
         overlay = yaml.safe_load(config.SIMULATION.read_text())
-        self.assertEqual(overlay, {"esc_output": {"latch_after_ms": 0}})
+        # latch off; the simulated ESC nodes' Status rate (esc_sim: the simulation's own section)
+        self.assertEqual(overlay, {"esc_output": {"latch_after_ms": 0},
+                                   "esc_sim": {"status_rate_hz": 10}})
         with tempfile.TemporaryDirectory() as tmp:
             merged = yaml.safe_load(config.write(tmp, settings={"sensors": {
                 "orientation_rate_hz": 1000}}).read_text())
@@ -195,6 +213,15 @@ class BusOption(unittest.TestCase):
         p = bus.resolve("can:can1")
         self.assertEqual((p.name, p.iface, p.plant_iface()), ("can:can1", "can1", "can1"))
         self.assertEqual(bus.resolve("vcan").iface, "vcan0")
+        for spec in ("none", "vcan", "can:can1"):  # no bus, or one plant_sim's ESC nodes are on
+            self.assertFalse(bus.resolve(spec).escs_beside_bus(), spec)
+
+        class Elsewhere(bus.Provider):  # frames plant_sim does not see
+            has_can, iface = True, "vcan0"
+
+            def plant_iface(self):
+                return "none"
+        self.assertTrue(Elsewhere().escs_beside_bus())
         for bad in ("can:", "uml", "dds"):
             with self.assertRaisesRegex(ValueError, "--bus"):
                 bus.resolve(bad)

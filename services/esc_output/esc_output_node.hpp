@@ -23,6 +23,7 @@
 #include <string>
 
 #include "output_sink.hpp"
+#include "esc_telemetry.hpp"
 #include "pendant/actuation/esc_output_logic.hpp"
 #include "pendant/dds/px4_topic.hpp"
 #include "pendant/dronecan/decoder.hpp"
@@ -41,8 +42,8 @@ class EscOutputNode final : public service::ServiceNode {
  protected:
   void configure_node(const config::ConfigNode& root) override;
   std::vector<std::string> extra_service_keys() const override {
-    return {"can_interface", "node_id", "priority",        "keepalive_hz",
-            "telemetry_hz",  "output",  "px4_heartbeat_hz"};
+    return {"can_interface", "node_id", "priority",         "keepalive_hz",
+            "telemetry_hz",  "output",  "px4_heartbeat_hz", "esc_status_timeout_ms"};
   }
   void on_deactivate() override;
 
@@ -80,6 +81,7 @@ class EscOutputNode final : public service::ServiceNode {
   std::uint64_t last_arm_request_ = 0;
   actuation::ZeroReason last_reason_ = actuation::ZeroReason::kNone;
   msg::EscTelemetry esc_{};
+  std::optional<EscTelemetryTracker> esc_tracker_;  ///< the ESCs' Status transfers (esc_)
   std::uint64_t seq_ = 0;
   std::uint64_t telemetry_seq_ = 0;
 

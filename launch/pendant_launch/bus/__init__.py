@@ -4,8 +4,8 @@
              MotorThrusts reports (DDS only, any kernel)
   vcan       vcan0 on this kernel (`modprobe vcan`; created when missing and root)
   can:IFACE  an existing SocketCAN interface, e.g. can:can0 or can:vcan1
-  guest      a kernel without CAN: the processes placed on the bus (esc_output) run in a guest of
-             their own that has vcan0, linked to the native rest (bus/guest/ says how)
+  guest      a kernel without CAN: the processes placed on the bus (esc_output, esc_nodes) run in
+             a guest of their own that has vcan0, linked to the native rest (bus/guest/ says how)
   auto       vcan where the kernel has it, else guest where it can run (root and /dev/net/tun),
              else none
 
@@ -41,6 +41,11 @@ class Provider:
         """The interface plant_sim's simulated ESCs listen on (none: it takes the thrust reports)."""
         return self.iface
 
+    def escs_beside_bus(self):
+        """Whether the simulated ESC nodes run beside the bus (stack.yaml's esc_nodes, plant_sim
+        --remote-escs): a bus plant_sim does not see, so its own ESC nodes cannot answer there."""
+        return self.has_can and self.plant_iface() == "none"
+
     def host_env(self):
         """DDS environment every native participant of a run needs (processes, pendantctl,
         recorders)."""
@@ -52,6 +57,11 @@ class Provider:
     def wrap(self, proc):
         """Adjusts a process placed on the bus (stack.yaml `placement: bus`) before it starts."""
         return proc
+
+    def place(self, procs):
+        """The supervised processes for those placed on the bus (stack.yaml order); by default each
+        wrapped on its own. A provider may host several in one (the names stay the services')."""
+        return [self.wrap(p) for p in procs]
 
     def start_bus_side(self, procs, stop_flag):
         """Starts the processes placed on the bus ahead of the rest (a provider whose bus side

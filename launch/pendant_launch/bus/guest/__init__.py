@@ -1,6 +1,6 @@
 """The guest bus (`--bus guest`): for a kernel without CAN. The processes placed on the bus
-(esc_output) run inside a user-mode-linux guest that has vcan0 (with-vcan, this folder), linked to
-the native rest over a TAP device; everything about the guest lives here.
+(esc_output, esc_nodes) run inside one user-mode-linux guest that has vcan0 (with-vcan, this
+folder), linked to the native rest over a TAP device; everything about the guest lives here.
 
 Link: one per DDS domain, N = PENDANT_DOMAIN % 250 + 1, device pendant-tapN, host 10.231.N.1, guest
 10.231.N.2 (/24), so parallel runs on other domains do not meet. Every DDS participant binds its
@@ -104,7 +104,7 @@ class GuestBus(Provider):
         return self.dds_env(self.host_ip)
 
     def plant_iface(self):
-        return "none"  # plant_sim stays native and applies esc_output's thrust reports
+        return "none"  # plant_sim stays native: the ESC nodes run beside esc_output (esc_nodes)
 
     def setup(self, run_dir):
         if link_flags(self.device) is not None:
@@ -140,21 +140,44 @@ class GuestBus(Provider):
                 pass  # the guest's script moves the capture into place when it stops
         return InGuest()
 
-    def wrap(self, proc):
-        """The process runs in the guest: with candump (when a capture was asked) and the clock
-        probe's server beside it; it starts once the host has left the clock offset of this boot."""
+    def place(self, procs):
+        """All processes placed on the bus share one guest (one link, one vcan0): the first
+        (esc_output, stack.yaml's order) is the supervised one, the others run beside it there."""
+        return [self.wrap(procs[0], riders=procs[1:])] if procs else []
+
+    def rider_lines(self, riders, base_env):
+        """Each rider (e.g. esc_nodes) started in the guest with its own log and the environment it
+        differs in from the supervised process (its DDS vendor), and how to stop it."""
+        q = shlex.quote
+        start, stop = [], []
+        for i, r in enumerate(riders):
+            env = [f"{k}={v}" for k, v in sorted(r.env.items()) if base_env.get(k) != v]
+            argv = (["env"] + env if env else []) + list(r.argv)
+            start.append(f"echo --- start $(date +%H:%M:%S) in the guest: {q(' '.join(r.argv))}"
+                         f" >> {q(str(r.log_path))}")
+            start.append(" ".join(q(a) for a in argv)
+                         + f" >> {q(str(r.log_path))} 2>&1 & rider{i}=$!")
+            stop.append(f"kill -TERM $rider{i} 2>/dev/null; wait $rider{i}")
+        return start, stop
+
+    def wrap(self, proc, riders=()):
+        """The process runs in the guest: with candump (when a capture was asked), the clock
+        probe's server and the riders beside it; it starts once the host has left the clock offset
+        of this boot. The riders stop after it."""
         q = shlex.quote
         offset_file = Path(proc.log_path).with_suffix(".clock_offset_ns")
+        rider_start, rider_stop = self.rider_lines(riders, proc.env)
         script = ["set -u", f"{q(PYTHON)} {q(str(CLOCK_PROBE))} serve & probe=$!"]
         if self.candump_path:  # spooled in the guest's tmpfs: a hostfs write per frame is costly
             script.append("candump -L -r 8388608 vcan0 > /tmp/candump.log & dump=$!")
+        script += rider_start
         script += [f"for i in $(seq 600); do [ -s {q(str(offset_file))} ] && break; sleep 0.1; done",
                    f"[ -s {q(str(offset_file))} ] || {{ echo 'no clock offset' >&2; exit 3; }}",
                    " ".join(q(a) for a in proc.argv)
                    + f' --source-clock-offset-ns "$(cat {q(str(offset_file))})" & child=$!',
                    "trap 'kill -TERM $child' TERM INT",
                    "rc=0; while kill -0 $child 2>/dev/null; do wait $child; rc=$?; done",
-                   "kill $probe 2>/dev/null"]
+                   *rider_stop, "kill $probe 2>/dev/null"]
         if self.candump_path:
             script += ["kill -INT $dump; wait $dump",
                        f"mv /tmp/candump.log {q(str(self.candump_path))}"]
@@ -208,8 +231,8 @@ class GuestBus(Provider):
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def describe(self):
-        return (f"guest (esc_output and vcan0 in user-mode-linux over {self.device}, "
-                "the rest native)")
+        return (f"guest (esc_output, the processes beside it and vcan0 in user-mode-linux over "
+                f"{self.device}, the rest native)")
 
     # ------------------------------------------------------------------ after the run
     def collect(self, out_dir):

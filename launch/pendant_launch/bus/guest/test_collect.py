@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Unit tests of the guest bus: its link addressing per DDS domain, and collect(): a trace taken
+"""Unit tests of the guest bus: its link addressing per DDS domain, one guest for every process
+placed on the bus (esc_nodes beside esc_output on the same vcan0), and collect(): a trace taken
 on the host, re-expressed as the guest would leave it (candump frames with the guest's
 CLOCK_REALTIME, esc_output's reports on the guest's CLOCK_MONOTONIC, the clock probes), must give
 exactly the host trace's figures after collect()."""
@@ -14,6 +15,7 @@ sys.path.insert(0, str(LAUNCH))
 sys.path.insert(0, str(LAUNCH / "tests"))
 from pendant_launch import analysis as analyze  # noqa: E402
 from pendant_launch.bus.guest import GuestBus  # noqa: E402
+from pendant_launch.supervisor import Process  # noqa: E402
 from test_analysis import RATE, US, make_trace  # noqa: E402
 
 
@@ -29,6 +31,34 @@ class LinkTest(unittest.TestCase):
         self.assertEqual((env["PENDANT_FASTDDS_INTERFACE"], env["PENDANT_FASTDDS_TRANSPORT"]),
                          ("10.231.161.1", "udp"))
         self.assertEqual((g.iface, g.plant_iface(), g.has_can), ("vcan0", "none", True))
+        self.assertTrue(g.escs_beside_bus())  # plant_sim does not see the guest's vcan0
+
+
+class PlaceTest(unittest.TestCase):
+    def test_processes_on_the_bus_share_one_guest(self):
+        """esc_output is the supervised process; esc_nodes runs beside it in the same guest
+        script (same vcan0), started before esc_output, stopped after it, with its own log and
+        the environment it differs in."""
+        with tempfile.TemporaryDirectory() as tmp:
+            base = {"PENDANT_DDS": "fastdds", "PENDANT_CONFIG": "/c.yaml"}
+            esc = Process("esc_output", ["/b/esc_output", "--can", "vcan0"], base, tmp)
+            nodes = Process("esc_nodes", ["/b/esc_nodes", "--can", "vcan0"],
+                            dict(base, PENDANT_DDS="cyclonedds"), tmp)
+            placed = GuestBus(7).place([esc, nodes])
+            self.assertEqual([p.name for p in placed], ["esc_output"])
+            script = placed[0].argv[-1].splitlines()
+            start = next(i for i, line in enumerate(script) if "/b/esc_nodes" in line
+                         and "rider0=$!" in line)
+            wait = next(i for i, line in enumerate(script) if "clock_offset_ns" in line)
+            child = next(i for i, line in enumerate(script) if "/b/esc_output" in line)
+            stop = script.index("kill -TERM $rider0 2>/dev/null; wait $rider0")
+            loop = next(i for i, line in enumerate(script) if line.startswith("rc=0; while"))
+            self.assertLess(start, wait)
+            self.assertLess(wait, child)
+            self.assertGreater(stop, loop)
+            self.assertIn("env PENDANT_DDS=cyclonedds /b/esc_nodes", script[start])
+            self.assertIn(str(Path(tmp) / "esc_nodes.log"), script[start])
+            self.assertEqual(GuestBus(7).place([]), [])
 
 
 class CollectTest(unittest.TestCase):
