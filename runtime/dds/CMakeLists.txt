@@ -5,7 +5,7 @@ find_package(fastrtps REQUIRED)
 find_package(tinyxml2 REQUIRED)
 
 add_library(pendant_dds src/dds.cpp src/qos_profile.cpp src/cyclone_backend.cpp
-            src/fastdds_backend.cpp)
+            src/fastdds_backend.cpp src/raw_reader.cpp src/raw_cyclone.cpp src/raw_fastdds.cpp)
 add_library(pendant::dds ALIAS pendant_dds)
 target_include_directories(pendant_dds PUBLIC include)
 target_link_libraries(pendant_dds PUBLIC pendant::msg PRIVATE CycloneDDS::ddsc fastrtps tinyxml2::tinyxml2
@@ -19,3 +19,5 @@ pendant_add_gtest(NAME dds_api_test SOURCES test/dds_api_test.cpp
                   LINK pendant::dds pendant::allocation_guard LABELS unit dds TIMEOUT 60)
 pendant_add_gtest(NAME dds_stop_signal_test SOURCES test/stop_on_signal_test.cpp
                   LINK pendant::dds LABELS unit dds TIMEOUT 60)
+pendant_add_gtest(NAME dds_raw_reader_test SOURCES test/raw_reader_test.cpp
+                  LINK pendant::dds fastrtps fastcdr LABELS unit dds TIMEOUT 90)

@@ -16,10 +16,10 @@ trap 'rm -rf "${work}"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 services=(imu_ingest estimator controller esc_output plant_sim)
-binaries=("${services[@]}" pendantctl)
+binaries=("${services[@]}" pendantctl pendant-record)
 units=(pendant.target pendant-sim.target pendant-vcan.service)
 for s in "${services[@]}"; do units+=("pendant-${s}.service"); done
-units+=(pendant-controller-standby.service)
+units+=(pendant-controller-standby.service pendant-record.service)
 
 check_tree() {  # root prefix sysconf
   local root="$1" prefix="$2" sysconf="$3"

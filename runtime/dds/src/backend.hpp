@@ -31,6 +31,9 @@ class ParticipantBackend : public std::enable_shared_from_this<ParticipantBacken
                                                        std::string_view topic,
                                                        std::string_view profile) = 0;
   virtual std::unique_ptr<WaitSetBackend> create_waitset() = 0;
+  /// The vendor's participant, for raw_*.cpp: a `const dds_entity_t*` (Cyclone) or an
+  /// `eprosima::fastdds::dds::DomainParticipant*` (Fast DDS).
+  virtual const void* native_participant() const noexcept = 0;
 };
 
 std::shared_ptr<ParticipantBackend> make_cyclone_participant(const ParticipantOptions& options,

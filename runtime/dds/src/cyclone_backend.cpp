@@ -278,6 +278,7 @@ class CycloneParticipant final : public ParticipantBackend {
   std::unique_ptr<WaitSetBackend> create_waitset() override {
     return std::make_unique<CycloneWaitSet>(shared_from_this(), participant_);
   }
+  const void* native_participant() const noexcept override { return &participant_; }
 
  private:
   dds_entity_t find_topic(const msg::TypeOps& ops, std::string_view name) {

@@ -341,6 +341,7 @@ class FastParticipant final : public ParticipantBackend {
   std::unique_ptr<WaitSetBackend> create_waitset() override {
     return std::make_unique<FastWaitSet>(shared_from_this());
   }
+  const void* native_participant() const noexcept override { return participant_; }
 
  private:
   std::pair<fdds::Topic*, fdds::TypeSupport> find_topic(const msg::TypeOps& ops,

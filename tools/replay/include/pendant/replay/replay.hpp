@@ -1,0 +1,89 @@
+// pendant::replay: imu_ingest's logic, the estimator and the controller re-run offline on a
+// recording's sensor samples, in their recorded order and times (pure: no DDS, no I/O).
+//
+// Two passes over one recording:
+//  - per stage: each stage gets its own recorded inputs (ingest: the sensor samples; estimator: the
+//    recorded measurements and motor thrusts; controller: the recorded estimates and switch
+//    requests) and its outputs are compared with what the stage published. With the build and
+//    config of the recording they are equal, bit for bit (see Nondeterminism below).
+//  - chained: ingest -> estimator -> controller on the recorded sensor samples alone (the recorded
+//    motor thrusts stand in for the plant: the replay is open loop, like PX4's EKF2 replay), with
+//    whatever config is given; its estimates and wrenches are compared with the recorded ones. This
+//    is how an EKF noise, gating, LQR weight or PD+ gain change is judged on flight data.
+//
+// Each stage mirrors its service's handling of a sample (services/imu_ingest, estimator,
+// controller: *_node.cpp); the replay test on a recorded run catches a drift between the two.
+//
+// Nondeterminism: a service's `now` (imu_ingest's stale/future checks, the estimator's `healthy`)
+// is its receive time, which the recording does not hold; the recorder's receive time stands in
+// (log_time, the same host's CLOCK_MONOTONIC, microseconds apart). And the estimator holds the latest
+// motor thrusts when a measurement arrives: which thrust sample was the latest is taken from the
+// recorder's receive order. Both are counted: a stage's `exact` against its `matched`.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pendant/config/config_node.hpp"
+#include "pendant/msg/all.hpp"
+
+namespace pendant::replay {
+
+template <typename T>
+struct Stamped {
+  std::uint64_t log_time;  ///< recorder's receive time, ns CLOCK_MONOTONIC
+  T msg;
+};
+
+/// What the replay reads from a recording (decoded), each in file (= receive) order.
+struct RecordedRun {
+  std::vector<Stamped<msg::Attitude>> attitude;
+  std::vector<Stamped<msg::Velocity>> velocity;
+  std::vector<Stamped<msg::Measurement>> measurement;
+  std::vector<Stamped<msg::MotorThrusts>> thrusts;
+  std::vector<Stamped<msg::JointStateEstimate>> estimate;
+  std::vector<Stamped<msg::WrenchCommand>> wrench;  ///< channel 0 only (the primary controller)
+  std::vector<Stamped<msg::ControllerSwitchRequest>> switch_requests;
+  std::vector<Stamped<msg::ActiveController>> active;
+};
+
+struct Options {
+  std::string platform;    ///< "" : the recorded commands' platform, else the config's
+  std::string controller;  ///< initial law, "" : the one of the first recorded command
+};
+
+/// One stage's outputs against the recorded ones, matched by sensor sample (source_seq,
+/// source_timestamp_sample).
+struct StageComparison {
+  std::uint64_t replayed = 0;  ///< outputs the replay produced
+  std::uint64_t recorded = 0;  ///< outputs in the recording
+  std::uint64_t matched = 0;   ///< replayed outputs with a recorded one for the same sample
+  std::uint64_t exact = 0;     ///< matched and equal in every compared field, bit for bit
+  double max_abs_diff = 0.0;   ///< over the compared floating-point fields of matched outputs
+  std::string first_difference;  ///< "seq N: field a != b", empty when all exact
+};
+
+/// Per matched sample of the chained pass (for JSON and plots).
+struct ChainedPoint {
+  double t_s;  ///< sample time since the first recorded estimate's
+  std::array<double, 5> q_recorded, q_replayed;
+  std::array<double, 6> wrench_recorded, wrench_replayed;
+  bool has_wrench;
+};
+
+struct Result {
+  StageComparison ingest, estimator, controller;              ///< per stage
+  StageComparison chained_estimate, chained_wrench;            ///< chained
+  std::array<double, 5> max_abs_dq{}, rms_dq{};                ///< chained estimate - recorded, rad
+  std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};      ///< chained wrench - recorded, N, N m
+  std::vector<ChainedPoint> points;
+  std::string platform, controller;
+};
+
+/// Runs both passes with the stack config `root` (its model, ingest, estimator, control sections).
+/// @throws config::ConfigError / std::invalid_argument on a bad config (naming file and field).
+Result run(const RecordedRun& run, const config::ConfigNode& root, const Options& options);
+
+}  // namespace pendant::replay
