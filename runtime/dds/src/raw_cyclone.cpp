@@ -33,16 +33,16 @@ dds_qos_t* make_qos(const QosProfile& p) {
   dds_qset_durability(q, p.durability == P::Durability::kTransientLocal
                              ? DDS_DURABILITY_TRANSIENT_LOCAL
                              : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q, p.history == P::History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
-                   p.depth);
+  dds_qset_history(
+      q, p.history == P::History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, p.depth);
   dds_qset_deadline(q, to_dds(p.deadline));
   const auto kind = p.liveliness == P::Liveliness::kManualByTopic ? DDS_LIVELINESS_MANUAL_BY_TOPIC
                     : p.liveliness == P::Liveliness::kManualByParticipant
                         ? DDS_LIVELINESS_MANUAL_BY_PARTICIPANT
                         : DDS_LIVELINESS_AUTOMATIC;
   dds_qset_liveliness(q, kind, to_dds(p.lease_duration));
-  dds_qset_ownership(q, p.ownership == P::Ownership::kExclusive ? DDS_OWNERSHIP_EXCLUSIVE
-                                                                : DDS_OWNERSHIP_SHARED);
+  dds_qset_ownership(
+      q, p.ownership == P::Ownership::kExclusive ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(q, 1, &xcdr1);
   return q;

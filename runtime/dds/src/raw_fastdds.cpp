@@ -45,7 +45,8 @@ class RawType final : public fdds::TopicDataType {
   bool deserialize(SerializedPayload_t* payload, void* data) override {
     auto* b = static_cast<RawBuffer*>(data);
     b->size = payload->length;
-    if (payload->length <= b->bytes.size()) std::memcpy(b->bytes.data(), payload->data, payload->length);
+    if (payload->length <= b->bytes.size())
+      std::memcpy(b->bytes.data(), payload->data, payload->length);
     return true;
   }
   std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {

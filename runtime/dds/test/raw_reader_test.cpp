@@ -1,11 +1,11 @@
 // pendant::dds::RawReaders in-process, on both vendors and across them: the bytes a raw reader
 // hands out are the sample's CDR as sent (the XCDR1 little-endian encapsulation header, then a body
-// that Fast DDS's generated type deserializes back into the written sample), keyed topics keep their
-// instances, and samples larger than the caller's buffer are reported, not copied.
+// that Fast DDS's generated type deserializes back into the written sample), keyed topics keep
+// their instances, and samples larger than the caller's buffer are reported, not copied.
 #include <gtest/gtest.h>
 
-#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include <array>
 #include <cstring>
@@ -36,7 +36,8 @@ std::vector<std::string> differences(const T& a, const T& b) {
 template <msg::TopicType T>
 T decode(const std::uint8_t* data, std::size_t n) {
   const auto& ops = msg::Traits<T>::ops();
-  std::unique_ptr<fdds::TopicDataType> type(static_cast<fdds::TopicDataType*>(ops.new_fastdds_type()));
+  std::unique_ptr<fdds::TopicDataType> type(
+      static_cast<fdds::TopicDataType*>(ops.new_fastdds_type()));
   eprosima::fastrtps::rtps::SerializedPayload_t p(static_cast<std::uint32_t>(n));
   std::memcpy(p.data, data, n);
   p.length = static_cast<std::uint32_t>(n);
@@ -63,8 +64,10 @@ TEST_P(RawReaderTest, BytesAreTheCdrAsSent) {
   dds::Participant wp(wo);
   dds::Participant rp(ro);
   dds::RawReaders raw(rp);
-  const auto i_est = raw.add(msg::Traits<msg::JointStateEstimate>::ops(), "pendant/estimate", "stream");
-  const auto i_cmd = raw.add(msg::Traits<msg::WrenchCommand>::ops(), "pendant/control/wrench", "command");
+  const auto i_est =
+      raw.add(msg::Traits<msg::JointStateEstimate>::ops(), "pendant/estimate", "stream");
+  const auto i_cmd =
+      raw.add(msg::Traits<msg::WrenchCommand>::ops(), "pendant/control/wrench", "command");
   auto w_est = wp.create_writer<msg::JointStateEstimate>("stream");
   dds::WriterOptions own;
   own.ownership_strength = 5;
@@ -116,16 +119,15 @@ TEST_P(RawReaderTest, BytesAreTheCdrAsSent) {
   EXPECT_EQ(raw.wait(1s), dds::WaitResult::kStopped);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Vendors, RawReaderTest,
-    ::testing::Values(Pair{dds::Vendor::kCycloneDds, dds::Vendor::kCycloneDds},
-                      Pair{dds::Vendor::kFastDds, dds::Vendor::kFastDds},
-                      Pair{dds::Vendor::kCycloneDds, dds::Vendor::kFastDds},
-                      Pair{dds::Vendor::kFastDds, dds::Vendor::kCycloneDds}),
-    [](const auto& info) {
-      return std::string(dds::to_string(info.param.writer)) + "_to_" +
-             std::string(dds::to_string(info.param.reader));
-    });
+INSTANTIATE_TEST_SUITE_P(Vendors, RawReaderTest,
+                         ::testing::Values(Pair{dds::Vendor::kCycloneDds, dds::Vendor::kCycloneDds},
+                                           Pair{dds::Vendor::kFastDds, dds::Vendor::kFastDds},
+                                           Pair{dds::Vendor::kCycloneDds, dds::Vendor::kFastDds},
+                                           Pair{dds::Vendor::kFastDds, dds::Vendor::kCycloneDds}),
+                         [](const auto& info) {
+                           return std::string(dds::to_string(info.param.writer)) + "_to_" +
+                                  std::string(dds::to_string(info.param.reader));
+                         });
 
 TEST(RawReaders, TypedSupportOnTheSameParticipantIsRefused) {
   dds::ParticipantOptions o;

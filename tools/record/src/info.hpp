@@ -14,8 +14,8 @@ struct ChannelSummary {
   std::uint64_t first_ns = 0, last_ns = 0;  ///< log times
   double rate_hz = 0.0;                     ///< (messages - 1) / span
   double median_period_ms = 0.0;
-  double max_gap_ms = 0.0;                  ///< longest time between two consecutive messages
-  std::uint64_t gaps = 0;                   ///< intervals longer than 3 median periods
+  double max_gap_ms = 0.0;  ///< longest time between two consecutive messages
+  std::uint64_t gaps = 0;   ///< intervals longer than 3 median periods
 };
 
 struct FileSummary {

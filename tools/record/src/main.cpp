@@ -1,18 +1,19 @@
 // pendant-record: records every Pendant topic into MCAP (see tools/record/README.md).
 //   pendant-record --out run.mcap [--max-size-mb N] [--max-duration-s S] [--dds ...]
 //   pendant-record --info run.mcap [--json]
-// Two threads: this one takes samples from DDS (raw CDR, as received) into a bounded queue; a writer
-// thread chunks, compresses and writes them. Nothing here blocks the DDS side: a full queue drops
-// and counts.
+// Two threads: this one takes samples from DDS (raw CDR, as received) into a bounded queue; a
+// writer thread chunks, compresses and writes them. Nothing here blocks the DDS side: a full queue
+// drops and counts.
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -48,19 +49,32 @@ int main(int argc, char** argv) {
   int nice = 10;
   bool no_sync = false;
   std::string stats_file;
+  std::vector<std::string> only;
   dds::ParticipantOptions po;
   po.name = "pendant-record";
-  app.add_option("--info", info_file, "print what FILE holds (channels, counts, rates, gaps, span) and exit");
+  app.add_option("--info", info_file,
+                 "print what FILE holds (channels, counts, rates, gaps, span) and exit");
   app.add_flag("--json", json, "with --info: JSON instead of a table");
-  app.add_option("--out", out, "file to write (rotation: <stem>-001<ext>, ...)")->capture_default_str();
-  app.add_option("--max-size-mb", max_size_mb, "rotate when a file reaches this size (0: never)")->capture_default_str();
-  app.add_option("--max-duration-s", max_duration_s, "rotate after this long (0: never)")->capture_default_str();
+  app.add_option("--out", out, "file to write (rotation: <stem>-001<ext>, ...)")
+      ->capture_default_str();
+  app.add_option("--max-size-mb", max_size_mb, "rotate when a file reaches this size (0: never)")
+      ->capture_default_str();
+  app.add_option("--max-duration-s", max_duration_s, "rotate after this long (0: never)")
+      ->capture_default_str();
   app.add_option("--chunk-kb", chunk_kb, "uncompressed KiB per MCAP chunk")->capture_default_str();
-  app.add_option("--flush-s", flush_s, "close a chunk at most this old: what a crash can lose")->capture_default_str();
-  app.add_option("--queue", queue_slots, "samples buffered between the DDS and writer threads (2 KiB each)")->capture_default_str();
-  app.add_option("--nice", nice, "scheduling niceness of the recorder (the loop goes first)")->capture_default_str();
-  app.add_flag("--no-sync", no_sync, "no fdatasync after each chunk (a crash of the process loses nothing either way)");
-  app.add_option("--stats", stats_file, "at exit, write per-topic received/written counts here (JSON)");
+  app.add_option("--flush-s", flush_s, "close a chunk at most this old: what a crash can lose")
+      ->capture_default_str();
+  app.add_option("--queue", queue_slots,
+                 "samples buffered between the DDS and writer threads (2 KiB each)")
+      ->capture_default_str();
+  app.add_option("--nice", nice, "scheduling niceness of the recorder (the loop goes first)")
+      ->capture_default_str();
+  app.add_flag("--no-sync", no_sync,
+               "no fdatasync after each chunk (a crash of the process loses nothing either way)");
+  app.add_option("--topics", only, "record only these topics (comma-separated; default: every one)")
+      ->delimiter(',');
+  app.add_option("--stats", stats_file,
+                 "at exit, write per-topic received/written counts here (JSON)");
   dds::add_cli_options(app, po);
   CLI11_PARSE(app, argc, argv);
 
@@ -85,7 +99,18 @@ int main(int argc, char** argv) {
     ro.chunk_size = chunk_kb * 1024;
     ro.flush_interval_ns = static_cast<std::uint64_t>(flush_s * 1e9);
     ro.sync = !no_sync;
-    const auto topics = record::recorded_topics();
+    auto topics = record::recorded_topics();
+    if (!only.empty()) {
+      std::vector<record::RecordedTopic> kept;
+      for (const auto& name : only) {
+        const auto it = std::find_if(topics.begin(), topics.end(),
+                                     [&](const auto& t) { return t.topic == name; });
+        if (it == topics.end())
+          throw std::invalid_argument("--topics: unknown topic '" + name + "'");
+        kept.push_back(*it);
+      }
+      topics = kept;
+    }
     record::Recording recording(ro, topics);
     record::SampleQueue queue(queue_slots);
 
@@ -121,10 +146,11 @@ int main(int argc, char** argv) {
     });
 
     std::array<std::uint8_t, record::SampleQueue::kSlotBytes> scratch{};
-    std::fprintf(stderr, "pendant-record: recording %zu topics (%s, domain %u) into %s\n", topics.size(),
-                 std::string(dds::to_string(participant.vendor())).c_str(), participant.domain(),
-                 ro.out.c_str());
-    while (!stop.requested() && raw.wait(std::chrono::milliseconds(100)) != dds::WaitResult::kStopped) {
+    std::fprintf(stderr, "pendant-record: recording %zu topics (%s, domain %u) into %s\n",
+                 topics.size(), std::string(dds::to_string(participant.vendor())).c_str(),
+                 participant.domain(), ro.out.c_str());
+    while (!stop.requested() &&
+           raw.wait(std::chrono::milliseconds(100)) != dds::WaitResult::kStopped) {
       for (std::size_t r = 0; r < raw.size(); ++r) {
         for (;;) {
           auto* slot = queue.begin_push();
@@ -152,16 +178,19 @@ int main(int argc, char** argv) {
     nlohmann::json j;
     for (std::size_t i = 0; i < topics.size(); ++i) {
       j["channels"][std::string(topics[i].topic)] = {{"received", received[i]},
-                                                      {"written", recording.written()[i]}};
+                                                     {"written", recording.written()[i]}};
     }
     j["dropped_queue_full"] = dropped_full;
     j["dropped_oversize"] = dropped_oversize;
     j["bytes"] = recording.bytes();
     for (const auto& f : recording.files()) j["files"].push_back(f.string());
     if (!stats_file.empty()) std::ofstream(stats_file) << j.dump(2) << "\n";
-    std::fprintf(stderr, "pendant-record: %llu bytes in %zu file(s), %llu dropped (queue full), %llu oversize\n",
-                 static_cast<unsigned long long>(recording.bytes()), recording.files().size(),
-                 static_cast<unsigned long long>(dropped_full), static_cast<unsigned long long>(dropped_oversize));
+    std::fprintf(
+        stderr,
+        "pendant-record: %llu bytes in %zu file(s), %llu dropped (queue full), %llu oversize\n",
+        static_cast<unsigned long long>(recording.bytes()), recording.files().size(),
+        static_cast<unsigned long long>(dropped_full),
+        static_cast<unsigned long long>(dropped_oversize));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pendant-record: %s\n", e.what());

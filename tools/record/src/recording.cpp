@@ -55,7 +55,8 @@ Recording::Recording(RecordingOptions options, std::vector<RecordedTopic> topics
       topics_(std::move(topics)),
       written_(topics_.size(), 0),
       sequence_(topics_.size(), 0) {
-  if (!options_.out.parent_path().empty()) std::filesystem::create_directories(options_.out.parent_path());
+  if (!options_.out.parent_path().empty())
+    std::filesystem::create_directories(options_.out.parent_path());
   open_next();
 }
 
@@ -71,7 +72,8 @@ void Recording::open_next() {
   if (!files_.empty()) {
     char suffix[16];
     std::snprintf(suffix, sizeof suffix, "-%03zu", files_.size());
-    p = options_.out.parent_path() / (options_.out.stem().string() + suffix + options_.out.extension().string());
+    p = options_.out.parent_path() /
+        (options_.out.stem().string() + suffix + options_.out.extension().string());
   }
   sink_ = std::make_unique<FileSink>(p);
   files_.push_back(p);
@@ -103,7 +105,9 @@ void Recording::finish_file() {
 void Recording::write(std::uint16_t channel, std::uint64_t log_time,
                       std::span<const std::uint8_t> cdr) {
   if (!writer_) return;
-  const bool size_full = options_.max_bytes > 0 && writer_->bytes_written() + writer_->open_chunk_bytes() >= options_.max_bytes;
+  const bool size_full =
+      options_.max_bytes > 0 &&
+      writer_->bytes_written() + writer_->open_chunk_bytes() >= options_.max_bytes;
   const bool time_full = options_.max_duration_ns > 0 && file_start_ns_ != 0 &&
                          log_time - file_start_ns_ >= options_.max_duration_ns;
   if (size_full || time_full) {
@@ -128,7 +132,9 @@ void Recording::tick(std::uint64_t now_ns) {
   }
 }
 
-void Recording::close() { finish_file(); }
+void Recording::close() {
+  finish_file();
+}
 
 std::uint64_t Recording::bytes() const noexcept {
   return bytes_done_ + (writer_ ? writer_->bytes_written() : 0);

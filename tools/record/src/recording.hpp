@@ -1,6 +1,6 @@
 // The recorder's halves apart from DDS: a bounded single-producer/single-consumer queue of received
-// samples (the DDS thread pushes, never blocks, counts what did not fit) and Recording, which writes
-// the samples into MCAP files with rotation (the writer thread owns it).
+// samples (the DDS thread pushes, never blocks, counts what did not fit) and Recording, which
+// writes the samples into MCAP files with rotation (the writer thread owns it).
 #pragma once
 
 #include <array>
@@ -62,12 +62,12 @@ class SampleQueue {
 std::uint64_t header_timestamp(std::span<const std::uint8_t> cdr, int offset) noexcept;
 
 struct RecordingOptions {
-  std::filesystem::path out;              ///< first file; later ones <stem>-001<ext>, ...
-  std::uint64_t max_bytes = 0;            ///< rotate when a file reaches this size; 0: never
-  std::uint64_t max_duration_ns = 0;      ///< rotate after this much log time; 0: never
-  std::size_t chunk_size = 256 * 1024;    ///< uncompressed bytes per chunk
+  std::filesystem::path out;            ///< first file; later ones <stem>-001<ext>, ...
+  std::uint64_t max_bytes = 0;          ///< rotate when a file reaches this size; 0: never
+  std::uint64_t max_duration_ns = 0;    ///< rotate after this much log time; 0: never
+  std::size_t chunk_size = 256 * 1024;  ///< uncompressed bytes per chunk
   std::uint64_t flush_interval_ns = 500'000'000;  ///< a chunk is closed at most this old
-  bool sync = true;                       ///< fdatasync after every chunk (power loss)
+  bool sync = true;                               ///< fdatasync after every chunk (power loss)
   int zstd_level = 3;
 };
 

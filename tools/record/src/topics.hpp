@@ -11,12 +11,12 @@
 namespace pendant::record {
 
 struct RecordedTopic {
-  std::string_view topic;          ///< DDS topic = MCAP channel topic
-  const msg::TypeOps* ops;         ///< type support (raw readers need its descriptor / key)
-  std::string_view profile;        ///< reader QoS profile: the one the topic's consumers use
-  std::string_view schema_name;    ///< "pendant::wire::X"
-  std::string_view schema_idl;     ///< omgidl text, includes resolved
-  int header_timestamp_offset;     ///< XCDR1 body offset of header.timestamp, -1: none
+  std::string_view topic;        ///< DDS topic = MCAP channel topic
+  const msg::TypeOps* ops;       ///< type support (raw readers need its descriptor / key)
+  std::string_view profile;      ///< reader QoS profile: the one the topic's consumers use
+  std::string_view schema_name;  ///< "pendant::wire::X"
+  std::string_view schema_idl;   ///< omgidl text, includes resolved
+  int header_timestamp_offset;   ///< XCDR1 body offset of header.timestamp, -1: none
 };
 
 /// Every recorded topic, in table order (the MCAP channel ids follow it). @throws std::logic_error

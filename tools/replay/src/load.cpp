@@ -1,7 +1,7 @@
 #include "pendant/replay/load.hpp"
 
-#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include <cstring>
 #include <memory>

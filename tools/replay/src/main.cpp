@@ -18,9 +18,9 @@
 namespace {
 
 nlohmann::json to_json(const pendant::replay::StageComparison& c) {
-  return {{"replayed", c.replayed}, {"recorded", c.recorded}, {"matched", c.matched},
-          {"exact", c.exact},       {"max_abs_diff", c.max_abs_diff},
-          {"first_difference", c.first_difference}};
+  return {{"replayed", c.replayed},         {"recorded", c.recorded},
+          {"matched", c.matched},           {"exact", c.exact},
+          {"max_abs_diff", c.max_abs_diff}, {"first_difference", c.first_difference}};
 }
 
 std::filesystem::path default_config() {
@@ -37,24 +37,30 @@ int main(int argc, char** argv) {
   pendant::replay::Options options;
   bool plot = false;
   app.add_option("FILE", file, "a pendant-record MCAP file")->required();
-  app.add_option("--config", config, "the stack config to replay with (the recording's: equal outputs)")
+  app.add_option("--config", config,
+                 "the stack config to replay with (the recording's: equal outputs)")
       ->capture_default_str();
-  app.add_option("--out", out, "folder for replay.json, replay.csv (and the plots)")->capture_default_str();
+  app.add_option("--out", out, "folder for replay.json, replay.csv (and the plots)")
+      ->capture_default_str();
   app.add_option("--platform", options.platform, "od | pt | ma (default: the recorded commands')");
-  app.add_option("--controller", options.controller, "initial law lqr | pdplus (default: the recorded one)");
-  app.add_flag("--plot", plot, "also draw q and the wrench, recorded against replayed (matplotlib)");
+  app.add_option("--controller", options.controller,
+                 "initial law lqr | pdplus (default: the recorded one)");
+  app.add_flag("--plot", plot,
+               "also draw q and the wrench, recorded against replayed (matplotlib)");
   CLI11_PARSE(app, argc, argv);
   try {
     std::ifstream in(file, std::ios::binary);
     if (!in) throw std::runtime_error("cannot read " + file);
-    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                          std::istreambuf_iterator<char>()};
     pendant::replay::LoadReport lr;
     const auto run = pendant::replay::load(bytes, lr);
     if (!lr.error.empty()) throw std::runtime_error(file + ": " + lr.error);
     const auto root = pendant::config::ConfigNode::load_file(config);
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = pendant::replay::run(run, root, options);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::filesystem::create_directories(out);
     nlohmann::json j;
@@ -65,19 +71,19 @@ int main(int argc, char** argv) {
     j["platform"] = r.platform;
     j["controller"] = r.controller;
     j["replay_s"] = secs;
-    j["per_stage"] = {{"ingest", to_json(r.ingest)}, {"estimator", to_json(r.estimator)},
+    j["per_stage"] = {{"ingest", to_json(r.ingest)},
+                      {"estimator", to_json(r.estimator)},
                       {"controller", to_json(r.controller)}};
-    j["chained"] = {{"estimate", to_json(r.chained_estimate)},
-                    {"wrench", to_json(r.chained_wrench)},
-                    {"max_abs_dq_rad", r.max_abs_dq},
-                    {"rms_dq_rad", r.rms_dq},
-                    {"max_abs_dwrench", r.max_abs_dwrench},
-                    {"rms_dwrench", r.rms_dwrench}};
+    j["chained"] = {
+        {"estimate", to_json(r.chained_estimate)}, {"wrench", to_json(r.chained_wrench)},
+        {"max_abs_dq_rad", r.max_abs_dq},          {"rms_dq_rad", r.rms_dq},
+        {"max_abs_dwrench", r.max_abs_dwrench},    {"rms_dwrench", r.rms_dwrench}};
     std::ofstream(std::filesystem::path(out) / "replay.json") << j.dump(2) << "\n";
     std::ofstream csv(std::filesystem::path(out) / "replay.csv");
     csv << "t_s";
     for (int i = 1; i <= 5; ++i) csv << ",q" << i << "_recorded,q" << i << "_replayed";
-    for (const char* a : {"Fx", "Fy", "Fz", "Mx", "My", "Mz"}) csv << "," << a << "_recorded," << a << "_replayed";
+    for (const char* a : {"Fx", "Fy", "Fz", "Mx", "My", "Mz"})
+      csv << "," << a << "_recorded," << a << "_replayed";
     csv << "\n";
     csv.precision(17);
     for (const auto& p : r.points) {
@@ -93,16 +99,17 @@ int main(int argc, char** argv) {
       csv << "\n";
     }
     csv.close();
-    std::printf("replayed %s in %.3f s: ingest %llu/%llu exact, estimator %llu/%llu, controller %llu/%llu; "
-                "chained max |dq| %.3g rad, max |dwrench| %.3g -> %s/replay.json\n",
-                file.c_str(), secs, static_cast<unsigned long long>(r.ingest.exact),
-                static_cast<unsigned long long>(r.ingest.matched),
-                static_cast<unsigned long long>(r.estimator.exact),
-                static_cast<unsigned long long>(r.estimator.matched),
-                static_cast<unsigned long long>(r.controller.exact),
-                static_cast<unsigned long long>(r.controller.matched),
-                *std::max_element(r.max_abs_dq.begin(), r.max_abs_dq.end()),
-                *std::max_element(r.max_abs_dwrench.begin(), r.max_abs_dwrench.end()), out.c_str());
+    std::printf(
+        "replayed %s in %.3f s: ingest %llu/%llu exact, estimator %llu/%llu, controller %llu/%llu; "
+        "chained max |dq| %.3g rad, max |dwrench| %.3g -> %s/replay.json\n",
+        file.c_str(), secs, static_cast<unsigned long long>(r.ingest.exact),
+        static_cast<unsigned long long>(r.ingest.matched),
+        static_cast<unsigned long long>(r.estimator.exact),
+        static_cast<unsigned long long>(r.estimator.matched),
+        static_cast<unsigned long long>(r.controller.exact),
+        static_cast<unsigned long long>(r.controller.matched),
+        *std::max_element(r.max_abs_dq.begin(), r.max_abs_dq.end()),
+        *std::max_element(r.max_abs_dwrench.begin(), r.max_abs_dwrench.end()), out.c_str());
     if (plot) {
       const std::string cmd = "python3 '" PENDANT_REPLAY_PLOT_SCRIPT "' '" + out + "'";
       if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "pendant-replay: plotting failed\n");

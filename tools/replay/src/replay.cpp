@@ -7,8 +7,8 @@
 #include <span>
 #include <stdexcept>
 
-#include "pendant/controller_switch/controller_switcher.hpp"
 #include "pendant/control/control_config.hpp"
+#include "pendant/controller_switch/controller_switcher.hpp"
 #include "pendant/estimation/ekf.hpp"
 #include "pendant/estimation/ekf_config.hpp"
 #include "pendant/ingest/frames.hpp"
@@ -22,7 +22,9 @@ namespace pendant::replay {
 namespace {
 
 using Key = std::pair<std::uint64_t, std::uint64_t>;  // (source_timestamp_sample, source_seq)
-Key key_of(const msg::SampleHeader& h) { return {h.source_timestamp_sample, h.source_seq}; }
+Key key_of(const msg::SampleHeader& h) {
+  return {h.source_timestamp_sample, h.source_seq};
+}
 
 // ---- the stages: each mirrors its service's node (services/<name>/<name>_node.cpp) ------------
 
@@ -37,7 +39,8 @@ class IngestStage {
     const Eigen::Quaterniond q_fc(in.quaternion_ned_frd[0], in.quaternion_ned_frd[1],
                                   in.quaternion_ned_frd[2], in.quaternion_ned_frd[3]);
     s.q_wb = ingest::attitude_fc_to_model(q_fc);
-    s.rate_b = ingest::flip_yz({in.angular_rate_frd[0], in.angular_rate_frd[1], in.angular_rate_frd[2]});
+    s.rate_b =
+        ingest::flip_yz({in.angular_rate_frd[0], in.angular_rate_frd[1], in.angular_rate_frd[2]});
     if (validator_.check(s, now) != ingest::Verdict::kAccepted) return std::nullopt;
     msg::Measurement m{};
     m.header = in.header;
@@ -65,9 +68,9 @@ class IngestStage {
 
  private:
   msg::Measurement finish(msg::Measurement& m) {
-    m.rejected_count = static_cast<std::uint32_t>(
-        validator_.counters(ingest::Sensor::kAttitude).rejected() +
-        validator_.counters(ingest::Sensor::kVelocity).rejected());
+    m.rejected_count =
+        static_cast<std::uint32_t>(validator_.counters(ingest::Sensor::kAttitude).rejected() +
+                                   validator_.counters(ingest::Sensor::kVelocity).rejected());
     return m;
   }
   ingest::SensorValidator validator_;
@@ -76,18 +79,21 @@ class IngestStage {
 /// estimator: the EKF on measurements, holding the latest motor thrusts' achieved wrench.
 class EstimatorStage {
  public:
-  EstimatorStage(const model::PendulumModel& model, const estimation::EkfParams& p) : ekf_(model, p) {}
+  EstimatorStage(const model::PendulumModel& model, const estimation::EkfParams& p)
+      : ekf_(model, p) {}
   void on_thrusts(const msg::MotorThrusts& t) {
     model::Vector6d u;
     for (int i = 0; i < 6; ++i) u(i) = t.achieved_wrench_b[static_cast<std::size_t>(i)];
     if (u.allFinite()) ekf_.hold_input(u);
   }
-  std::optional<msg::JointStateEstimate> on_measurement(const msg::Measurement& m, std::uint64_t now) {
+  std::optional<msg::JointStateEstimate> on_measurement(const msg::Measurement& m,
+                                                        std::uint64_t now) {
     using estimation::EkfStatus;
     if (!ekf_.initialized()) {
       if (!m.orientation_available) return std::nullopt;
       epoch_ns_ = m.orientation_timestamp_sample;
-      const Eigen::Quaterniond q(m.quaternion_wb[0], m.quaternion_wb[1], m.quaternion_wb[2], m.quaternion_wb[3]);
+      const Eigen::Quaterniond q(m.quaternion_wb[0], m.quaternion_wb[1], m.quaternion_wb[2],
+                                 m.quaternion_wb[3]);
       ekf_.initialize_from_orientation(0.0, q);
       return publish(m, now);
     }
@@ -100,7 +106,8 @@ class EstimatorStage {
       }
     };
     if (m.orientation_available) {
-      const Eigen::Quaterniond q(m.quaternion_wb[0], m.quaternion_wb[1], m.quaternion_wb[2], m.quaternion_wb[3]);
+      const Eigen::Quaterniond q(m.quaternion_wb[0], m.quaternion_wb[1], m.quaternion_wb[2],
+                                 m.quaternion_wb[3]);
       account(ekf_.update_orientation(t(m.orientation_timestamp_sample), q));
     }
     if (m.velocity_available && ekf_.initialized()) {
@@ -115,7 +122,9 @@ class EstimatorStage {
 
  private:
   static constexpr std::uint64_t kVelocityMissingNs = 200'000'000;  // estimator_node.cpp
-  double t(std::uint64_t ns) const { return static_cast<double>(static_cast<std::int64_t>(ns - epoch_ns_)) * 1e-9; }
+  double t(std::uint64_t ns) const {
+    return static_cast<double>(static_cast<std::int64_t>(ns - epoch_ns_)) * 1e-9;
+  }
   std::optional<msg::JointStateEstimate> publish(const msg::Measurement& m, std::uint64_t now) {
     if (!ekf_.initialized()) return std::nullopt;
     msg::JointStateEstimate e{};
@@ -160,7 +169,9 @@ class ControllerStage {
       x(i) = e.q[static_cast<std::size_t>(i)];
       x(5 + i) = e.qdot[static_cast<std::size_t>(i)];
     }
-    const double t_s = static_cast<double>(static_cast<std::int64_t>(e.header.timestamp_sample - epoch_ns_)) * 1e-9;
+    const double t_s =
+        static_cast<double>(static_cast<std::int64_t>(e.header.timestamp_sample - epoch_ns_)) *
+        1e-9;
     const model::Vector6d u = switcher_.step(x, t_s);
     msg::WrenchCommand cmd{};
     cmd.header = e.header;
@@ -185,10 +196,12 @@ struct Compare {
   std::string first;
   void value(const char* field, double a, double b) {
     if (std::memcmp(&a, &b, sizeof a) != 0) {
-      if (all_equal && first.empty()) first = std::string(field) + " " + std::to_string(a) + " != " + std::to_string(b);
+      if (all_equal && first.empty())
+        first = std::string(field) + " " + std::to_string(a) + " != " + std::to_string(b);
       all_equal = false;
     }
-    if (std::isfinite(a) && std::isfinite(b)) c.max_abs_diff = std::max(c.max_abs_diff, std::abs(a - b));
+    if (std::isfinite(a) && std::isfinite(b))
+      c.max_abs_diff = std::max(c.max_abs_diff, std::abs(a - b));
   }
   template <std::size_t N>
   void values(const char* field, const std::array<double, N>& a, const std::array<double, N>& b) {
@@ -196,7 +209,8 @@ struct Compare {
   }
   void flag(const char* field, std::uint64_t a, std::uint64_t b) {
     if (a != b) {
-      if (all_equal && first.empty()) first = std::string(field) + " " + std::to_string(a) + " != " + std::to_string(b);
+      if (all_equal && first.empty())
+        first = std::string(field) + " " + std::to_string(a) + " != " + std::to_string(b);
       all_equal = false;
     }
   }
@@ -214,7 +228,8 @@ void compare(StageComparison& c, const msg::Measurement& a, const msg::Measureme
   Compare k{c};
   k.flag("orientation_available", a.orientation_available, b.orientation_available);
   k.flag("velocity_available", a.velocity_available, b.velocity_available);
-  k.flag("orientation_timestamp_sample", a.orientation_timestamp_sample, b.orientation_timestamp_sample);
+  k.flag("orientation_timestamp_sample", a.orientation_timestamp_sample,
+         b.orientation_timestamp_sample);
   k.flag("velocity_timestamp_sample", a.velocity_timestamp_sample, b.velocity_timestamp_sample);
   k.flag("rejected_count", a.rejected_count, b.rejected_count);
   k.values("quaternion_wb", a.quaternion_wb, b.quaternion_wb);
@@ -223,7 +238,8 @@ void compare(StageComparison& c, const msg::Measurement& a, const msg::Measureme
   k.done(a.header.source_seq);
 }
 
-void compare(StageComparison& c, const msg::JointStateEstimate& a, const msg::JointStateEstimate& b) {
+void compare(StageComparison& c, const msg::JointStateEstimate& a,
+             const msg::JointStateEstimate& b) {
   Compare k{c};
   k.values("q", a.q, b.q);
   k.values("qdot", a.qdot, b.qdot);
@@ -237,7 +253,8 @@ void compare(StageComparison& c, const msg::JointStateEstimate& a, const msg::Jo
 void compare(StageComparison& c, const msg::WrenchCommand& a, const msg::WrenchCommand& b) {
   Compare k{c};
   k.values("wrench_b", a.wrench_b, b.wrench_b);
-  k.flag("controller", static_cast<std::uint64_t>(a.controller), static_cast<std::uint64_t>(b.controller));
+  k.flag("controller", static_cast<std::uint64_t>(a.controller),
+         static_cast<std::uint64_t>(b.controller));
   k.done(a.header.source_seq);
 }
 
@@ -278,13 +295,18 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   std::string platform = options.platform;
   if (platform.empty() && !rec.wrench.empty()) {
     const auto p = rec.wrench.front().msg.platform;
-    platform = p == msg::PlatformKind::PLATFORM_OD ? "od" : p == msg::PlatformKind::PLATFORM_MA ? "ma" : "pt";
+    platform = p == msg::PlatformKind::PLATFORM_OD   ? "od"
+               : p == msg::PlatformKind::PLATFORM_MA ? "ma"
+                                                     : "pt";
   }
-  if (platform.empty()) platform = root.has("platform") ? root.require<std::string>("platform") : "pt";
+  if (platform.empty())
+    platform = root.has("platform") ? root.require<std::string>("platform") : "pt";
   const auto kind = model::parse_platform(platform);
-  if (!kind) throw std::invalid_argument("replay: platform '" + platform + "': expected od, pt or ma");
+  if (!kind)
+    throw std::invalid_argument("replay: platform '" + platform + "': expected od, pt or ma");
   std::string controller = options.controller;
-  if (controller.empty()) controller = rec.wrench.empty() ? "lqr" : kind_name(rec.wrench.front().msg.controller);
+  if (controller.empty())
+    controller = rec.wrench.empty() ? "lqr" : kind_name(rec.wrench.front().msg.controller);
   r.platform = platform;
   r.controller = controller;
 
@@ -302,13 +324,15 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::vector<Event> ev;
     add(ev, rec.attitude, kAttitude);
     add(ev, rec.velocity, kVelocity);
-    std::stable_sort(ev.begin(), ev.end(), [&](const Event& a, const Event& b) { return a.t < b.t; });
+    std::stable_sort(ev.begin(), ev.end(),
+                     [&](const Event& a, const Event& b) { return a.t < b.t; });
     for (const auto& e : ev) {
       const auto m = e.kind == kAttitude ? ingest.on_attitude(rec.attitude[e.i].msg, e.t)
                                          : ingest.on_velocity(rec.velocity[e.i].msg, e.t);
       if (!m) continue;
       ++r.ingest.replayed;
-      if (auto it = rec_meas.find(key_of(m->header)); it != rec_meas.end()) compare(r.ingest, *m, *it->second);
+      if (auto it = rec_meas.find(key_of(m->header)); it != rec_meas.end())
+        compare(r.ingest, *m, *it->second);
     }
   }
   // Per stage: estimator on the recorded measurements and thrusts.
@@ -317,7 +341,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::vector<Event> ev;
     add(ev, rec.thrusts, kThrusts);
     add(ev, rec.measurement, kMeasurement);
-    std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+    std::stable_sort(ev.begin(), ev.end(),
+                     [](const Event& a, const Event& b) { return a.t < b.t; });
     for (const auto& e : ev) {
       if (e.kind == kThrusts) {
         est.on_thrusts(rec.thrusts[e.i].msg);
@@ -326,7 +351,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       const auto out = est.on_measurement(rec.measurement[e.i].msg, e.t);
       if (!out) continue;
       ++r.estimator.replayed;
-      if (auto it = rec_est.find(key_of(out->header)); it != rec_est.end()) compare(r.estimator, *out, *it->second);
+      if (auto it = rec_est.find(key_of(out->header)); it != rec_est.end())
+        compare(r.estimator, *out, *it->second);
     }
   }
   // Per stage: controller on the recorded estimates and switch requests.
@@ -335,7 +361,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::vector<Event> ev;
     add(ev, rec.switch_requests, kSwitch);
     add(ev, rec.estimate, kEstimate);
-    std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+    std::stable_sort(ev.begin(), ev.end(),
+                     [](const Event& a, const Event& b) { return a.t < b.t; });
     for (const auto& e : ev) {
       if (e.kind == kSwitch) {
         ctl.on_switch_request(rec.switch_requests[e.i].msg);
@@ -344,7 +371,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       const auto out = ctl.on_estimate(rec.estimate[e.i].msg);
       if (!out) continue;
       ++r.controller.replayed;
-      if (auto it = rec_wrench.find(key_of(out->header)); it != rec_wrench.end()) compare(r.controller, *out, *it->second);
+      if (auto it = rec_wrench.find(key_of(out->header)); it != rec_wrench.end())
+        compare(r.controller, *out, *it->second);
     }
   }
   // Chained: sensor samples -> ingest -> estimator -> controller; recorded thrusts and switches.
@@ -357,7 +385,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     add(ev, rec.thrusts, kThrusts);
     add(ev, rec.attitude, kAttitude);
     add(ev, rec.velocity, kVelocity);
-    std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+    std::stable_sort(ev.begin(), ev.end(),
+                     [](const Event& a, const Event& b) { return a.t < b.t; });
     // A measurement reaches the estimator when the recorded one was received (its place among the
     // thrusts); without a recorded twin, when its sensor sample was.
     std::map<Key, std::uint64_t> meas_time;
@@ -379,7 +408,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       if (it == rec_est.end()) return;
       if (t0 == 0) t0 = e->header.timestamp_sample;
       ChainedPoint p{};
-      p.t_s = static_cast<double>(static_cast<std::int64_t>(e->header.timestamp_sample - t0)) * 1e-9;
+      p.t_s =
+          static_cast<double>(static_cast<std::int64_t>(e->header.timestamp_sample - t0)) * 1e-9;
       p.q_recorded = it->second->q;
       p.q_replayed = e->q;
       for (std::size_t i = 0; i < 5; ++i) {
@@ -401,7 +431,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     };
     auto flush_until = [&](std::uint64_t t) {
       std::size_t k = 0;
-      for (; k < pending.size() && pending[k].first <= t; ++k) deliver(pending[k].second, pending[k].first);
+      for (; k < pending.size() && pending[k].first <= t; ++k)
+        deliver(pending[k].second, pending[k].first);
       pending.erase(pending.begin(), pending.begin() + static_cast<long>(k));
     };
     for (const auto& e : ev) {
@@ -426,7 +457,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::size_t nw = 0;
     for (const auto& p : r.points) nw += p.has_wrench ? 1 : 0;
     for (std::size_t i = 0; i < 5; ++i) r.rms_dq[i] = std::sqrt(sq[i] / n);
-    for (std::size_t i = 0; i < 6; ++i) r.rms_dwrench[i] = std::sqrt(sw[i] / static_cast<double>(std::max<std::size_t>(nw, 1)));
+    for (std::size_t i = 0; i < 6; ++i)
+      r.rms_dwrench[i] = std::sqrt(sw[i] / static_cast<double>(std::max<std::size_t>(nw, 1)));
   }
   return r;
 }

@@ -1,9 +1,11 @@
-// Little-endian encoding helpers of the MCAP records (spec: "Serialization": integers little-endian,
-// String = uint32 length + UTF-8 bytes, Bytes = uint32 length + bytes, Map/Array = uint32 byte length
+// Little-endian encoding helpers of the MCAP records (spec: "Serialization": integers
+// little-endian, String = uint32 length + UTF-8 bytes, Bytes = uint32 length + bytes, Map/Array =
+// uint32 byte length
 // + entries).
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -17,10 +19,15 @@ class Out {
   void u16(std::uint16_t v) { le(v, 2); }
   void u32(std::uint32_t v) { le(v, 4); }
   void u64(std::uint64_t v) { le(v, 8); }
-  void raw(std::span<const std::uint8_t> s) { b_.insert(b_.end(), s.begin(), s.end()); }
+  void raw(std::span<const std::uint8_t> s) {
+    if (s.empty()) return;
+    const std::size_t at = b_.size();
+    b_.resize(at + s.size());
+    std::memcpy(b_.data() + at, s.data(), s.size());
+  }
   void str(std::string_view s) {
     u32(static_cast<std::uint32_t>(s.size()));
-    b_.insert(b_.end(), s.begin(), s.end());
+    raw({reinterpret_cast<const std::uint8_t*>(s.data()), s.size()});
   }
   void bytes32(std::span<const std::uint8_t> s) {
     u32(static_cast<std::uint32_t>(s.size()));
@@ -34,7 +41,8 @@ class Out {
   }
   void end_len32(std::size_t at) {
     const auto n = static_cast<std::uint32_t>(b_.size() - at - 4);
-    for (int i = 0; i < 4; ++i) b_[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(n >> (8 * i));
+    for (int i = 0; i < 4; ++i)
+      b_[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(n >> (8 * i));
   }
 
  private:

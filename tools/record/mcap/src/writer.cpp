@@ -22,10 +22,6 @@ constexpr std::array<std::uint32_t, 256> make_crc_table() {
   return t;
 }
 constexpr auto kCrcTable = make_crc_table();
-
-std::span<const std::uint8_t> as_bytes(std::string_view s) {
-  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
-}
 }  // namespace
 
 std::uint32_t crc32_update(std::uint32_t crc, std::span<const std::uint8_t> bytes) noexcept {
@@ -95,8 +91,10 @@ std::uint16_t Writer::add_schema(std::string_view name, std::string_view encodin
   check_open("add_schema");
   if (!chunk_indexes_.empty() || !chunk_.empty())
     throw std::logic_error("mcap::Writer::add_schema after the first message");
-  SchemaRec s{static_cast<std::uint16_t>(schemas_.size() + 1), std::string(name),
-              std::string(encoding), {data.begin(), data.end()}};
+  SchemaRec s{static_cast<std::uint16_t>(schemas_.size() + 1),
+              std::string(name),
+              std::string(encoding),
+              {data.begin(), data.end()}};
   emit_record(Op::kSchema, schema_body(s), true);
   schemas_.push_back(std::move(s));
   stats_.schema_count = static_cast<std::uint16_t>(schemas_.size());
@@ -122,9 +120,8 @@ std::uint16_t Writer::add_channel(std::uint16_t schema_id, std::string_view topi
   return channels_.back().id;
 }
 
-void Writer::write_message(std::uint16_t channel_id, std::uint32_t sequence,
-                           std::uint64_t log_time, std::uint64_t publish_time,
-                           std::span<const std::uint8_t> data) {
+void Writer::write_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time,
+                           std::uint64_t publish_time, std::span<const std::uint8_t> data) {
   check_open("write_message");
   if (channel_id >= channels_.size())
     throw std::invalid_argument("mcap::Writer::write_message: unknown channel id " +

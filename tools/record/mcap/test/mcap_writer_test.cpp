@@ -1,5 +1,5 @@
-// pendant::mcap against the MCAP specification (https://mcap.dev/spec): the bytes of each record are
-// decoded here by hand from the spec's field tables, independently of the writer's encoder. The
+// pendant::mcap against the MCAP specification (https://mcap.dev/spec): the bytes of each record
+// are decoded here by hand from the spec's field tables, independently of the writer's encoder. The
 // official readers' view of real recordings is tested in tests/record (Node, @mcap/core).
 #include <gtest/gtest.h>
 #include <zstd.h>
@@ -16,7 +16,8 @@ namespace {
 
 std::uint64_t le(const std::vector<std::uint8_t>& b, std::size_t at, int n) {
   std::uint64_t v = 0;
-  for (int i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(b.at(at + static_cast<std::size_t>(i))) << (8 * i);
+  for (int i = 0; i < n; ++i)
+    v |= static_cast<std::uint64_t>(b.at(at + static_cast<std::size_t>(i))) << (8 * i);
   return v;
 }
 
@@ -26,9 +27,9 @@ std::span<const std::uint8_t> bytes(const std::string& s) {
 
 struct Record {
   std::uint8_t op;
-  std::size_t at;      // offset of the opcode
-  std::size_t body;    // offset of the body
-  std::uint64_t len;   // body length
+  std::size_t at;     // offset of the opcode
+  std::size_t body;   // offset of the body
+  std::uint64_t len;  // body length
 };
 
 /// Splits `b` (from `from` to `to`) into records by the spec's framing: opcode u8, length u64.
@@ -126,8 +127,8 @@ TEST(McapWriter, FooterSummaryOffsetsAndCrcsFollowTheSpec) {
     // Chunk Index -> the chunk record and its message indexes.
     const Record& ci = summary.at(3);
     ASSERT_EQ(ci.op, 0x08);
-    EXPECT_EQ(le(b, ci.body, 8), 1000U);       // message_start_time
-    EXPECT_EQ(le(b, ci.body + 8, 8), 1009U);   // message_end_time
+    EXPECT_EQ(le(b, ci.body, 8), 1000U);      // message_start_time
+    EXPECT_EQ(le(b, ci.body + 8, 8), 1009U);  // message_end_time
     const std::size_t chunk_at = le(b, ci.body + 16, 8);
     EXPECT_EQ(chunk_at, data[4].at);
     EXPECT_EQ(le(b, ci.body + 24, 8), 9 + data[4].len);  // chunk_length: the whole record
@@ -211,7 +212,8 @@ TEST(McapReader, AFileCutAnywhereReadsItsCompleteChunksWithoutError) {
   std::size_t last = 0;
   for (std::size_t n = 8; n < b.size(); ++n) {
     std::uint64_t count = 0;
-    const auto r = read(std::span(b).first(n), [&](const ChannelInfo&, const MessageView&) { ++count; });
+    const auto r =
+        read(std::span(b).first(n), [&](const ChannelInfo&, const MessageView&) { ++count; });
     ASSERT_EQ(r.error, "") << "cut at " << n;
     ASSERT_FALSE(r.complete);
     ASSERT_GE(count, last);  // more bytes never read fewer messages

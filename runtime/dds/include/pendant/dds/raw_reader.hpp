@@ -3,17 +3,17 @@
 // or forward samples without interpreting them (pendant-record writes them into MCAP as they are).
 //
 //   pendant::dds::RawReaders raw(participant);
-//   const auto i = raw.add(pendant::msg::Traits<pendant::msg::Attitude>::ops(), "pendant/sensors/attitude", "sensor");
-//   std::array<std::uint8_t, 4096> buf;
-//   while (raw.wait(100ms) != pendant::dds::WaitResult::kStopped)
+//   const auto i = raw.add(pendant::msg::Traits<pendant::msg::Attitude>::ops(),
+//   "pendant/sensors/attitude", "sensor"); std::array<std::uint8_t, 4096> buf; while
+//   (raw.wait(100ms) != pendant::dds::WaitResult::kStopped)
 //     for (std::size_t r = 0; r < raw.size(); ++r)
 //       while (const std::size_t n = raw.take(r, buf)) { if (n <= buf.size()) use(buf, n); }
 //
 // Cyclone DDS: dds_takecdr and the serdata's serialized form. Fast DDS: a TopicDataType of the same
 // name and key that keeps the SerializedPayload instead of deserializing it. The participant used
 // must not also have typed readers or writers of the same type (Fast DDS registers one type support
-// per name). Same threading rules as the typed API: one thread per RawReaders; take() and wait() are
-// noexcept; add() throws while configuring.
+// per name). Same threading rules as the typed API: one thread per RawReaders; take() and wait()
+// are noexcept; add() throws while configuring.
 #pragma once
 
 #include <chrono>

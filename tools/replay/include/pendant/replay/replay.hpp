@@ -16,9 +16,9 @@
 //
 // Nondeterminism: a service's `now` (imu_ingest's stale/future checks, the estimator's `healthy`)
 // is its receive time, which the recording does not hold; the recorder's receive time stands in
-// (log_time, the same host's CLOCK_MONOTONIC, microseconds apart). And the estimator holds the latest
-// motor thrusts when a measurement arrives: which thrust sample was the latest is taken from the
-// recorder's receive order. Both are counted: a stage's `exact` against its `matched`.
+// (log_time, the same host's CLOCK_MONOTONIC, microseconds apart). And the estimator holds the
+// latest motor thrusts when a measurement arrives: which thrust sample was the latest is taken from
+// the recorder's receive order. Both are counted: a stage's `exact` against its `matched`.
 #pragma once
 
 #include <cstdint>
@@ -57,11 +57,11 @@ struct Options {
 /// One stage's outputs against the recorded ones, matched by sensor sample (source_seq,
 /// source_timestamp_sample).
 struct StageComparison {
-  std::uint64_t replayed = 0;  ///< outputs the replay produced
-  std::uint64_t recorded = 0;  ///< outputs in the recording
-  std::uint64_t matched = 0;   ///< replayed outputs with a recorded one for the same sample
-  std::uint64_t exact = 0;     ///< matched and equal in every compared field, bit for bit
-  double max_abs_diff = 0.0;   ///< over the compared floating-point fields of matched outputs
+  std::uint64_t replayed = 0;    ///< outputs the replay produced
+  std::uint64_t recorded = 0;    ///< outputs in the recording
+  std::uint64_t matched = 0;     ///< replayed outputs with a recorded one for the same sample
+  std::uint64_t exact = 0;       ///< matched and equal in every compared field, bit for bit
+  double max_abs_diff = 0.0;     ///< over the compared floating-point fields of matched outputs
   std::string first_difference;  ///< "seq N: field a != b", empty when all exact
 };
 
@@ -74,10 +74,10 @@ struct ChainedPoint {
 };
 
 struct Result {
-  StageComparison ingest, estimator, controller;              ///< per stage
-  StageComparison chained_estimate, chained_wrench;            ///< chained
-  std::array<double, 5> max_abs_dq{}, rms_dq{};                ///< chained estimate - recorded, rad
-  std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};      ///< chained wrench - recorded, N, N m
+  StageComparison ingest, estimator, controller;           ///< per stage
+  StageComparison chained_estimate, chained_wrench;        ///< chained
+  std::array<double, 5> max_abs_dq{}, rms_dq{};            ///< chained estimate - recorded, rad
+  std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};  ///< chained wrench - recorded, N, N m
   std::vector<ChainedPoint> points;
   std::string platform, controller;
 };

@@ -17,6 +17,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <span>
 #include <string>
@@ -36,7 +37,10 @@ class Sink {
 class BufferSink final : public Sink {
  public:
   void write(std::span<const std::uint8_t> bytes) override {
-    data.insert(data.end(), bytes.begin(), bytes.end());
+    if (bytes.empty()) return;
+    const std::size_t at = data.size();
+    data.resize(at + bytes.size());
+    std::memcpy(data.data() + at, bytes.data(), bytes.size());
   }
   std::vector<std::uint8_t> data;
 };

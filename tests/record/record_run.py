@@ -1,0 +1,167 @@
+#!/usr/bin/env python3
+"""The recorder and the replay on a real stack run (tests/record, README.md).
+
+  record_run.py run     --root R --bin B --out D   a 10 s stack run (deploy/stack run --can none,
+      a controller swap at 5 s) recorded by the launcher's pendant-record into D/run.mcap, and a
+      second pendant-record beside it killed with SIGKILL 7 s after it started (D/killed.mcap;
+      its kill time in D/killed.json)
+  record_run.py readers --bin B --out D --node-dir N   the official readers on both files
+      (read_mcap.mjs: complete file against the recorder's counts; the killed one up to its cut, at
+      most 1 s lost) and pendant-record --info agreeing with the recorder's counts
+  record_run.py replay-same    --root R --bin B --out D   pendant-replay with the recording's config:
+      every replayed measurement, estimate and wrench equals the recorded one (bounds: README.md)
+  record_run.py replay-changed --root R --bin B --out D   pendant-replay with the EKF's orientation
+      noise x10 and other LQR weights: ingest still exact, the estimates and wrenches differ, and the
+      JSON, CSV and plots say by how much
+"""
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def fail(msg):
+    print(f"FAIL: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def cmd_run(a):
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for f in out.glob("*.mcap"):
+        f.unlink()
+    env = dict(os.environ, PENDANT_DDS="cyclonedds", PENDANT_CAN_MODE="none (DDS only)")
+    killed = subprocess.Popen([str(Path(a.bin) / "pendant-record"), "--out", str(out / "killed.mcap")],
+                              env=env, stdout=subprocess.DEVNULL, stderr=open(out / "killed.log", "wb"))
+    started = time.monotonic()
+    stack = subprocess.Popen([sys.executable, str(Path(a.root) / "deploy" / "stack"), "run", "--bin", a.bin,
+                              "--can", "none", "--duration", "10", "--swap-at", "5", "--swap-to", "pdplus",
+                              "--out", str(out / "stack")], env=env)
+    time.sleep(max(0.0, started + 7.0 - time.monotonic()))
+    if killed.poll() is not None:
+        fail(f"the second recorder ended early ({killed.returncode}); see {out / 'killed.log'}")
+    kill_ns = time.monotonic_ns()
+    killed.send_signal(signal.SIGKILL)
+    killed.wait()
+    (out / "killed.json").write_text(json.dumps({"killed_monotonic_ns": kill_ns}))
+    if stack.wait(timeout=240) != 0:
+        fail(f"stack run failed; logs in {out / 'stack' / 'logs'}")
+    rec = out / "stack" / "run.mcap"
+    if not rec.exists():
+        fail(f"the launcher's recorder wrote no {rec}")
+    print(f"recorded {rec} ({rec.stat().st_size} B) and {out / 'killed.mcap'} "
+          f"({(out / 'killed.mcap').stat().st_size} B)")
+
+
+def node(a, *args):
+    r = subprocess.run(["node", str(Path(a.node_dir) / "read_mcap.mjs"), *args], cwd=a.node_dir,
+                       capture_output=True, text=True)
+    print(r.stdout)
+    if r.returncode != 0:
+        fail(f"read_mcap.mjs {' '.join(args)}: {r.stderr.strip() or 'checks failed (above)'}")
+    return json.loads(r.stdout)
+
+
+def cmd_readers(a):
+    out = Path(a.out)
+    rec, stats = out / "stack" / "run.mcap", out / "stack" / "run.stats.json"
+    s = node(a, str(rec), "--stats", str(stats))
+    recorder = json.loads(stats.read_text())
+    for topic in ("pendant/sensors/attitude", "pendant/measurement", "pendant/estimate",
+                  "pendant/control/wrench", "pendant/actuation/thrusts"):
+        n = s["indexed_counts"].get(topic, 0)
+        if n < 4000:  # 500 Hz for 10 s after arming, plus the start: at least 8 s of it
+            fail(f"{topic}: {n} messages in a 10 s run at 500 Hz")
+    if recorder["dropped_queue_full"] or recorder["dropped_oversize"]:
+        fail(f"the recorder dropped samples: {recorder}")
+    killed_ns = json.loads((out / "killed.json").read_text())["killed_monotonic_ns"]
+    k = node(a, str(out / "killed.mcap"), "--truncated", "--killed-at-log-ns", str(killed_ns),
+             "--max-loss-s", "1.0")
+    info = subprocess.run([str(Path(a.bin) / "pendant-record"), "--info", str(rec), "--json"],
+                          capture_output=True, text=True, check=True)
+    j = json.loads(info.stdout)
+    if not j["complete"]:
+        fail("--info: the complete file reads as incomplete")
+    for topic, c in recorder["channels"].items():
+        if j["channels"][topic]["messages"] != c["written"]:
+            fail(f"--info {topic}: {j['channels'][topic]['messages']} != recorder's {c['written']}")
+    ki = json.loads(subprocess.run([str(Path(a.bin) / "pendant-record"), "--info", str(out / "killed.mcap"),
+                                    "--json"], capture_output=True, text=True).stdout)
+    if ki["messages"] != k["messages"]:
+        fail(f"--info reads {ki['messages']} messages of the killed file, @mcap/core {k['messages']}")
+    print(f"official readers: {s['messages']} messages, {s['chunks']} chunks; killed file: "
+          f"{k['messages']} messages, {k['loss_s']:.3f} s lost")
+
+
+def replay(a, config, name):
+    out = Path(a.out) / name
+    r = subprocess.run([str(Path(a.bin) / "pendant-replay"), str(Path(a.out) / "stack" / "run.mcap"),
+                        "--config", str(config), "--out", str(out), "--plot"], capture_output=True, text=True)
+    print(r.stdout, r.stderr)
+    if r.returncode != 0:
+        fail(f"pendant-replay failed ({r.returncode})")
+    return json.loads((out / "replay.json").read_text()), out
+
+
+def cmd_replay_same(a):
+    j, _ = replay(a, Path(a.root) / "deploy" / "config" / "pendant.yaml", "replay_same")
+    for stage in ("ingest", "estimator", "controller"):
+        s = j["per_stage"][stage]
+        if s["matched"] < 0.99 * s["recorded"]:
+            fail(f"{stage}: only {s['matched']} of {s['recorded']} recorded outputs matched a replayed one")
+        bound = 1.0 if stage != "estimator" else float(a.estimator_exact_fraction)
+        if s["exact"] < bound * s["matched"]:
+            fail(f"{stage}: {s['exact']} of {s['matched']} bit-exact (claim: {bound:.3f}); "
+                 f"first difference: {s['first_difference']}")
+    c = j["chained"]
+    for part in ("estimate", "wrench"):
+        s = c[part]
+        if s["exact"] < float(a.estimator_exact_fraction) * s["matched"] or s["matched"] < 0.99 * s["recorded"]:
+            fail(f"chained {part}: {s['exact']} exact of {s['matched']} matched ({s['recorded']} recorded)")
+    print("replay with the recording's config: " + ", ".join(
+        f"{k} {v['exact']}/{v['matched']}" for k, v in j["per_stage"].items()))
+
+
+def cmd_replay_changed(a):
+    import yaml
+    cfg = yaml.safe_load((Path(a.root) / "deploy" / "config" / "pendant.yaml").read_text())
+    cfg["estimator"] = {"orientation_noise_rad": 0.05}
+    cfg["control"]["lqr"] = {"q_diag": [10, 10, 10, 10, 10, 1, 1, 1, 1, 1]}
+    changed = Path(a.out) / "changed.yaml"
+    changed.write_text(yaml.safe_dump(cfg))
+    j, out = replay(a, changed, "replay_changed")
+    ing = j["per_stage"]["ingest"]
+    if ing["exact"] != ing["matched"]:
+        fail("ingest changed although its config did not")
+    c = j["chained"]
+    if max(c["max_abs_dq_rad"]) <= 0.0 or c["estimate"]["exact"] == c["estimate"]["matched"]:
+        fail("a 10x orientation noise left every estimate unchanged")
+    if max(c["max_abs_dwrench"]) <= 0.0:
+        fail("other LQR weights left every wrench unchanged")
+    for f in ("replay.csv", "replay_q.png", "replay_wrench.png"):
+        if not (out / f).exists() or (out / f).stat().st_size == 0:
+            fail(f"no {out / f}")
+    print(f"changed config: max |dq| {max(c['max_abs_dq_rad']):.4g} rad, max |dwrench| "
+          f"{max(c['max_abs_dwrench']):.4g}")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("command", choices=["run", "readers", "replay-same", "replay-changed"])
+    p.add_argument("--root", default=str(Path(__file__).resolve().parents[2]))
+    p.add_argument("--bin", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--node-dir", default=None)
+    p.add_argument("--estimator-exact-fraction", default="1.0")
+    a = p.parse_args()
+    {"run": cmd_run, "readers": cmd_readers, "replay-same": cmd_replay_same,
+     "replay-changed": cmd_replay_changed}[a.command](a)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
