@@ -78,6 +78,9 @@ def cmd_readers(a):
             fail(f"{topic}: {n} messages in a 10 s run at 500 Hz")
     if recorder["dropped_queue_full"] or recorder["dropped_oversize"]:
         fail(f"the recorder dropped samples: {recorder}")
+    lost = {t: c["lost"] for t, c in recorder["channels"].items() if c["lost"]}
+    if lost:
+        print(f"note: DDS reported samples lost to the recorder (best-effort sensor topics under load): {lost}")
     killed_ns = json.loads((out / "killed.json").read_text())["killed_monotonic_ns"]
     k = node(a, str(out / "killed.mcap"), "--truncated", "--killed-at-log-ns", str(killed_ns),
              "--max-loss-s", "1.0")

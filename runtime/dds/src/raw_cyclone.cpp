@@ -3,6 +3,7 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <algorithm>
 #include <atomic>
 #include <stdexcept>
 #include <string>
@@ -66,9 +67,10 @@ class CycloneRaw final : public RawReadersBackend {
     dds_delete(guard_);
   }
 
-  std::size_t add(const msg::TypeOps& ops, std::string_view topic,
-                  std::string_view profile) override {
-    const QosProfile& p = profiles_.reader(profile);
+  std::size_t add(const msg::TypeOps& ops, std::string_view topic, std::string_view profile,
+                  std::int32_t min_depth) override {
+    QosProfile p = profiles_.reader(profile);
+    if (p.history == QosProfile::History::kKeepLast) p.depth = std::max(p.depth, min_depth);
     const std::string name(topic);
     const dds_entity_t t = dds_create_topic(
         participant_, static_cast<const dds_topic_descriptor_t*>(ops.cyclone_descriptor),

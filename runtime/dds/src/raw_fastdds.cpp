@@ -93,8 +93,8 @@ class FastRaw final : public RawReadersBackend {
     participant_->delete_subscriber(subscriber_);
   }
 
-  std::size_t add(const msg::TypeOps& ops, std::string_view topic,
-                  std::string_view profile) override {
+  std::size_t add(const msg::TypeOps& ops, std::string_view topic, std::string_view profile,
+                  std::int32_t min_depth) override {
     const QosProfile& p = profiles_.reader(profile);  // throws naming the known profiles
     fdds::DataReaderQos qos;
     if (subscriber_->get_datareader_qos_from_profile(std::string(profile), qos) !=
@@ -103,6 +103,13 @@ class FastRaw final : public RawReadersBackend {
                                   "' in " + profiles_.file.string());
     }
     qos.data_sharing().off();  // the bytes must come through the RTPS payload
+    if (qos.history().kind == fdds::KEEP_LAST_HISTORY_QOS && qos.history().depth < min_depth) {
+      qos.history().depth = min_depth;
+      auto& limits = qos.resource_limits();
+      if (limits.max_samples_per_instance > 0 && limits.max_samples_per_instance < min_depth)
+        limits.max_samples_per_instance = min_depth;
+      if (limits.max_samples > 0 && limits.max_samples < min_depth) limits.max_samples = min_depth;
+    }
     const std::string type_name(ops.type_name);
     fdds::TypeSupport ts = participant_->find_type(type_name);
     if (ts.empty()) {

@@ -15,8 +15,8 @@ RawReaders::RawReaders(Participant& participant, const std::filesystem::path& qo
 RawReaders::~RawReaders() = default;
 
 std::size_t RawReaders::add(const msg::TypeOps& ops, std::string_view topic,
-                            std::string_view profile) {
-  return impl_->add(ops, topic, profile);
+                            std::string_view profile, std::int32_t min_depth) {
+  return impl_->add(ops, topic, profile, min_depth);
 }
 std::size_t RawReaders::size() const noexcept {
   return impl_->size();

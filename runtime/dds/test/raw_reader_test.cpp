@@ -124,9 +124,9 @@ INSTANTIATE_TEST_SUITE_P(Vendors, RawReaderTest,
                                            Pair{dds::Vendor::kFastDds, dds::Vendor::kFastDds},
                                            Pair{dds::Vendor::kCycloneDds, dds::Vendor::kFastDds},
                                            Pair{dds::Vendor::kFastDds, dds::Vendor::kCycloneDds}),
-                         [](const auto& info) {
-                           return std::string(dds::to_string(info.param.writer)) + "_to_" +
-                                  std::string(dds::to_string(info.param.reader));
+                         [](const auto& param_info) {
+                           return std::string(dds::to_string(param_info.param.writer)) + "_to_" +
+                                  std::string(dds::to_string(param_info.param.reader));
                          });
 
 TEST(RawReaders, TypedSupportOnTheSameParticipantIsRefused) {

@@ -116,7 +116,9 @@ int main(int argc, char** argv) {
 
     dds::Participant participant(po);
     dds::RawReaders raw(participant);
-    for (const auto& t : topics) raw.add(*t.ops, t.topic, t.profile);
+    // 256 samples of history per reader (0.5 s at 500 Hz): the niced recorder may fall behind the
+    // loop for that long without losing a sample.
+    for (const auto& t : topics) raw.add(*t.ops, t.topic, t.profile, 256);
     std::vector<std::uint64_t> received(topics.size(), 0);
     std::uint64_t dropped_full = 0, dropped_oversize = 0;
 
@@ -178,7 +180,8 @@ int main(int argc, char** argv) {
     nlohmann::json j;
     for (std::size_t i = 0; i < topics.size(); ++i) {
       j["channels"][std::string(topics[i].topic)] = {{"received", received[i]},
-                                                     {"written", recording.written()[i]}};
+                                                     {"written", recording.written()[i]},
+                                                     {"lost", raw.status(i).samples_lost}};
     }
     j["dropped_queue_full"] = dropped_full;
     j["dropped_oversize"] = dropped_oversize;

@@ -56,8 +56,10 @@ TEST(SampleQueue, HoldsItsCapacityThenRefuses) {
     q.commit_push();
   }
   EXPECT_EQ(q.begin_push(), nullptr);
-  ASSERT_NE(q.front(), nullptr);
-  EXPECT_EQ(q.front()->size, 0U);
+  const auto* oldest = q.front();
+  ASSERT_NE(oldest, nullptr);
+  const std::uint32_t oldest_size = oldest != nullptr ? oldest->size : 99U;
+  EXPECT_EQ(oldest_size, 0U);
   q.pop();
   EXPECT_NE(q.begin_push(), nullptr);
 }
@@ -90,11 +92,12 @@ TEST_F(RecordingTest, RotatesBySizeAndByDurationAndEveryFileIsComplete) {
     {
       Recording r(o, topics);
       std::vector<std::uint8_t> cdr(200, 0);
-      std::uint32_t x = 12345;  // incompressible payload, so that size rotation happens
-      for (auto& b : cdr) b = static_cast<std::uint8_t>((x = x * 1664525U + 1013904223U) >> 24);
-      cdr[0] = 0x00;
-      cdr[1] = 0x01;
+      std::uint32_t x = 12345;
       for (std::uint64_t i = 0; i < 2500; ++i) {  // 5 s at 500 Hz
+        // A new pseudo-random payload per message: incompressible, so that the size rotates.
+        for (auto& b : cdr) b = static_cast<std::uint8_t>((x = x * 1664525U + 1013904223U) >> 24);
+        cdr[0] = 0x00;
+        cdr[1] = 0x01;
         const std::uint64_t t = 1'000'000'000 + i * 2'000'000;
         for (int b = 0; b < 8; ++b)
           cdr[12 + static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(t >> (8 * b));
@@ -111,7 +114,9 @@ TEST_F(RecordingTest, RotatesBySizeAndByDurationAndEveryFileIsComplete) {
       if (f.path().filename().string().rfind(by_size ? "size" : "time", 0) != 0) continue;
       const auto bytes = slurp(f.path());
       // At most one chunk beyond the limit, plus the summary (which repeats the schemas).
-      if (by_size) EXPECT_LE(bytes.size(), 256U * 1024U + 4096U + 64U * 1024U) << f.path();
+      if (by_size) {
+        EXPECT_LE(bytes.size(), 256U * 1024U + 4096U + 64U * 1024U) << f.path();
+      }
       std::uint64_t last = 0;
       const auto res =
           mcap::read(bytes, [&](const mcap::ChannelInfo& c, const mcap::MessageView& m) {

@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
     j["complete_file"] = lr.complete;
     j["undecodable"] = lr.undecodable;
     j["platform"] = r.platform;
-    j["controller"] = r.controller;
+    j["controller"] = r.controller_name;
     j["replay_s"] = secs;
     j["per_stage"] = {{"ingest", to_json(r.ingest)},
                       {"estimator", to_json(r.estimator)},

@@ -225,7 +225,7 @@ struct Compare {
 };
 
 void compare(StageComparison& c, const msg::Measurement& a, const msg::Measurement& b) {
-  Compare k{c};
+  Compare k{c, true, {}};
   k.flag("orientation_available", a.orientation_available, b.orientation_available);
   k.flag("velocity_available", a.velocity_available, b.velocity_available);
   k.flag("orientation_timestamp_sample", a.orientation_timestamp_sample,
@@ -240,7 +240,7 @@ void compare(StageComparison& c, const msg::Measurement& a, const msg::Measureme
 
 void compare(StageComparison& c, const msg::JointStateEstimate& a,
              const msg::JointStateEstimate& b) {
-  Compare k{c};
+  Compare k{c, true, {}};
   k.values("q", a.q, b.q);
   k.values("qdot", a.qdot, b.qdot);
   k.values("covariance", a.covariance, b.covariance);
@@ -251,7 +251,7 @@ void compare(StageComparison& c, const msg::JointStateEstimate& a,
 }
 
 void compare(StageComparison& c, const msg::WrenchCommand& a, const msg::WrenchCommand& b) {
-  Compare k{c};
+  Compare k{c, true, {}};
   k.values("wrench_b", a.wrench_b, b.wrench_b);
   k.flag("controller", static_cast<std::uint64_t>(a.controller),
          static_cast<std::uint64_t>(b.controller));
@@ -308,7 +308,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   if (controller.empty())
     controller = rec.wrench.empty() ? "lqr" : kind_name(rec.wrench.front().msg.controller);
   r.platform = platform;
-  r.controller = controller;
+  r.controller_name = controller;
 
   const auto rec_meas = index(rec.measurement);
   const auto rec_est = index(rec.estimate);

@@ -12,6 +12,12 @@
 
 namespace pendant::mcap::detail {
 
+// GCC 12 at -O3 reports growing an empty std::vector (resize/insert after inlining) as writing
+// into "a region of size 0" (a false positive, GCC bug 107852): silenced for this class only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
+#endif
 class Out {
  public:
   explicit Out(std::vector<std::uint8_t>& b) : b_(b) {}
@@ -51,6 +57,9 @@ class Out {
   }
   std::vector<std::uint8_t>& b_;
 };
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 /// Bounds-checked reader; ok() turns false on the first read past the end (values read then are 0).
 class In {

@@ -56,7 +56,7 @@ std::vector<std::uint8_t> write_sample(bool compress, std::size_t chunk_size = 1
   const auto s = w.add_schema("m::A", "omgidl", bytes(idl));
   const auto c0 = w.add_channel(s, "a", "cdr");
   const auto c1 = w.add_channel(s, "b", "cdr", {{"k", "v"}});
-  const std::string payload = "\x00\x01\x00\x00payload!";
+  const std::string payload("\x00\x01\x00\x00payload!", 12);  // CDR-like: NULs inside
   for (std::uint32_t i = 0; i < 10; ++i) {
     w.write_message(i % 2 == 0 ? c0 : c1, i, 1000 + i, 500 + i, bytes(payload));
   }

@@ -31,8 +31,8 @@ namespace detail {
 class RawReadersBackend {
  public:
   virtual ~RawReadersBackend() = default;
-  virtual std::size_t add(const msg::TypeOps& ops, std::string_view topic,
-                          std::string_view profile) = 0;
+  virtual std::size_t add(const msg::TypeOps& ops, std::string_view topic, std::string_view profile,
+                          std::int32_t min_depth) = 0;
   virtual std::size_t size() const noexcept = 0;
   virtual WaitResult wait(std::chrono::nanoseconds timeout) noexcept = 0;
   virtual std::size_t take(std::size_t reader, std::span<std::uint8_t> out) noexcept = 0;
@@ -51,9 +51,12 @@ class RawReaders {
   RawReaders& operator=(const RawReaders&) = delete;
 
   /// A reader of the type `ops` on `topic` with QoS profile `profile`, attached to this set's wait;
-  /// returns its index (0, 1, ...). @throws std::invalid_argument for an unknown profile,
+  /// returns its index (0, 1, ...). `min_depth`: a KEEP_LAST history of at least this many samples
+  /// (history is not matched against writers: a deeper one only lets this reader fall further
+  /// behind without losing samples). @throws std::invalid_argument for an unknown profile,
   /// std::runtime_error when the vendor refuses the reader.
-  std::size_t add(const msg::TypeOps& ops, std::string_view topic, std::string_view profile);
+  std::size_t add(const msg::TypeOps& ops, std::string_view topic, std::string_view profile,
+                  std::int32_t min_depth = 0);
   std::size_t size() const noexcept;
   /// Blocks until a reader has data, stop() or the timeout.
   WaitResult wait(std::chrono::nanoseconds timeout) noexcept;

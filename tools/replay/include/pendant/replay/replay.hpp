@@ -79,7 +79,7 @@ struct Result {
   std::array<double, 5> max_abs_dq{}, rms_dq{};            ///< chained estimate - recorded, rad
   std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};  ///< chained wrench - recorded, N, N m
   std::vector<ChainedPoint> points;
-  std::string platform, controller;
+  std::string platform, controller_name;  ///< as replayed
 };
 
 /// Runs both passes with the stack config `root` (its model, ingest, estimator, control sections).
