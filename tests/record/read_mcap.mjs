@@ -123,7 +123,7 @@ async function main() {
     read: async (offset, size) => bytes.subarray(Number(offset), Number(offset + size)),
   };
   if (!truncated) {
-    if (!stream.footer || !stream.done()) fail("stream reader: no footer or bytes left over");
+    if (!stream.footer || !stream.done) fail("stream reader: no footer or bytes left over");
     const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
     const c = new Checker();
     for (const ch of reader.channelsById.values()) c.channel(ch, reader.schemasById.get(ch.schemaId));

@@ -43,6 +43,11 @@ class Recording::FileSink final : public mcap::Sink {
       done += static_cast<std::size_t>(n);
     }
   }
+  /// Starts writing the file's dirty pages to the device and returns without waiting (a blocking
+  /// fdatasync here stalled the writer for seconds on a busy disk; SIGKILL loses nothing either way:
+  /// the bytes are in the page cache once write() returned).
+  void start_writeback() noexcept { ::sync_file_range(fd_, 0, 0, SYNC_FILE_RANGE_WRITE); }
+  /// Waits until the file is on the device (when a file is finished).
   void sync() noexcept { ::fdatasync(fd_); }
 
  private:
@@ -90,7 +95,7 @@ void Recording::open_next() {
   }
   file_start_ns_ = 0;
   chunk_open_since_ns_ = 0;
-  if (options_.sync) sink_->sync();
+  if (options_.sync) sink_->start_writeback();
 }
 
 void Recording::finish_file() {
@@ -121,14 +126,14 @@ void Recording::write(std::uint16_t channel, std::uint64_t log_time,
   if (writer_->open_chunk_bytes() == 0) chunk_open_since_ns_ = log_time;
   writer_->write_message(channel, sequence_[channel]++, log_time, publish, cdr);
   ++written_[channel];
-  if (writer_->statistics().chunk_count != chunks_before && options_.sync) sink_->sync();
+  if (writer_->statistics().chunk_count != chunks_before && options_.sync) sink_->start_writeback();
 }
 
 void Recording::tick(std::uint64_t now_ns) {
   if (!writer_ || writer_->open_chunk_bytes() == 0) return;
   if (now_ns - chunk_open_since_ns_ >= options_.flush_interval_ns) {
     writer_->flush_chunk();
-    if (options_.sync) sink_->sync();
+    if (options_.sync) sink_->start_writeback();
   }
 }
 

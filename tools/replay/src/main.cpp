@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
     j["platform"] = r.platform;
     j["controller"] = r.controller_name;
     j["replay_s"] = secs;
+    j["estimator_reordered"] = r.estimator_reordered;
+    j["estimator_skipped"] = r.estimator_skipped;
     j["per_stage"] = {{"ingest", to_json(r.ingest)},
                       {"estimator", to_json(r.estimator)},
                       {"controller", to_json(r.controller)}};
@@ -111,7 +113,7 @@ int main(int argc, char** argv) {
         *std::max_element(r.max_abs_dq.begin(), r.max_abs_dq.end()),
         *std::max_element(r.max_abs_dwrench.begin(), r.max_abs_dwrench.end()), out.c_str());
     if (plot) {
-      const std::string cmd = "python3 '" PENDANT_REPLAY_PLOT_SCRIPT "' '" + out + "'";
+      const std::string cmd = "/usr/bin/python3 '" PENDANT_REPLAY_PLOT_SCRIPT "' '" + out + "'";
       if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "pendant-replay: plotting failed\n");
     }
     return 0;

@@ -231,7 +231,8 @@ void compare(StageComparison& c, const msg::Measurement& a, const msg::Measureme
   k.flag("orientation_timestamp_sample", a.orientation_timestamp_sample,
          b.orientation_timestamp_sample);
   k.flag("velocity_timestamp_sample", a.velocity_timestamp_sample, b.velocity_timestamp_sample);
-  k.flag("rejected_count", a.rejected_count, b.rejected_count);
+  // rejected_count is not compared: it counts verdicts on samples imu_ingest rejected, whose `now`
+  // (its receive time) the recording does not have (README.md, "Two passes").
   k.values("quaternion_wb", a.quaternion_wb, b.quaternion_wb);
   k.values("angular_rate_b", a.angular_rate_b, b.angular_rate_b);
   k.values("velocity_w", a.velocity_w, b.velocity_w);
@@ -258,6 +259,12 @@ void compare(StageComparison& c, const msg::WrenchCommand& a, const msg::WrenchC
   k.done(a.header.source_seq);
 }
 
+bool equal(const msg::JointStateEstimate& a, const msg::JointStateEstimate& b) {
+  StageComparison scratch;
+  compare(scratch, a, b);
+  return scratch.exact == 1;
+}
+
 template <typename T>
 std::map<Key, const T*> index(const std::vector<Stamped<T>>& v) {
   std::map<Key, const T*> m;
@@ -273,9 +280,16 @@ struct Event {
 };
 enum Kind { kSwitch, kThrusts, kAttitude, kVelocity, kMeasurement, kEstimate };
 
+/// Events are ordered by the samples' publish times (header.timestamp, the publishers' clock, which
+/// is the host's): the order a service received them in, up to transport delays of microseconds.
+/// The recorder's receive times are not used for ordering: a recorder that fell behind takes a burst
+/// of several topics at once and stamps them in its own reader order.
 template <typename T>
 void add(std::vector<Event>& ev, const std::vector<Stamped<T>>& v, int kind) {
-  for (std::size_t i = 0; i < v.size(); ++i) ev.push_back({v[i].log_time, kind, i});
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::uint64_t t = v[i].msg.header.timestamp;
+    ev.push_back({t != 0 ? t : v[i].log_time, kind, i});
+  }
 }
 
 std::string kind_name(msg::ControllerKind k) {
@@ -317,42 +331,94 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   r.estimator.recorded = r.chained_estimate.recorded = rec.estimate.size();
   r.controller.recorded = r.chained_wrench.recorded = rec.wrench.size();
 
-  // Per stage: ingest on the sensor samples (in sample-time order within equal receive order, as
-  // imu_ingest merges its two readers' batches).
+  // imu_ingest's `now` for a sensor sample: the publish time of the measurement it made of it (its
+  // clock microseconds after the check), else the recorder's receive time.
+  std::map<Key, std::uint64_t> ingest_now;
+  for (const auto& s : rec.measurement) ingest_now.emplace(key_of(s.msg.header), s.msg.header.timestamp);
+  auto now_of = [&](const msg::SampleHeader& h, std::uint64_t log_time) {
+    const auto it = ingest_now.find(key_of(h));
+    return it != ingest_now.end() ? it->second : log_time;
+  };
+  // Per stage: ingest on the sensor samples, in publish order.
   {
     IngestStage ingest(ingest_params);
     std::vector<Event> ev;
     add(ev, rec.attitude, kAttitude);
     add(ev, rec.velocity, kVelocity);
-    std::stable_sort(ev.begin(), ev.end(),
-                     [&](const Event& a, const Event& b) { return a.t < b.t; });
+    std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
     for (const auto& e : ev) {
-      const auto m = e.kind == kAttitude ? ingest.on_attitude(rec.attitude[e.i].msg, e.t)
-                                         : ingest.on_velocity(rec.velocity[e.i].msg, e.t);
+      const auto& sh = e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
+      const std::uint64_t lt = e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
+      const auto m = e.kind == kAttitude ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
+                                         : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
       if (!m) continue;
       ++r.ingest.replayed;
       if (auto it = rec_meas.find(key_of(m->header)); it != rec_meas.end())
         compare(r.ingest, *m, *it->second);
     }
   }
-  // Per stage: estimator on the recorded measurements and thrusts.
+  // The motor thrusts in publish order. The estimator holds the latest thrust sample it has taken
+  // when it processes a measurement; which one that was depends on where its wake-ups fell (all
+  // pending thrusts are taken before the pending measurements), which is not recorded. Default: the
+  // last one published before the measurement. Where that does not reproduce the recorded
+  // estimate, the other thrust samples it could have held (published after the one held before and
+  // before the recorded estimate was published) are tried; the choice is kept for the chained pass.
+  std::vector<const msg::MotorThrusts*> thrusts;
+  for (const auto& t : rec.thrusts) thrusts.push_back(&t.msg);
+  std::stable_sort(thrusts.begin(), thrusts.end(), [](const auto* x, const auto* y) {
+    return x->header.timestamp < y->header.timestamp;
+  });
+  auto published_by = [&](std::uint64_t t, std::size_t from) {
+    while (from < thrusts.size() && thrusts[from]->header.timestamp <= t) ++from;
+    return from;
+  };
+  std::map<Key, std::size_t> held_count;  // measurement -> thrust samples taken before it
   {
-    EstimatorStage est(model, ekf_params);
-    std::vector<Event> ev;
-    add(ev, rec.thrusts, kThrusts);
-    add(ev, rec.measurement, kMeasurement);
-    std::stable_sort(ev.begin(), ev.end(),
-                     [](const Event& a, const Event& b) { return a.t < b.t; });
-    for (const auto& e : ev) {
-      if (e.kind == kThrusts) {
-        est.on_thrusts(rec.thrusts[e.i].msg);
+    std::vector<const msg::Measurement*> ms;
+    for (const auto& m : rec.measurement) ms.push_back(&m.msg);
+    std::stable_sort(ms.begin(), ms.end(), [](const auto* x, const auto* y) {
+      return x->header.timestamp < y->header.timestamp;
+    });
+    std::optional<EstimatorStage> est;
+    est.emplace(model, ekf_params);
+    std::size_t taken = 0;
+    auto attempt = [&](std::size_t count, const msg::Measurement& m) {
+      std::pair<EstimatorStage, std::optional<msg::JointStateEstimate>> out{*est, std::nullopt};
+      if (count > taken) out.first.on_thrusts(*thrusts[count - 1]);
+      out.second = out.first.on_measurement(m, m.header.timestamp);
+      return out;
+    };
+    for (const auto* m : ms) {
+      // A measurement the live estimator made no estimate of was lost to it (its reader's history
+      // overflowed while it was late) or did not advance the filter; feeding it would change the
+      // filter where the live one did not change: only measurements with a recorded estimate.
+      if (rec_est.find(key_of(m->header)) == rec_est.end()) {
+        ++r.estimator_skipped;
         continue;
       }
-      const auto out = est.on_measurement(rec.measurement[e.i].msg, e.t);
-      if (!out) continue;
+      const std::size_t c0 = published_by(m->header.timestamp, taken);
+      auto best = attempt(c0, *m);
+      std::size_t chosen = c0;
+      const auto twin = rec_est.find(key_of(m->header));
+      if (twin != rec_est.end() && !(best.second && equal(*best.second, *twin->second))) {
+        const std::size_t c_max = published_by(twin->second->header.timestamp, taken);
+        for (std::size_t c = c_max + 1; c-- > taken;) {
+          if (c == c0) continue;
+          auto trial = attempt(c, *m);
+          if (trial.second && equal(*trial.second, *twin->second)) {
+            best = std::move(trial);
+            chosen = c;
+            ++r.estimator_reordered;
+            break;
+          }
+        }
+      }
+      est.emplace(std::move(best.first));
+      taken = std::max(taken, chosen);
+      held_count[key_of(m->header)] = chosen;
+      if (!best.second) continue;
       ++r.estimator.replayed;
-      if (auto it = rec_est.find(key_of(out->header)); it != rec_est.end())
-        compare(r.estimator, *out, *it->second);
+      if (twin != rec_est.end()) compare(r.estimator, *best.second, *twin->second);
     }
   }
   // Per stage: controller on the recorded estimates and switch requests.
@@ -382,20 +448,26 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     ControllerStage ctl(*kind, model, control_params, controller);
     std::vector<Event> ev;
     add(ev, rec.switch_requests, kSwitch);
-    add(ev, rec.thrusts, kThrusts);
     add(ev, rec.attitude, kAttitude);
     add(ev, rec.velocity, kVelocity);
     std::stable_sort(ev.begin(), ev.end(),
                      [](const Event& a, const Event& b) { return a.t < b.t; });
-    // A measurement reaches the estimator when the recorded one was received (its place among the
+    // A measurement reaches the estimator when the recorded one was published (its place among the
     // thrusts); without a recorded twin, when its sensor sample was.
     std::map<Key, std::uint64_t> meas_time;
-    for (const auto& s : rec.measurement) meas_time.emplace(key_of(s.msg.header), s.log_time);
+    for (const auto& s : rec.measurement) meas_time.emplace(key_of(s.msg.header), s.msg.header.timestamp);
     std::vector<std::pair<std::uint64_t, msg::Measurement>> pending;
     std::uint64_t t0 = 0;
     std::array<double, 5> sq{};
     std::array<double, 6> sw{};
+    std::size_t taken = 0;
     auto deliver = [&](const msg::Measurement& m, std::uint64_t t) {
+      const auto h = held_count.find(key_of(m.header));
+      const std::size_t count = h != held_count.end() ? h->second : published_by(t, taken);
+      if (count > taken) {
+        est.on_thrusts(*thrusts[count - 1]);
+        taken = count;
+      }
       const auto e = est.on_measurement(m, t);
       if (!e) return;
       ++r.chained_estimate.replayed;
@@ -439,11 +511,11 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       flush_until(e.t);
       if (e.kind == kSwitch) {
         ctl.on_switch_request(rec.switch_requests[e.i].msg);
-      } else if (e.kind == kThrusts) {
-        est.on_thrusts(rec.thrusts[e.i].msg);
       } else {
-        const auto m = e.kind == kAttitude ? ingest.on_attitude(rec.attitude[e.i].msg, e.t)
-                                           : ingest.on_velocity(rec.velocity[e.i].msg, e.t);
+        const auto& sh = e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
+        const std::uint64_t lt = e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
+        const auto m = e.kind == kAttitude ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
+                                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
         if (!m) continue;
         const auto it = meas_time.find(key_of(m->header));
         const std::uint64_t at = it != meas_time.end() ? std::max(it->second, e.t) : e.t;

@@ -76,6 +76,12 @@ struct ChainedPoint {
 struct Result {
   StageComparison ingest, estimator, controller;           ///< per stage
   StageComparison chained_estimate, chained_wrench;        ///< chained
+  /// Estimates reproduced only with another held thrust sample than the last one published before
+  /// their measurement (the estimator's batch boundaries, see the file comment).
+  std::uint64_t estimator_reordered = 0;
+  /// Recorded measurements without a recorded estimate, not fed to the per-stage estimator (lost
+  /// to the live estimator, or not advancing its filter).
+  std::uint64_t estimator_skipped = 0;
   std::array<double, 5> max_abs_dq{}, rms_dq{};            ///< chained estimate - recorded, rad
   std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};  ///< chained wrench - recorded, N, N m
   std::vector<ChainedPoint> points;
