@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
   app.add_option("--nice", nice, "scheduling niceness of the recorder (the loop goes first)")
       ->capture_default_str();
   app.add_flag("--no-sync", no_sync,
-               "no writeback started after each chunk nor fdatasync at a file's end (a crash of the process loses nothing either way; power loss may)");
+               "no writeback started after each chunk nor fdatasync at a file's end (a crash of "
+               "the process loses nothing either way; power loss may)");
   app.add_option("--topics", only, "record only these topics (comma-separated; default: every one)")
       ->delimiter(',');
   app.add_option("--stats", stats_file,

@@ -44,8 +44,8 @@ class Recording::FileSink final : public mcap::Sink {
     }
   }
   /// Starts writing the file's dirty pages to the device and returns without waiting (a blocking
-  /// fdatasync here stalled the writer for seconds on a busy disk; SIGKILL loses nothing either way:
-  /// the bytes are in the page cache once write() returned).
+  /// fdatasync here stalled the writer for seconds on a busy disk; SIGKILL loses nothing either
+  /// way: the bytes are in the page cache once write() returned).
   void start_writeback() noexcept { ::sync_file_range(fd_, 0, 0, SYNC_FILE_RANGE_WRITE); }
   /// Waits until the file is on the device (when a file is finished).
   void sync() noexcept { ::fdatasync(fd_); }

@@ -282,8 +282,8 @@ enum Kind { kSwitch, kThrusts, kAttitude, kVelocity, kMeasurement, kEstimate };
 
 /// Events are ordered by the samples' publish times (header.timestamp, the publishers' clock, which
 /// is the host's): the order a service received them in, up to transport delays of microseconds.
-/// The recorder's receive times are not used for ordering: a recorder that fell behind takes a burst
-/// of several topics at once and stamps them in its own reader order.
+/// The recorder's receive times are not used for ordering: a recorder that fell behind takes a
+/// burst of several topics at once and stamps them in its own reader order.
 template <typename T>
 void add(std::vector<Event>& ev, const std::vector<Stamped<T>>& v, int kind) {
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -334,7 +334,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   // imu_ingest's `now` for a sensor sample: the publish time of the measurement it made of it (its
   // clock microseconds after the check), else the recorder's receive time.
   std::map<Key, std::uint64_t> ingest_now;
-  for (const auto& s : rec.measurement) ingest_now.emplace(key_of(s.msg.header), s.msg.header.timestamp);
+  for (const auto& s : rec.measurement)
+    ingest_now.emplace(key_of(s.msg.header), s.msg.header.timestamp);
   auto now_of = [&](const msg::SampleHeader& h, std::uint64_t log_time) {
     const auto it = ingest_now.find(key_of(h));
     return it != ingest_now.end() ? it->second : log_time;
@@ -345,12 +346,16 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::vector<Event> ev;
     add(ev, rec.attitude, kAttitude);
     add(ev, rec.velocity, kVelocity);
-    std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+    std::stable_sort(ev.begin(), ev.end(),
+                     [](const Event& a, const Event& b) { return a.t < b.t; });
     for (const auto& e : ev) {
-      const auto& sh = e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
-      const std::uint64_t lt = e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
-      const auto m = e.kind == kAttitude ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
-                                         : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
+      const auto& sh =
+          e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
+      const std::uint64_t lt =
+          e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
+      const auto m = e.kind == kAttitude
+                         ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
+                         : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
       if (!m) continue;
       ++r.ingest.replayed;
       if (auto it = rec_meas.find(key_of(m->header)); it != rec_meas.end())
@@ -455,7 +460,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     // A measurement reaches the estimator when the recorded one was published (its place among the
     // thrusts); without a recorded twin, when its sensor sample was.
     std::map<Key, std::uint64_t> meas_time;
-    for (const auto& s : rec.measurement) meas_time.emplace(key_of(s.msg.header), s.msg.header.timestamp);
+    for (const auto& s : rec.measurement)
+      meas_time.emplace(key_of(s.msg.header), s.msg.header.timestamp);
     std::vector<std::pair<std::uint64_t, msg::Measurement>> pending;
     std::uint64_t t0 = 0;
     std::array<double, 5> sq{};
@@ -512,10 +518,13 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       if (e.kind == kSwitch) {
         ctl.on_switch_request(rec.switch_requests[e.i].msg);
       } else {
-        const auto& sh = e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
-        const std::uint64_t lt = e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
-        const auto m = e.kind == kAttitude ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
-                                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
+        const auto& sh =
+            e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
+        const std::uint64_t lt =
+            e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
+        const auto m = e.kind == kAttitude
+                           ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
+                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
         if (!m) continue;
         const auto it = meas_time.find(key_of(m->header));
         const std::uint64_t at = it != meas_time.end() ? std::max(it->second, e.t) : e.t;

@@ -74,8 +74,8 @@ struct ChainedPoint {
 };
 
 struct Result {
-  StageComparison ingest, estimator, controller;           ///< per stage
-  StageComparison chained_estimate, chained_wrench;        ///< chained
+  StageComparison ingest, estimator, controller;     ///< per stage
+  StageComparison chained_estimate, chained_wrench;  ///< chained
   /// Estimates reproduced only with another held thrust sample than the last one published before
   /// their measurement (the estimator's batch boundaries, see the file comment).
   std::uint64_t estimator_reordered = 0;
