@@ -5,7 +5,8 @@
 //  - per stage: each stage gets its own recorded inputs (ingest: the sensor samples; estimator: the
 //    recorded measurements and motor thrusts; controller: the recorded estimates and switch
 //    requests) and its outputs are compared with what the stage published. With the build and
-//    config of the recording they are equal, bit for bit (see Nondeterminism below).
+//    config of the recording ingest and controller reproduce them bit for bit; the estimator not
+//    yet (tools/replay/README.md; see Nondeterminism below).
 //  - chained: ingest -> estimator -> controller on the recorded sensor samples alone (the recorded
 //    motor thrusts stand in for the plant: the replay is open loop, like PX4's EKF2 replay), with
 //    whatever config is given; its estimates and wrenches are compared with the recorded ones. This
