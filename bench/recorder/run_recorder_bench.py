@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The recorder's cost on the loop, side by side, and its data rate -> bench/results/recorder.json.
 
-Runs the stack (deploy/stack run --can none: DDS only, natively) ROUNDS times in ABBA order:
+Runs the stack (pendant_launch's timed run, --bus none: DDS only, natively) ROUNDS times in ABBA order:
   A  without the recorder (--no-record),
   B  with it (pendant-record on every topic, as `./deploy/pendant sim` runs it).
 Both arms run the same probe, a pendant-record of the thrust topic alone, from which
@@ -23,6 +23,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch"))
+from pendant_launch import scenario, stack  # noqa: E402
 
 
 def one_run(args, record, out):
@@ -31,18 +33,23 @@ def one_run(args, record, out):
     probe = subprocess.Popen([str(Path(args.bin) / "pendant-record"), "--topics", "pendant/actuation/thrusts",
                               "--out", str(out / "probe.mcap"), "--nice", "0"], env=env,
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    argv = [sys.executable, str(ROOT / "deploy" / "stack"), "run", "--bin", args.bin, "--can", "none",
-            "--dds", args.dds, "--duration", str(args.duration), "--out", str(out / "stack")]
-    if not record:
-        argv.append("--no-record")
+    rec = out / "stack" / "run.mcap"
+    options = {name: None for name in stack.load().get("options", {})}
+    if record:  # as `pendant sim` records by default; arm A is `pendant sim --no-record`
+        options["record"] = str(rec)
+    opts = scenario.RunOptions(out=str(out / "stack"), bin=str(Path(args.bin).resolve()), dds=args.dds,
+                               bus="none", duration=args.duration, options=options)
     t0 = time.monotonic()
-    subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        ok = scenario.run(opts).ok
+    finally:
+        probe.terminate()
+        probe.wait(20)
+    if not ok:
+        raise SystemExit(f"stack run failed; logs in {out / 'stack' / 'logs'}")
     wall = time.monotonic() - t0
-    probe.terminate()
-    probe.wait(20)
     lat = json.loads(subprocess.run([str(Path(args.bin) / "pendant_recorder_latency"), str(out / "probe.mcap")],
                                     capture_output=True, text=True, check=True).stdout)
-    rec = out / "stack" / "run.mcap"
     result = {"record": record, "latency": lat, "wall_s": wall}
     if record:
         info = json.loads(subprocess.run([str(Path(args.bin) / "pendant-record"), "--info", str(rec), "--json"],
@@ -107,7 +114,7 @@ def main():
              "rows": [[i + 1, round(x["bytes"] / 1e6, 2), round(x["span_s"], 1), x["messages"],
                        round(x["mb_per_min"], 2)] for i, x in enumerate(recs)]},
         ],
-        "notes": [f"{a.rounds} ABBA block(s) of {a.duration:g} s stack runs (deploy/stack run --can none, "
+        "notes": [f"{a.rounds} ABBA block(s) of {a.duration:g} s stack runs (pendant_launch, --bus none, "
                   f"{a.dds}); both arms run the same thrust-topic probe recorder the latency is read from.",
                   "The recorder runs at nice 10 with 2 threads (DDS take -> bounded queue -> zstd/writer)."]
         + a.note,

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The recorder and the replay on a real stack run (tests/record, README.md).
 
-  record_run.py run     --root R --bin B --out D   a 10 s stack run (deploy/stack run --can none,
-      a controller swap at 5 s) recorded by the launcher's pendant-record into D/run.mcap, and a
+  record_run.py run     --root R --bin B --out D   a 10 s stack run (pendant_launch, --bus none,
+      a controller swap at 5 s) recorded by the launcher's pendant-record into D/stack/run.mcap, and a
       second pendant-record beside it killed with SIGKILL 7 s after it started (D/killed.mcap;
       its kill time in D/killed.json)
   record_run.py readers --bin B --out D --node-dir N   the official readers on both files
@@ -21,6 +21,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -31,27 +32,41 @@ def fail(msg):
 
 
 def cmd_run(a):
+    sys.path.insert(0, str(Path(a.root) / "launch"))
+    from pendant_launch import scenario, stack as stack_desc
+
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    for f in out.glob("*.mcap"):
+    for f in list(out.glob("*.mcap")) + list((out / "stack").glob("*.mcap")):
         f.unlink()
-    env = dict(os.environ, PENDANT_DDS="cyclonedds", PENDANT_CAN_MODE="none (DDS only)")
+    env = dict(os.environ, PENDANT_DDS="cyclonedds")
     killed = subprocess.Popen([str(Path(a.bin) / "pendant-record"), "--out", str(out / "killed.mcap")],
                               env=env, stdout=subprocess.DEVNULL, stderr=open(out / "killed.log", "wb"))
     started = time.monotonic()
-    stack = subprocess.Popen([sys.executable, str(Path(a.root) / "deploy" / "stack"), "run", "--bin", a.bin,
-                              "--can", "none", "--duration", "10", "--swap-at", "5", "--swap-to", "pdplus",
-                              "--out", str(out / "stack")], env=env)
-    time.sleep(max(0.0, started + 7.0 - time.monotonic()))
-    if killed.poll() is not None:
-        fail(f"the second recorder ended early ({killed.returncode}); see {out / 'killed.log'}")
-    kill_ns = time.monotonic_ns()
-    killed.send_signal(signal.SIGKILL)
-    killed.wait()
-    (out / "killed.json").write_text(json.dumps({"killed_monotonic_ns": kill_ns}))
-    if stack.wait(timeout=240) != 0:
-        fail(f"stack run failed; logs in {out / 'stack' / 'logs'}")
+    cut = {}
+
+    def kill_second():
+        cut["ended_early"] = killed.poll()
+        cut["ns"] = time.monotonic_ns()
+        killed.send_signal(signal.SIGKILL)
+        killed.wait()
+
+    timer = threading.Timer(max(0.0, started + 7.0 - time.monotonic()), kill_second)
+    timer.start()
     rec = out / "stack" / "run.mcap"
+    options = {name: None for name in stack_desc.load().get("options", {})}
+    options["record"] = str(rec)  # as `pendant sim` sets it by default
+    opts = scenario.RunOptions(out=str(out / "stack"), bin=str(Path(a.bin).resolve()), dds="cyclonedds",
+                               bus="none", duration=10.0, swap_at=5.0, swap_to="pdplus", options=options)
+    try:
+        ok = scenario.run(opts).ok
+    finally:
+        timer.join()
+    if cut.get("ended_early") is not None:
+        fail(f"the second recorder ended early ({cut['ended_early']}); see {out / 'killed.log'}")
+    (out / "killed.json").write_text(json.dumps({"killed_monotonic_ns": cut["ns"]}))
+    if not ok:
+        fail(f"stack run failed; logs in {out / 'stack' / 'logs'}")
     if not rec.exists():
         fail(f"the launcher's recorder wrote no {rec}")
     print(f"recorded {rec} ({rec.stat().st_size} B) and {out / 'killed.mcap'} "
