@@ -5,6 +5,13 @@
 # Arguments are templates: {platform} {controller} {bus_iface} {plant_iface} {out} and every run
 # option below by its name. An argument whose value is unset is left out with the --flag before it.
 processes:                 # in start order: consumers first, so the first samples find a reader
+  recorder:                # pendant-record: every topic into MCAP (tools/record)
+    exe: pendant-record
+    args: [--out, "{record}", --stats, "{record_stats}"]
+    enabled_by: record     # sim and up set a default (OUT/run.mcap, RUN_DIR/recordings/)
+    disabled_by: no_record
+    beside: true           # it only reads: started before the rest, stopped after them, not
+                           # in the ready wait or --start-order, never restarted in a timed run
   esc_output:
     args: [--platform, "{platform}", --can, "{bus_iface}"]
     placement: bus         # beside the bus (a bus provider may run it elsewhere: bus/guest)
@@ -32,6 +39,12 @@ vendors:                   # --dds NAME puts every process on NAME, except for t
 # Run options: each becomes a flag of `pendant sim`, `up` and `latency` (pendant_launch/README.md).
 # A flag without `args`/`env` is a switch that processes name in enabled_by / disabled_by.
 options:
+  record:
+    metavar: FILE|DIR/
+    help: "where pendant-record writes (sim: OUT/run.mcap; up: RUN_DIR/recordings/, one file per start)"
+    args: {recorder: []}   # the recorder's --out names it
+  no_record:
+    help: no pendant-record beside the stack
   standby:
     help: also run a hot-standby controller (controller_standby)
   no_plant:

@@ -77,6 +77,8 @@ def check_out(path):
 
 def cmd_sim(args, desc):
     out = check_out(args.out)
+    if not args.opt_record:  # on by default: the whole run into OUT/run.mcap (--no-record)
+        args.opt_record = str(out / "run.mcap")
     opts = timed(args, desc, out, swap_at=args.swap_at, swap_to=other_law(args.controller))
     swap = f", swap to {opts.swap_to} at {opts.swap_at:g} s" if 0 < opts.swap_at < opts.duration \
         else ""
@@ -97,6 +99,11 @@ def cmd_up(args, desc):
         log(f"already up (run dir {d}); `pendant down` first")
         return 1
     log_dir = check_out(args.log_dir or d / "logs")
+    if not args.opt_record:  # on by default: RUN_DIR/recordings/, one file per recorder start
+        args.opt_record = f"{d / 'recordings'}/"
+    else:  # the supervisor runs from the repository's root
+        args.opt_record = str(Path(args.opt_record).resolve()) + \
+            ("/" if args.opt_record.endswith("/") else "")
     opts = options(args, desc, d)
     security.prepare(opts, log)  # refused before the supervisor starts (--dds mixed)
     opts.bus = buses.resolve(stack.bus_of(desc, opts.options, opts.bus),

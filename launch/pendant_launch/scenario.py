@@ -111,9 +111,11 @@ class Stack:
         overlays = () if opts.vehicle else (config.SIMULATION,)
         security.prepare(opts, log)  # --secure: one vendor, the folder (security.py)
         self.config = config.write(out_dir, opts.base_config, overlays, opts.settings)
+        record = opts.options.get("record")
         values = dict(opts.options, platform=opts.platform, controller=opts.controller,
                       dds=opts.dds, bus_iface=self.bus.iface, plant_iface=self.bus.plant_iface(),
-                      out=str(plant_out) if plant_out else None)
+                      out=str(plant_out) if plant_out else None,
+                      record_stats=record_stats(record))
         # Values of the bus (stack.yaml `set_by: bus`): the ESC nodes beside a bus plant_sim does
         # not see, unless --no-esc-nodes (plant_sim then applies esc_output's thrust reports).
         values["remote_escs"] = self.bus.escs_beside_bus() and not values.get("no_esc_nodes")
@@ -134,6 +136,7 @@ class Stack:
         for s in self.specs:
             p = Process(s.name, s.argv, dict(self.env(s.vendor), **s.env), self.log_dir,
                         restart=restart_plant or not s.ends_run, placement=s.placement)
+            p.beside = s.beside
             (on_bus if s.placement == "bus" else self.procs).append(p)
         placed = self.bus.place(on_bus)
         at = next((i for i, s in enumerate(self.specs) if s.placement == "bus"), len(self.specs))
@@ -150,6 +153,12 @@ class Stack:
                     **self.common_env)
 
 
+def record_stats(record):
+    """The recorder's --stats file beside a recording FILE.mcap (None for a directory: a file per
+    start, no single stats file)."""
+    return record[:-len(".mcap")] + ".stats.json" if record and record.endswith(".mcap") else None
+
+
 def run(opts, stop_flag=None):
     """The timed run: OUT/stack.json (restarts, events, ok), OUT/services.json (health snapshot),
     plant_sim's files and traces in OUT, logs in OUT/logs. Returns a RunResult."""
@@ -159,18 +168,22 @@ def run(opts, stop_flag=None):
     st = Stack(opts, out, out / "logs", plant_out=out)
     bus = st.bus
     log(f"{opts.platform} / {opts.controller} on {opts.dds}, bus {bus.describe()}")
-    ok, done, session, helpers, procs = True, [], None, [], []
+    ok, done, session, helpers, procs, beside = True, [], None, [], [], []
     try:
         bus.setup(out)
         if opts.capture or bus.frames_elsewhere:  # before the processes: a provider may run it
             st.capture = bus.capture(out / "candump.log")  # beside the bus side
         procs = st.build(restart_plant=False)
+        beside = [p for p in procs if p.beside]  # the recorder: first up, last down, not polled
+        procs = [p for p in procs if not p.beside]
         for t_s, action in events:
             target = next((p for p in procs if p.name == action.partition("=")[2]), None)
             if action.split("=")[0] in SIGNALS and (target is None or not target.signals_reach):
                 raise ValueError(f"--event {t_s}:{action}: no process here to signal "
                                  f"({bus.name} bus)")
         helpers = [start(st) for start in opts.beside]
+        for p in beside:
+            p.start(stop_flag)
         start_all(procs, bus, out, stop_flag, start_order(opts.start_order, procs, opts.start_seed),
                   opts.start_delay)
         env = st.operator_env()
@@ -196,6 +209,7 @@ def run(opts, stop_flag=None):
         if session is not None:
             session.close()
         stop_all(procs)
+        stop_all(beside)  # after the services: it keeps their last samples
         for h in helpers:
             h.stop()
         if st.capture is not None:
@@ -203,7 +217,7 @@ def run(opts, stop_flag=None):
         bus.collect(out)
         bus.teardown()
     (out / "stack.json").write_text(json.dumps({
-        "restarts": {p.name: p.restarts for p in procs}, "dds": opts.dds, "bus": bus.name,
+        "restarts": {p.name: p.restarts for p in procs + beside}, "dds": opts.dds, "bus": bus.name,
         "can": bus.describe(), "ok": ok, "events": done,
         "dds_per_process": {s.name: s.vendor for s in st.specs}}, indent=2))
     if not ok:

@@ -26,6 +26,7 @@ class ProcessSpec:
     env: dict = field(default_factory=dict)
     placement: str = "host"  # host | bus (beside the bus: the bus provider decides where)
     ends_run: bool = False
+    beside: bool = False  # a helper beside the stack (the recorder): not in the ready wait
 
 
 def load(path=DEFAULT):
@@ -34,7 +35,8 @@ def load(path=DEFAULT):
     procs = desc.get("processes")
     if not isinstance(procs, dict) or not procs:
         raise ValueError(f"{path}: processes: must map names to processes")
-    known = {"exe", "args", "placement", "enabled_by", "disabled_by", "ends_run", "env"}
+    known = {"exe", "args", "placement", "enabled_by", "disabled_by", "ends_run", "env",
+             "beside"}
     options = desc.get("options") or {}
     for name, p in procs.items():
         bad = set(p or {}) - known
@@ -83,7 +85,7 @@ def add_options(parser, desc):
         if o.get("set_by") == "bus":
             continue
         flag = "--" + name.replace("_", "-")
-        if o.get("args") or o.get("env") or o.get("choices"):
+        if "args" in o or "env" in o or o.get("choices"):
             # const: the value of the bare flag (a path relative to the repository)
             extra = {"nargs": "?", "const": str(LAUNCH.parent / o["const"])} if "const" in o else {}
             parser.add_argument(flag, dest=f"opt_{name}", default=o.get("default"),
@@ -164,5 +166,6 @@ def processes(desc, values, bin_dir):
         argv = [str(Path(bin_dir) / p.get("exe", name))] + expand(templates, values)
         env = {k: str(v).format(**values) for k, v in env.items()}
         specs.append(ProcessSpec(name, argv, vendor_of(desc, values["dds"], name), env,
-                                 p.get("placement", "host"), bool(p.get("ends_run"))))
+                                 p.get("placement", "host"), bool(p.get("ends_run")),
+                                 bool(p.get("beside"))))
     return specs

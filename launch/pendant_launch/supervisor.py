@@ -41,6 +41,7 @@ class Process:
         self.started_ns = None  # CLOCK_REALTIME of the latest start
         self.after_start = None
         self.signals_reach = True  # False: host signals do not reach it (it runs elsewhere)
+        self.beside = False  # a helper beside the stack (the recorder): not in the ready wait
 
     def start(self, stop_flag=None):
         self.started_ns = time.time_ns()

@@ -47,6 +47,22 @@ class StackDescription(unittest.TestCase):
         self.assertEqual(s["plant_sim"].argv[-2:], ["--initial", "0.1,0,0,0,0"])
         self.assertNotIn("--out", s["plant_sim"].argv)  # unset value: argument and flag go
 
+    def test_recorder_beside_the_stack(self):
+        s = self.specs()
+        self.assertNotIn("recorder", s)  # no destination (latency, tests): no recorder
+        s = self.specs(record="/o/run.mcap", record_stats="/o/run.stats.json")
+        self.assertEqual(s["recorder"].argv, ["/b/pendant-record", "--out", "/o/run.mcap",
+                                              "--stats", "/o/run.stats.json"])
+        self.assertTrue(s["recorder"].beside)
+        self.assertFalse(any(p.beside for n, p in s.items() if n != "recorder"))
+        s = self.specs(record="/r/recordings/", record_stats=None)
+        self.assertEqual(s["recorder"].argv, ["/b/pendant-record", "--out", "/r/recordings/"])
+        self.assertEqual(s["recorder"].vendor, "cyclonedds")
+        self.assertNotIn("recorder", self.specs(record="/o/run.mcap", record_stats=None,
+                                               no_record=True))
+        mixed = self.specs(record="/o/run.mcap", record_stats=None, dds="mixed")
+        self.assertEqual(mixed["recorder"].vendor, "cyclonedds")
+
     def test_an_option_is_a_few_lines_of_yaml(self):
         desc = yaml.safe_load(stack.DEFAULT.read_text())
         desc["options"]["fc"] = {"metavar": "sim|px4", "help": "flight controller",
