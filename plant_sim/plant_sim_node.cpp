@@ -150,7 +150,7 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   const double samples_per_s = sensor_params.orientation_rate_hz + sensor_params.velocity_rate_hz;
   if (px4) {
     for (const auto& step : px4_clock_step_cli_) {
-      const auto v = parse_list(step, 2, "--px4-clock-step");
+      const auto v = config::parse_number_list(step, "--px4-clock-step", 2);
       px4_options_.clock_steps.emplace_back(v[0], v[1]);
     }
     px4_options_.vendor = dds::parse_vendor(fc_dds_cli_);
