@@ -68,7 +68,7 @@ def main():
         return SKIP
     allowance = allowance_ns(bus)
     order = ORDER if bus.bus_side_here else [n for n in ORDER if n != "esc_output"]
-    up_args = ["--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds, "--bus", bus.name,
+    up_args = ["--no-record", "--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds, "--bus", bus.name,
                "--plant-out", str(plant_out), "--vehicle"] + (["--capture"] if bus.has_can else [])
     env = ctl.env_for(bus, "cyclonedds" if args.dds == "mixed" else args.dds)
     pctl = [str(Path(args.bin) / "pendantctl")]

@@ -192,7 +192,7 @@ def main():
     aux = []
     marks = []
     try:
-        vehicle.run(*stack, "up", "--bin", args.bin, "--platform", "pt", "--controller", "lqr",
+        vehicle.run(*stack, "up", "--no-record", "--bin", args.bin, "--platform", "pt", "--controller", "lqr",
                     "--dds", args.dds, "--bus", "none", "--run-dir", str(run_dir),
                     "--plant-out", str(plant), *extra, env=env)
         if args.ground_cmd:
