@@ -22,8 +22,8 @@
 #include <optional>
 #include <string>
 
-#include "output_sink.hpp"
 #include "esc_telemetry.hpp"
+#include "output_sink.hpp"
 #include "pendant/actuation/esc_output_logic.hpp"
 #include "pendant/dds/px4_topic.hpp"
 #include "pendant/dronecan/decoder.hpp"

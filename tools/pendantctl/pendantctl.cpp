@@ -25,8 +25,8 @@
 #include <thread>
 #include <vector>
 
-#include "pendant/config/number_list.hpp"
 #include "esc_view.hpp"
+#include "pendant/config/number_list.hpp"
 #include "pendant/dds/dds.hpp"
 #include "pendant/msg/all.hpp"
 #include "pendant/rt/clock.hpp"
