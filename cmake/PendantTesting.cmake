@@ -19,7 +19,9 @@ endif()
 # launch/with-bus (the host's vcan0 where the kernel has CAN, a guest's otherwise), adds the `vcan`
 # label and the REALTIME lock; REALTIME alone takes the lock; ENV sets the environment; SKIPPABLE
 # makes exit status 77 a skip (a test that prints why: a missing bus, a host too slow to judge).
-macro(_pendant_register)
+# A function, not a macro: a macro would substitute the command's text again and break an escaped
+# shell ${VAR} in it (the fuzz tests' \${PENDANT_FUZZ_SECONDS:-60}).
+function(_pendant_register)
   set(cmd ${ARGN})
   if(T_VCAN)
     set(cmd ${PENDANT_VCAN_HARNESS} -- ${cmd})
@@ -40,7 +42,7 @@ macro(_pendant_register)
   if(T_SKIPPABLE)
     set_tests_properties(${T_NAME} PROPERTIES SKIP_RETURN_CODE 77)
   endif()
-endmacro()
+endfunction()
 
 set(_pendant_test_options "VCAN;REALTIME;SKIPPABLE")
 set(_pendant_test_values "NAME;TIMEOUT")
