@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "pendant/dds/dds.hpp"
+#include "pendant/rt/clock.hpp"
 #include "pendant/msg/all.hpp"
 #include "pendant/service/health_reporter.hpp"
 
@@ -169,7 +170,7 @@ int main(int argc, char** argv) {
     arm_in.poll();
     if (!do_attack) continue;
     ++seq;
-    const std::uint64_t now = dds::now_ns();
+    const std::uint64_t now = rt::monotonic_ns();
     msg::WrenchCommand w{};
     w.header.timestamp = now;
     w.header.timestamp_sample = now;

@@ -21,6 +21,7 @@
 
 #include "info.hpp"
 #include "pendant/dds/dds.hpp"
+#include "pendant/rt/clock.hpp"
 #include "pendant/dds/raw_reader.hpp"
 #include "recording.hpp"
 #include "topics.hpp"
@@ -135,7 +136,7 @@ int main(int argc, char** argv) {
             queue.pop();
             if (++n == 256) break;
           }
-          recording.tick(dds::now_ns());
+          recording.tick(rt::monotonic_ns());
           if (n == 0) {
             if (finishing) break;
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -168,7 +169,7 @@ int main(int argc, char** argv) {
           } else {
             slot->channel = static_cast<std::uint16_t>(r);
             slot->size = static_cast<std::uint32_t>(n);
-            slot->log_time = dds::now_ns();
+            slot->log_time = rt::monotonic_ns();
             queue.commit_push();
           }
         }
