@@ -18,8 +18,8 @@
 #include <thread>
 
 #include "pendant/dds/dds.hpp"
-#include "pendant/rt/clock.hpp"
 #include "pendant/msg/all.hpp"
+#include "pendant/rt/clock.hpp"
 #include "pendant/service/health_reporter.hpp"
 
 namespace {

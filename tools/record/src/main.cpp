@@ -21,8 +21,8 @@
 
 #include "info.hpp"
 #include "pendant/dds/dds.hpp"
-#include "pendant/rt/clock.hpp"
 #include "pendant/dds/raw_reader.hpp"
+#include "pendant/rt/clock.hpp"
 #include "recording.hpp"
 #include "topics.hpp"
 
