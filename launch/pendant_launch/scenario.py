@@ -145,8 +145,9 @@ class Stack:
         return self.procs
 
     def service_names(self):
-        """Every service of the run (what `pendantctl wait --ready` waits for), wherever it runs."""
-        return [s.name for s in self.specs]
+        """Every service of the run (what `pendantctl wait --ready` waits for), wherever it runs;
+        not the helpers beside the stack (the recorder)."""
+        return [s.name for s in self.specs if not s.beside]
 
     def operator_env(self):
         return dict(self.env(stack.vendor_of(self.desc, self.opts.dds, "controller")),

@@ -63,7 +63,7 @@ def cmd_config(args, binp, out, env):
         ("estimator", "estimator_nan_noise", (r"^estimator: \{\}.*$",
                                               "estimator:\n  velocity_noise_mps: .nan"),
          ["estimator.velocity_noise_mps", ".nan"]),
-        ("controller", "control_bad_preset", (r"^    preset: default .*$", "    preset: fastest"),
+        ("controller", "control_bad_preset", (r"^    preset: delay_robust$", "    preset: fastest"),
          ["control.lqr.preset", "fastest"]),
         ("esc_output", "esc_zero_timeout", (r"^  command_timeout_ms: 18$", "  command_timeout_ms: 0"),
          ["esc_output.command_timeout_ms", "0"]),
