@@ -89,6 +89,7 @@ options:
     set_by: bus
     help: "plant_sim applies the thrusts the ESC nodes beside the bus decoded from the frames"
     args: {plant_sim: [--remote-escs]}
-  no_esc_nodes:
-    help: "no ESC nodes beside a bus plant_sim does not see: plant_sim applies esc_output's thrust
-      reports (comparison runs: bench/guest_esc_nodes)"
+  esc_nodes:                # opt-in until the frames-closed loop damps reliably in a slow guest
+    help: "the ESC nodes beside a bus plant_sim does not see (the guest bus): plant_sim applies the
+      thrusts they decoded from the frames; without it plant_sim applies esc_output's thrust
+      reports (bench/guest_esc_nodes compares both)"

@@ -117,8 +117,8 @@ class Stack:
                       out=str(plant_out) if plant_out else None,
                       record_stats=record_stats(record))
         # Values of the bus (stack.yaml `set_by: bus`): the ESC nodes beside a bus plant_sim does
-        # not see, unless --no-esc-nodes (plant_sim then applies esc_output's thrust reports).
-        values["remote_escs"] = self.bus.escs_beside_bus() and not values.get("no_esc_nodes")
+        # not see, with --esc-nodes (otherwise plant_sim applies esc_output's thrust reports).
+        values["remote_escs"] = self.bus.escs_beside_bus() and bool(values.get("esc_nodes"))
         self.specs = stack.processes(self.desc, values, opts.bin)
         self.common_env = stack.common_env(self.desc, values)
         self.log_dir = Path(log_dir)

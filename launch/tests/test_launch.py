@@ -124,9 +124,9 @@ class StackDescription(unittest.TestCase):
         self.assertEqual(s["esc_nodes"].placement, "bus")
         self.assertEqual(s["plant_sim"].argv[-1], "--remote-escs")
         ap = argparse.ArgumentParser()
-        stack.add_options(ap, self.desc)  # set by the bus: no flag; --no-esc-nodes is one
+        stack.add_options(ap, self.desc)  # set by the bus: no flag; --esc-nodes is one
         flags = {a.option_strings[0] for a in ap._actions if a.option_strings}
-        self.assertIn("--no-esc-nodes", flags)
+        self.assertIn("--esc-nodes", flags)
         self.assertNotIn("--remote-escs", flags)
 
     def test_mixed_vendor_map(self):
