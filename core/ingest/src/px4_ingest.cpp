@@ -24,7 +24,9 @@ Px4AttitudeOut Px4Ingest::on_attitude(const Px4Attitude& in, std::uint64_t now_n
   AttitudeSample& s = out.sample;
   s.t_sample_ns = map(in.timestamp_sample_us);
   s.seq = static_cast<std::uint32_t>(in.timestamp_sample_us);
-  s.q_wb = attitude_fc_to_model(Eigen::Quaterniond(in.q[0], in.q[1], in.q[2], in.q[3]));
+  s.q_wb = attitude_fc_to_model(
+      Eigen::Quaterniond(static_cast<double>(in.q[0]), static_cast<double>(in.q[1]),
+                         static_cast<double>(in.q[2]), static_cast<double>(in.q[3])));
   // The newest rate sample close enough in time to this attitude sample.
   const std::uint64_t limit = validator_.params().attitude_stale_ns;
   const std::uint64_t gap =
@@ -39,7 +41,7 @@ Px4AttitudeOut Px4Ingest::on_attitude(const Px4Attitude& in, std::uint64_t now_n
 
 void Px4Ingest::on_angular_velocity(const Px4AngularVelocity& in, std::uint64_t now_ns) noexcept {
   clock_.update(in.timestamp_us, now_ns);
-  const Eigen::Vector3d w_frd(in.xyz[0], in.xyz[1], in.xyz[2]);
+  const Eigen::Vector3d w_frd = Eigen::Vector3f(in.xyz[0], in.xyz[1], in.xyz[2]).cast<double>();
   const std::uint64_t t = map(in.timestamp_sample_us);
   const bool repeated = have_rate_ && in.timestamp_sample_us <= rate_px4_us_ &&
                         clock_.counters().jumps == rate_jumps_seen_;
@@ -66,9 +68,11 @@ Px4VelocityOut Px4Ingest::on_odometry(const Px4Odometry& in, std::uint64_t now_n
   VelocitySample& s = out.sample;
   s.t_sample_ns = map(in.timestamp_sample_us);
   s.seq = static_cast<std::uint32_t>(in.timestamp_sample_us);
-  Eigen::Vector3d v(in.velocity[0], in.velocity[1], in.velocity[2]);
+  Eigen::Vector3d v =
+      Eigen::Vector3f(in.velocity[0], in.velocity[1], in.velocity[2]).cast<double>();
   if (in.velocity_frame == kPx4VelocityFrameBodyFrd && in.pose_frame == kPx4PoseFrameNed) {
-    const Eigen::Quaterniond q_ned_frd(in.q[0], in.q[1], in.q[2], in.q[3]);
+    const Eigen::Quaterniond q_ned_frd =
+        Eigen::Quaternionf(in.q[0], in.q[1], in.q[2], in.q[3]).cast<double>();
     // A non-finite or non-unit q makes v non-finite or is caught by the range check below only if
     // large: check it here like an attitude sample's.
     const double n = q_ned_frd.coeffs().norm();
