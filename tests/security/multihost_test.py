@@ -265,7 +265,7 @@ def main():
     for p in phases:
         log(f"vehicle latency, {p['phase']:<9} {p['seconds']:5.1f} s: {p['samples']} samples, "
             f"p50 {p['p50_us']} us, p99 {p['p99_us']} us, max {p['max_us']} us")
-    summary = json.loads((plant / "summary.json").read_text())
+    summary = json.loads((plant / "plant.json").read_text())
     if not args.bench:
         n = disarmed_between(trace, cut_ns, restored_ns)
         cut = next(p for p in phases if p["phase"] == "cut")
