@@ -35,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
 from fault_common import (SKIP, Checklist, MS, ThrustCapture, allowance_ns,  # noqa: E402
-                          bound_text)
+                          bound_text, test_bus)
 from pendant_launch import analysis, scenario  # noqa: E402
 from pendant_launch import bus as buses  # noqa: E402
 
@@ -56,13 +56,8 @@ def main():
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     os.environ.setdefault("PENDANT_DOMAIN", "152")
-    try:
-        bus = buses.resolve(args.bus)
-    except ValueError as e:
-        print(f"SKIP: {e}")
-        return SKIP
-    if args.bus == "auto" and not bus.has_can:
-        print("SKIP: --bus auto gave no CAN bus here (the --bus none twin covers DDS only)")
+    bus = test_bus(args.bus)
+    if bus is None:
         return SKIP
     run_dir = out / "run"
     capture = []

@@ -20,6 +20,22 @@ def allowance_ns(bus=None):
     return int(float(os.environ.get("PENDANT_TIMING_ALLOWANCE_MS", "0")) * MS)
 
 
+def test_bus(name):
+    """The bus provider of a reliability test's --bus NAME, or None after printing why the test
+    skips: a bus this machine cannot provide, or `auto` giving no CAN bus (the --bus none twin
+    covers DDS only)."""
+    from pendant_launch import bus as buses
+    try:
+        bus = buses.resolve(name)
+    except ValueError as e:
+        print(f"SKIP: {e}")
+        return None
+    if name == "auto" and not bus.has_can:
+        print("SKIP: --bus auto gave no CAN bus here (the --bus none twin covers DDS only)")
+        return None
+    return bus
+
+
 def bound_text(strict_ns, allowance, measured_ns):
     """'x ms (within N ms: yes|NO[; bound with allowance M ms])': the strict verdict always."""
     text = (f"{measured_ns / MS:.2f} ms (within {strict_ns / MS:g} ms: "

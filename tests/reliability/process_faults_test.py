@@ -36,7 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "canlog"))
 import canlog  # noqa: E402
 from fault_common import (SKIP, Checklist, MS, ThrustCapture, allowance_ns,  # noqa: E402
-                          bound_text)
+                          bound_text, test_bus)
 from pendant_launch import bus as buses, cli, config, ctl  # noqa: E402
 
 WATCHDOG_NS = 20 * MS
@@ -58,13 +58,8 @@ def main():
     run_dir = out / "rundir"
     plant_out = out / "plant"
     os.environ.setdefault("PENDANT_DOMAIN", "155")
-    try:
-        bus = buses.resolve(args.bus)
-    except ValueError as e:
-        print(f"SKIP: {e}")
-        return SKIP
-    if args.bus == "auto" and not bus.has_can:
-        print("SKIP: --bus auto gave no CAN bus here (the --bus none twin covers DDS only)")
+    bus = test_bus(args.bus)
+    if bus is None:
         return SKIP
     allowance = allowance_ns(bus)
     order = ORDER if bus.bus_side_here else [n for n in ORDER if n != "esc_output"]
