@@ -138,14 +138,12 @@ void ControllerNode::on_estimate(const msg::JointStateEstimate& e) noexcept {
     return;
   }
   if (state() != rt::LifecycleState::kActive) return;
-  if (epoch_ns_ == 0) epoch_ns_ = e.header.timestamp_sample;
   model::Vector10d x;
   for (int i = 0; i < 5; ++i) {
     x(i) = e.q[static_cast<std::size_t>(i)];
     x(5 + i) = e.qdot[static_cast<std::size_t>(i)];
   }
-  const double t_s =
-      static_cast<double>(static_cast<std::int64_t>(e.header.timestamp_sample - epoch_ns_)) * 1e-9;
+  const double t_s = controller_switch::sample_time_s(e.header.timestamp_sample);
   const bool switching = !switcher_->pending_name().empty();
   const model::Vector6d u = switcher_->step(x, t_s);  // finite by construction (zero otherwise)
   if (switching) publish_active(last_request_id_, last_accepted_, "");

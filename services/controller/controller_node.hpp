@@ -71,7 +71,6 @@ class ControllerNode final : public service::ServiceNode {
   dds::Reader<msg::ControllerSwitchRequest> switch_requests_;
   dds::Writer<msg::WrenchCommand> wrench_;
   dds::Writer<msg::ActiveController> active_;
-  std::uint64_t epoch_ns_ = 0;
   std::uint64_t seq_ = 0;
   std::uint64_t active_seq_ = 0;
   std::uint64_t last_request_id_ = 0;

@@ -16,7 +16,10 @@ Then, asserted:
     (failover_window 5 ms + one control period 2 ms + delivery): strictly natively; on a bus with
     a scheduling allowance (the guest bus: 40 ms) that is added and printed beside the figure;
   - no all-zero command from 0.5 s before the kill to 1 s before the end: the takeover beat the
-    20 ms command watchdog, and esc_output's health says failovers >= 1 and timeouts == 0;
+    20 ms command watchdog, and esc_output's health says failovers >= 1 and timeouts == 0; on a
+    bus with a scheduling allowance, zeros esc_output made of commands that reached it late
+    (stale_source) are allowed, none in a run longer than the allowance (the strict verdict is
+    printed too);
   - the platform stays damped: plant_sim's settling time (every |q_i| < 0.01 rad from then to the
     end) within the bound of the undisturbed run (6 s for pt/LQR, tests/integration's derivation);
   - nothing non-finite: esc_output's non_finite == 0 and plant_sim's non_finite_state == 0;
@@ -118,14 +121,28 @@ def main():
     end = k + int((args.duration - args.kill_at - 1.0) * 1e9)
     zeros = [t for t in canlog.between(transfers, k - 500 * MS, end) if t.zero]
     figures["zeros_around_kill"] = len(zeros)
-    check(not zeros, f"the standby keeps the thrust: {len(zeros)} all-zero commands from 0.5 s "
-          "before the kill to 1 s before the end")
+    esc = services.get("esc_output", {}).get("counters", {})
+    text = (f"the standby keeps the thrust: {len(zeros)} all-zero commands from 0.5 s before the "
+            f"kill to 1 s before the end (none: {'yes' if not zeros else 'NO'}")
+    if allowance:
+        # On a bus with a scheduling allowance (esc_output in the guest) a command whose sensor
+        # sample reached esc_output older than max_source_age is zeroed and counted (stale_source):
+        # the guest's scheduling, not the failover. Allowed there, as long as no stretch of zeros
+        # outlasts the allowance (a failed takeover zeroes until the restart, hundreds of ms).
+        stale = esc.get("stale_source", 0)
+        run = canlog.longest_run_ns(transfers, k - 500 * MS, end, lambda t: t.zero)
+        figures["longest_zero_run_ms"] = run / MS
+        text += (f"; with the bus's scheduling allowance: at most the {stale} esc_output counted "
+                 f"late (stale_source), no run of zeros longer than {allowance / MS:g} ms: longest "
+                 f"{run / MS:.2f} ms)")
+        check(len(zeros) <= stale and run <= allowance, text)
+    else:
+        check(not zeros, text + ")")
     gap = canlog.longest_gap_ns(transfers, k - 100 * MS, k + 500 * MS, lambda t: not t.zero)
     figures["failover_gap_ms"] = gap / MS
     check(gap <= GAP_NS + allowance, "longest gap between non-zero commands around the kill "
           + bound_text(GAP_NS, allowance, gap) + f"; longest in the second before {base / MS:.2f} ms")
 
-    esc = services.get("esc_output", {}).get("counters", {})
     figures["esc_output_counters"] = esc
     check(esc.get("failovers", 0) >= 1, f"esc_output failovers = {esc.get('failovers')}")
     check(esc.get("timeouts", 1) == 0, f"esc_output command timeouts = {esc.get('timeouts')}")

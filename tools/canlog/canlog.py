@@ -105,6 +105,22 @@ def longest_gap_ns(transfers, lo_ns, hi_ns, pred=lambda t: True):
     return max(b - a for a, b in zip(times, times[1:]))
 
 
+def longest_run_ns(transfers, lo_ns, hi_ns, pred):
+    """Longest stretch in [lo, hi) during which pred held for every transfer: from the first
+    transfer of a run to the next transfer not satisfying pred (or hi). 0 without such a transfer."""
+    longest, start = 0, None
+    for t in transfers:
+        if not lo_ns <= t.t_ns < hi_ns:
+            continue
+        if pred(t):
+            start = t.t_ns if start is None else start
+        elif start is not None:
+            longest, start = max(longest, t.t_ns - start), None
+    if start is not None:
+        longest = max(longest, hi_ns - start)
+    return longest
+
+
 class Capture:
     """candump -L vcan0 into `path`, spooled to a private file in /tmp first and copied to `path`
     when stopped (a write per frame to a slow or shared file system costs the capture frames)."""

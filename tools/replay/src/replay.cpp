@@ -163,16 +163,12 @@ class ControllerStage {
   }
   std::optional<msg::WrenchCommand> on_estimate(const msg::JointStateEstimate& e) {
     if (e.diverged) return std::nullopt;
-    if (epoch_ns_ == 0) epoch_ns_ = e.header.timestamp_sample;
     model::Vector10d x;
     for (int i = 0; i < 5; ++i) {
       x(i) = e.q[static_cast<std::size_t>(i)];
       x(5 + i) = e.qdot[static_cast<std::size_t>(i)];
     }
-    const double t_s =
-        static_cast<double>(static_cast<std::int64_t>(e.header.timestamp_sample - epoch_ns_)) *
-        1e-9;
-    const model::Vector6d u = switcher_.step(x, t_s);
+    const model::Vector6d u = switcher_.step(x, controller_switch::sample_time_s(e.header.timestamp_sample));
     msg::WrenchCommand cmd{};
     cmd.header = e.header;
     for (int i = 0; i < 6; ++i) cmd.wrench_b[static_cast<std::size_t>(i)] = u(i);
@@ -185,7 +181,6 @@ class ControllerStage {
 
  private:
   controller_switch::ControllerSwitcher switcher_;
-  std::uint64_t epoch_ns_ = 0;
 };
 
 // ---- comparison -------------------------------------------------------------------------------

@@ -32,6 +32,15 @@ namespace pendant::controller_switch {
 /// say otherwise).
 bool valid_for_platform(std::string_view name, model::PlatformKind platform) noexcept;
 
+/// The switcher's time for an estimate, s: its sample time (timestamp_sample, CLOCK_MONOTONIC ns)
+/// counted from the clock's zero. A fixed epoch rather than the first estimate a process saw, so
+/// that a replay of a recording computes the blend's periods (differences of these times) bit for
+/// bit as the live controller did, whenever either started. A double keeps nanosecond resolution
+/// for months of uptime (2^-52 of the value).
+inline double sample_time_s(std::uint64_t timestamp_sample_ns) noexcept {
+  return static_cast<double>(timestamp_sample_ns) * 1e-9;
+}
+
 struct SwitchReply {
   bool accepted = false;
   std::string_view active;        ///< the controller running after the request
