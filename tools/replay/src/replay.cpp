@@ -168,7 +168,8 @@ class ControllerStage {
       x(i) = e.q[static_cast<std::size_t>(i)];
       x(5 + i) = e.qdot[static_cast<std::size_t>(i)];
     }
-    const model::Vector6d u = switcher_.step(x, controller_switch::sample_time_s(e.header.timestamp_sample));
+    const model::Vector6d u =
+        switcher_.step(x, controller_switch::sample_time_s(e.header.timestamp_sample));
     msg::WrenchCommand cmd{};
     cmd.header = e.header;
     for (int i = 0; i < 6; ++i) cmd.wrench_b[static_cast<std::size_t>(i)] = u(i);
