@@ -47,6 +47,9 @@ options:
     help: no pendant-record beside the stack
   standby:
     help: also run a hot-standby controller (controller_standby)
+  realtime:                # read by scenario.Stack: the overlay's `services` section is left out
+    help: "the vehicle's real-time profile (services.*.realtime of the vehicle config: SCHED_FIFO,
+      memory locked) instead of the simulation overlay's default scheduler"
   no_plant:
     help: "services only, no plant_sim (a real platform)"
   initial:

@@ -3,13 +3,13 @@
 judged against the offline loop (same config, same EKF, same rotor model): damped within 1.5 x the
 offline settling time. Writes bench/results/stack_matrix.json.
 
-    /work/wt/isolated bench/delay/stack_matrix.py [--bin build/release/bin] [--buses dds,uml]
+    bench/delay/stack_matrix.py [--bin build/release/bin] [--buses none,guest]
         [--platforms od,pt,ma] [--cases lqr,pdplus,lqr-pdplus,pdplus-lqr] [--out out/stack_matrix]
 
-Buses: `dds` = DDS only, natively (plant_sim applies esc_output's thrust reports; no rotor lag);
-`uml` = esc_output, vcan0 and DroneCAN in a user-mode-linux guest, the rest natively
-(deploy/stack run --esc-in-uml auto; needs root and /dev/net/tun); plant_sim's simulated ESCs
-then apply their 30 ms rotor lag, so its offline reference runs with --rotor-lag-ms 30.
+Buses (the launcher's --bus): `none` = DDS only, natively (plant_sim applies esc_output's thrust
+reports; no rotor lag); `guest` = esc_output, vcan0 and DroneCAN in the user-mode-linux guest, the
+rest natively (needs root and /dev/net/tun); plant_sim's simulated ESCs then apply their 30 ms rotor
+lag, so its offline reference runs with --rotor-lag-ms 30.
 Each run is tests/integration/stack_test.py (damping or swap scenario), which checks the run's
 health, the settling bound and, for swaps, that every command is its law at its estimate.
 """
@@ -41,11 +41,12 @@ def offline_settling(args, platform, case, lag_ms, out):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default=str(common.ROOT / "build" / "release" / "bin"))
+    # The offline reference's control and model sections: the vehicle's, as the stack runs them.
     ap.add_argument("--config", default=str(common.ROOT / "deploy" / "config" / "pendant.yaml"))
     ap.add_argument("--out", default=str(common.ROOT / "out" / "stack_matrix"))
     ap.add_argument("--platforms", default="od,pt,ma")
     ap.add_argument("--cases", default="lqr,pdplus,lqr-pdplus,pdplus-lqr")
-    ap.add_argument("--buses", default="dds,uml")
+    ap.add_argument("--buses", default="none,guest")
     ap.add_argument("--dds", default="cyclonedds")
     ap.add_argument("--duration", type=float, default=15.0)
     ap.add_argument("--factor", type=float, default=1.5)
@@ -56,10 +57,10 @@ def main():
     rows = []
     skipped = []
     for bus in args.buses.split(","):
-        if bus == "uml" and (os.geteuid() != 0 or not Path("/dev/net/tun").exists()):
-            skipped.append("uml: needs root and /dev/net/tun")
+        if bus == "guest" and (os.geteuid() != 0 or not Path("/dev/net/tun").exists()):
+            skipped.append("guest: needs root and /dev/net/tun")
             continue
-        lag = 30 if bus == "uml" else 0
+        lag = 30 if bus == "guest" else 0
         for platform in args.platforms.split(","):
             for case in args.cases.split(","):
                 name = f"{platform}-{case}-{bus}"
@@ -71,12 +72,11 @@ def main():
                 bound = round(args.factor * t_off, 2)
                 first, _, second = case.partition("-")
                 cmd = [sys.executable, str(common.ROOT / "tests" / "integration" / "stack_test.py"),
-                       "swap" if second else "damping", "--root", str(common.ROOT), "--bin", args.bin,
+                       "swap" if second else "damping", "--bin", args.bin,
                        "--recorder", str(Path(args.bin) / "pendant_stack_recorder"),
                        "--out", str(out), "--platform", platform, "--controller", first,
                        "--dds", args.dds, "--duration", str(args.duration),
-                       "--settle-bound", str(bound), "--config", args.config,
-                       "--can", "uml-esc" if bus == "uml" else "auto"]
+                       "--settle-bound", str(bound), "--bus", bus]
                 if second:
                     cmd += ["--swap-at", str(SWAP_AT), "--swap-to", second]
                 print(f"== {name}: offline {t_off:.2f} s, bound {bound} s; {common.uptime()}", flush=True)
@@ -89,10 +89,7 @@ def main():
                 failed = [c["name"] for c in res.get("checks", []) if not c.get("ok")]
                 verdict = "pass" if rc == 0 else ("skipped" if rc == 77 else
                                                   "FAIL: " + "; ".join(failed)[:120])
-                try:
-                    lat = json.loads((out / "run" / "summary.json").read_text()).get("can_latency", {})
-                except (OSError, ValueError):
-                    lat = {}
+                lat = res.get("can_latency") or {}
                 rows.append([platform, case, bus, round(t_off, 2), bound,
                              "never" if settle is None else round(settle, 2),
                              lat.get("p50_us", "-") if isinstance(lat, dict) else "-",
@@ -109,13 +106,13 @@ def main():
     common.write_result(
         args.result, "stack_matrix",
         "The stack per platform x law x swap x bus: settling against 1.5 x offline",
-        "/work/wt/isolated bench/delay/stack_matrix.py --buses " + args.buses,
+        "bench/delay/stack_matrix.py --buses " + args.buses,
         [{"caption": "Whole stack (imu_ingest, estimator, controller, esc_output, plant_sim), "
                      f"{args.dds}, {args.duration:g} s runs",
           "columns": ["platform", "law / swap", "bus", "offline settling s", "bound s",
                       "stack settling s", "CAN latency p50 us", "verdict"],
           "rows": rows}],
-        notes, uml="uml" in args.buses.split(","))
+        notes, uml="guest" in args.buses.split(","))
 
 
 if __name__ == "__main__":

@@ -55,8 +55,16 @@ esc_sim: {}                  # the simulated DroneCAN ESCs hosted by plant_sim
 plant_sim: {}                # real-time simulation of the platform
 
 services:                    # per process: real-time settings and health report rate
-  imu_ingest: {}
-  estimator: {}
-  controller: {}
-  esc_output: {}
+  # The real-time profile (runtime/rt/include/pendant/rt/realtime.hpp): the four services of the
+  # sample path lock their memory and run SCHED_FIFO, set before the DDS participant exists so the
+  # vendors' receive and delivery threads inherit it. Priorities fall along the chain towards the
+  # sensor end (esc_output, the watchdog on the last hop, highest), as the systemd units say.
+  # Without CAP_SYS_NICE / CAP_IPC_LOCK a service warns on stderr ("warning: real-time setup: ...")
+  # and runs on the default scheduler (required: false). A vehicle with a core to spare pins the
+  # chain to it (`cpu_affinity: [1]`). The simulation overlay turns the profile off;
+  # `pendant sim|up|latency --realtime` keeps it.
+  imu_ingest: {realtime: {lock_memory: true, fifo_priority: 70}}
+  estimator: {realtime: {lock_memory: true, fifo_priority: 75}}
+  controller: {realtime: {lock_memory: true, fifo_priority: 80}}
+  esc_output: {realtime: {lock_memory: true, fifo_priority: 85}}
   plant_sim: {}

@@ -13,3 +13,11 @@ esc_sim:
   # (bench/guest_esc_nodes) that starves esc_output of commands. 10 Hz still refreshes esc_output's
   # ESC telemetry five times within its reporting timeout (esc_status_timeout_ms, 500 ms).
   status_rate_hz: 10
+services:
+  # The default scheduler: a simulated stack shares a development host (and its two cores) with the
+  # developer's work, plant_sim and, on the guest bus, a virtual machine; SCHED_FIFO processes would
+  # starve them. `--realtime` leaves this section out: the vehicle's real-time profile as it is.
+  imu_ingest: {realtime: {lock_memory: false, fifo_priority: 0}}
+  estimator: {realtime: {lock_memory: false, fifo_priority: 0}}
+  controller: {realtime: {lock_memory: false, fifo_priority: 0}}
+  esc_output: {realtime: {lock_memory: false, fifo_priority: 0}}

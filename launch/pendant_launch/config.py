@@ -2,7 +2,8 @@
 over it key by key, written once into the run's folder and handed to every process (PENDANT_CONFIG).
 
 The simulation overlay (deploy/config/simulation.yaml, SIMULATION) is merged for simulated runs;
-`--vehicle` leaves it out. A run's own settings (e.g. `latency --rate`) are one more overlay.
+`--vehicle` leaves it out; `--realtime` leaves out its `services` section (the vehicle's real-time
+profile stays). A run's own settings (e.g. `latency --rate`) are one more overlay.
 """
 from pathlib import Path
 
@@ -24,13 +25,16 @@ def merge(base, over):
     return out
 
 
-def write(out_dir, base=VEHICLE, overlays=(SIMULATION,), settings=None, name="config.yaml"):
-    """Merges base, the overlay files and the settings dict; writes OUT/name and returns its path."""
+def write(out_dir, base=VEHICLE, overlays=(SIMULATION,), settings=None, name="config.yaml",
+          keep=()):
+    """Merges base, the overlay files (without their top-level sections named in `keep`: those stay
+    the base's) and the settings dict; writes OUT/name and returns its path."""
     cfg = yaml.safe_load(Path(base).read_text()) or {}
     sources = [str(base)]
     for path in overlays:
-        cfg = merge(cfg, yaml.safe_load(Path(path).read_text()) or {})
-        sources.append(str(path))
+        over = yaml.safe_load(Path(path).read_text()) or {}
+        cfg = merge(cfg, {k: v for k, v in over.items() if k not in keep})
+        sources.append(str(path) + (f" (without {', '.join(keep)})" if keep else ""))
     if settings:
         cfg = merge(cfg, settings)
         sources.append("the run's settings")

@@ -110,7 +110,8 @@ class Stack:
         self.bus = buses.resolve(stack.bus_of(self.desc, opts.options, opts.bus), esc_vendor)
         overlays = () if opts.vehicle else (config.SIMULATION,)
         security.prepare(opts, log)  # --secure: one vendor, the folder (security.py)
-        self.config = config.write(out_dir, opts.base_config, overlays, opts.settings)
+        keep = ("services",) if opts.options.get("realtime") else ()  # --realtime
+        self.config = config.write(out_dir, opts.base_config, overlays, opts.settings, keep=keep)
         record = opts.options.get("record")
         values = dict(opts.options, platform=opts.platform, controller=opts.controller,
                       dds=opts.dds, bus_iface=self.bus.iface, plant_iface=self.bus.plant_iface(),

@@ -14,6 +14,7 @@ import yaml
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from pendant_launch import bus, config, scenario, security, stack, supervisor  # noqa: E402
 
+SAMPLE_PATH = ["esc_output", "controller", "estimator", "imu_ingest"]
 VALUES = {"platform": "ma", "controller": "pdplus", "dds": "cyclonedds", "bus_iface": "vcan0",
           "plant_iface": "none", "out": "/o", "standby": False, "no_plant": False, "initial": None}
 
@@ -151,9 +152,12 @@ class Configuration(unittest.TestCase):
         vehicle = yaml.safe_load(config.VEHICLE.read_text())
         self.assertEqual(vehicle["esc_output"]["latch_after_ms"], 500)
         overlay = yaml.safe_load(config.SIMULATION.read_text())
-        # latch off; the simulated ESC nodes' Status rate (esc_sim: the simulation's own section)
+        # latch off; the simulated ESC nodes' Status rate (esc_sim: the simulation's own section);
+        # the default scheduler for the four services (test_realtime_keeps_the_vehicle_profile)
+        off = {"realtime": {"lock_memory": False, "fifo_priority": 0}}
         self.assertEqual(overlay, {"esc_output": {"latch_after_ms": 0},
-                                   "esc_sim": {"status_rate_hz": 10}})
+                                   "esc_sim": {"status_rate_hz": 10},
+                                   "services": {s: off for s in SAMPLE_PATH}})
         with tempfile.TemporaryDirectory() as tmp:
             merged = yaml.safe_load(config.write(tmp, settings={"sensors": {
                 "orientation_rate_hz": 1000}}).read_text())
@@ -162,6 +166,24 @@ class Configuration(unittest.TestCase):
         self.assertEqual(merged, want)
         self.assertEqual(merged["esc_output"]["command_timeout_ms"],
                          vehicle["esc_output"]["command_timeout_ms"])
+
+    def test_realtime_keeps_the_vehicle_profile(self):
+        vehicle = yaml.safe_load(config.VEHICLE.read_text())
+        # The vehicle: every service of the sample path SCHED_FIFO with its memory locked, the
+        # priorities falling from esc_output towards the sensor end (the systemd units' order).
+        prio = [vehicle["services"][s]["realtime"]["fifo_priority"] for s in SAMPLE_PATH]
+        self.assertEqual(prio, sorted(prio, reverse=True))
+        self.assertTrue(all(1 <= p <= 99 for p in prio))
+        self.assertTrue(all(vehicle["services"][s]["realtime"]["lock_memory"] for s in SAMPLE_PATH))
+        with tempfile.TemporaryDirectory() as tmp:
+            sim = yaml.safe_load(config.write(tmp, name="sim.yaml").read_text())
+            rt = yaml.safe_load(config.write(tmp, name="rt.yaml", keep=("services",)).read_text())
+        for s in SAMPLE_PATH:
+            self.assertEqual(sim["services"][s]["realtime"]["fifo_priority"], 0)
+            self.assertEqual(rt["services"][s], vehicle["services"][s])
+        # --realtime keeps only the services section: the rest of the overlay still applies.
+        self.assertEqual(rt["esc_output"]["latch_after_ms"], 0)
+        self.assertIn("realtime", stack.load()["options"])
 
     def test_merge_is_key_by_key(self):
         self.assertEqual(config.merge({"a": {"b": 1, "c": 2}, "d": [1]}, {"a": {"c": 3}, "d": [2]}),

@@ -24,7 +24,6 @@ It asserts from `pendantctl snapshot`:
 import argparse
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -32,6 +31,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch"))
+from pendant_launch import config  # noqa: E402
 
 
 def main():
@@ -44,14 +45,13 @@ def main():
     binp = Path(args.bin)
     env = dict(os.environ)
     env.setdefault("PENDANT_DOMAIN", "173")
-    # The stack's config with a status timeout of its own (services.esc_output.esc_status_timeout_ms,
+    # The vehicle's config with a status timeout of its own (services.esc_output.esc_status_timeout_ms,
     # 500 by default): 2 s, longer than a loaded host stalls this guest, so a live ESC reads as
-    # reporting; the stop below lasts longer.
-    config = (ROOT / "deploy" / "config" / "pendant.yaml").read_text()
-    config, n = re.subn(r"^  esc_output: \{\}$", "  esc_output: {esc_status_timeout_ms: 2000}",
-                        config, count=1, flags=re.M)
-    assert n == 1, "services.esc_output not found in deploy/config/pendant.yaml"
-    (out / "pendant.yaml").write_text(config)
+    # reporting; the stop below lasts longer. The default scheduler: the vehicle's real-time
+    # profile locks more memory than this guest has (with-bus: 384 MB).
+    config.write(out, overlays=(), name="pendant.yaml", settings={"services": {"esc_output": {
+        "esc_status_timeout_ms": 2000,
+        "realtime": {"lock_memory": False, "fifo_priority": 0}}}})
     env["PENDANT_CONFIG"] = str(out / "pendant.yaml")
     env.setdefault("PENDANT_FASTDDS_TRANSPORT", "udp")
     failures = []

@@ -63,3 +63,11 @@ pendant_add_test(NAME stack_test_selfcheck
   COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} selfcheck --bin ${_bin}
           --out ${_out}/stack_test_selfcheck
   LABELS unit TIMEOUT 60)
+
+# The vehicle's real-time profile (`up --realtime`): every thread of the four services SCHED_FIFO
+# at its configured priority, memory locked, on both vendors (about 15 s; exit 77 without
+# CAP_SYS_NICE).
+pendant_add_test(NAME stack_realtime_threads
+  COMMAND ${PENDANT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/realtime_threads_test.py --bin ${_bin}
+          --out ${_out}/stack_realtime_threads
+  LABELS integration dds TIMEOUT 120 ENV PENDANT_DOMAIN=178 SKIPPABLE REALTIME)

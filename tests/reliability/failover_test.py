@@ -17,9 +17,8 @@ Then, asserted:
     a scheduling allowance (the guest bus: 40 ms) that is added and printed beside the figure;
   - no all-zero command from 0.5 s before the kill to 1 s before the end: the takeover beat the
     20 ms command watchdog, and esc_output's health says failovers >= 1 and timeouts == 0; on a
-    bus with a scheduling allowance, zeros esc_output made of commands that reached it late
-    (stale_source) are allowed, none in a run longer than the allowance (the strict verdict is
-    printed too);
+    bus with a scheduling allowance isolated zeros are allowed (late commands or deadline ticks
+    in the guest), none in a run longer than the allowance (the strict verdict is printed too);
   - the platform stays damped: plant_sim's settling time (every |q_i| < 0.01 rad from then to the
     end) within the bound of the undisturbed run (6 s for pt/LQR, tests/integration's derivation);
   - nothing non-finite: esc_output's non_finite == 0 and plant_sim's non_finite_state == 0;
@@ -125,17 +124,17 @@ def main():
     text = (f"the standby keeps the thrust: {len(zeros)} all-zero commands from 0.5 s before the "
             f"kill to 1 s before the end (none: {'yes' if not zeros else 'NO'}")
     if allowance:
-        # On a bus with a scheduling allowance (esc_output in the guest) a command whose sensor
-        # sample reached esc_output older than max_source_age is zeroed and counted (stale_source):
-        # the guest's scheduling, not the failover. Allowed there, as long as no stretch of zeros
-        # outlasts the allowance (a failed takeover zeroes until the restart, hundreds of ms).
-        stale = esc.get("stale_source", 0)
+        # On a bus with a scheduling allowance (esc_output in the guest) a command that reaches
+        # esc_output late, or a deadline tick that comes late, zeroes for a period or two when its
+        # sensor sample has passed max_source_age: the guest's scheduling, not the failover.
+        # Allowed there, as long as no stretch of zeros outlasts the allowance (a failed takeover
+        # zeroes until the restart, hundreds of ms).
         run = canlog.longest_run_ns(transfers, k - 500 * MS, end, lambda t: t.zero)
         figures["longest_zero_run_ms"] = run / MS
-        text += (f"; with the bus's scheduling allowance: at most the {stale} esc_output counted "
-                 f"late (stale_source), no run of zeros longer than {allowance / MS:g} ms: longest "
-                 f"{run / MS:.2f} ms)")
-        check(len(zeros) <= stale and run <= allowance, text)
+        text += (f"; with the bus's scheduling allowance: no run of zeros longer than "
+                 f"{allowance / MS:g} ms: longest {run / MS:.2f} ms; esc_output counted "
+                 f"{esc.get('stale_source', 0)} commands arriving stale)")
+        check(run <= allowance, text)
     else:
         check(not zeros, text + ")")
     gap = canlog.longest_gap_ns(transfers, k - 100 * MS, k + 500 * MS, lambda t: not t.zero)

@@ -221,8 +221,10 @@ def main():
             r = ground_ctl(args, ground, env, "controller", "pdplus", "--timeout", "30")
             c.check("a controller switch from the ground arrives over 10 % loss and 50 ms",
                     r.returncode == 0, f"pendantctl controller pdplus -> {r.returncode}")
+            # A fresh participant: it must discover every service over the lossy link first
+            # (SPDP/SEDP messages lost at 10 % are resent at the vendors' periods of seconds).
             r = ground_ctl(args, ground, env, "snapshot", "--out", str(out / "ground_snapshot.json"),
-                           "--listen", "4")
+                           "--listen", "8")
             snap = {}
             if r.returncode == 0 and (out / "ground_snapshot.json").exists():
                 snap = json.loads((out / "ground_snapshot.json").read_text())

@@ -225,6 +225,9 @@ StopOnSignal::StopOnSignal() : impl_(std::make_unique<Impl>()) {
     throw std::runtime_error("StopOnSignal: pthread_sigmask failed");
   }
   impl_->thread = std::thread([impl = impl_.get()] {
+    // Named so that it can be told apart: it exists before a service applies its real-time
+    // profile, keeps the default scheduler and is off the sample path (it only waits for signals).
+    pthread_setname_np(pthread_self(), "stop-signal");
     int sig = 0;
     while (sigwait(&impl->set, &sig) == 0) {
       if (sig == SIGUSR2) return;

@@ -52,10 +52,15 @@ int run_node(ServiceNode& node, dds::StopOnSignal& stop) {
     node.shutdown();
     return 1;
   }
-  std::fprintf(stderr, "%s: %s on %s domain %u\n", node.options().instance.c_str(),
+  // What of the real-time setup took effect ("default scheduler" when nothing was asked or all of
+  // it failed: the failures were warned about while configuring).
+  std::string realtime;
+  for (const auto& applied : node.realtime_report().applied)
+    realtime += (realtime.empty() ? "" : ", ") + applied;
+  std::fprintf(stderr, "%s: %s on %s domain %u (real-time: %s)\n", node.options().instance.c_str(),
                std::string(rt::to_string(node.state())).c_str(),
                std::string(dds::to_string(node.options().dds.vendor)).c_str(),
-               node.options().dds.domain);
+               node.options().dds.domain, realtime.empty() ? "default scheduler" : realtime.c_str());
   while (!stop.requested() && !node.waitset().stopped()) {
     node.spin_once(node.waitset());
     node.health().maybe_publish(node.state(), rt::monotonic_ns());
