@@ -60,7 +60,8 @@ int run_node(ServiceNode& node, dds::StopOnSignal& stop) {
   std::fprintf(stderr, "%s: %s on %s domain %u (real-time: %s)\n", node.options().instance.c_str(),
                std::string(rt::to_string(node.state())).c_str(),
                std::string(dds::to_string(node.options().dds.vendor)).c_str(),
-               node.options().dds.domain, realtime.empty() ? "default scheduler" : realtime.c_str());
+               node.options().dds.domain,
+               realtime.empty() ? "default scheduler" : realtime.c_str());
   while (!stop.requested() && !node.waitset().stopped()) {
     node.spin_once(node.waitset());
     node.health().maybe_publish(node.state(), rt::monotonic_ns());
