@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "backend.hpp"
+#include "cyclone_qos.hpp"
 
 namespace pendant::dds::detail {
 namespace {
@@ -19,42 +20,6 @@ namespace {
 [[noreturn]] void fail(const std::string& what, dds_return_t rc, const std::string& hint) {
   throw std::runtime_error("Cyclone DDS: " + what + ": " + dds_strretcode(rc) + "; " + hint);
 }
-
-dds_duration_t to_dds(const std::optional<std::chrono::nanoseconds>& d) {
-  return d ? static_cast<dds_duration_t>(d->count()) : DDS_INFINITY;
-}
-
-/// Owns a dds_qos_t built from a profile.
-struct Qos {
-  explicit Qos(const QosProfile& p) : q(dds_create_qos()) {
-    using P = QosProfile;
-    dds_qset_reliability(q,
-                         p.reliability == P::Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
-                                                                    : DDS_RELIABILITY_BEST_EFFORT,
-                         static_cast<dds_duration_t>(p.max_blocking_time.count()));
-    dds_qset_durability(q, p.durability == P::Durability::kTransientLocal
-                               ? DDS_DURABILITY_TRANSIENT_LOCAL
-                               : DDS_DURABILITY_VOLATILE);
-    dds_qset_history(
-        q, p.history == P::History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
-        p.depth);
-    dds_qset_deadline(q, to_dds(p.deadline));
-    const auto kind = p.liveliness == P::Liveliness::kManualByTopic ? DDS_LIVELINESS_MANUAL_BY_TOPIC
-                      : p.liveliness == P::Liveliness::kManualByParticipant
-                          ? DDS_LIVELINESS_MANUAL_BY_PARTICIPANT
-                          : DDS_LIVELINESS_AUTOMATIC;
-    dds_qset_liveliness(q, kind, to_dds(p.lease_duration));
-    dds_qset_ownership(q, p.ownership == P::Ownership::kExclusive ? DDS_OWNERSHIP_EXCLUSIVE
-                                                                  : DDS_OWNERSHIP_SHARED);
-    // Final types: XCDR1 on the wire, which Fast DDS 2.9 understands (docs/dds-interop.md).
-    const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
-    dds_qset_data_representation(q, 1, &xcdr1);
-  }
-  ~Qos() { dds_delete_qos(q); }
-  Qos(const Qos&) = delete;
-  Qos& operator=(const Qos&) = delete;
-  dds_qos_t* q;
-};
 
 /// Creates the domain once per process with deploy/dds/cyclonedds.xml unless CYCLONEDDS_URI is set.
 void ensure_domain(std::uint32_t domain, const std::filesystem::path& qos_dir) {
@@ -268,7 +233,7 @@ class CycloneParticipant final : public ParticipantBackend {
                                                std::string_view profile,
                                                const WriterOptions& options) override {
     const QosProfile& p = profiles_.writer(profile);
-    Qos qos(p);
+    CycloneQos qos(p);
     if (options.ownership_strength) {
       if (p.ownership != QosProfile::Ownership::kExclusive) {
         throw std::invalid_argument("ownership_strength given for profile '" + p.name +
@@ -284,7 +249,7 @@ class CycloneParticipant final : public ParticipantBackend {
   std::unique_ptr<ReaderBackend> create_reader(const msg::TypeOps& ops, std::string_view topic,
                                                std::string_view profile) override {
     const QosProfile& p = profiles_.reader(profile);
-    Qos qos(p);
+    CycloneQos qos(p);
     const dds_entity_t r = dds_create_reader(participant_, find_topic(ops, topic), qos.q, nullptr);
     if (r < 0) fail("creating a reader on " + std::string(topic), r, "check profile " + p.name);
     return std::make_unique<CycloneReader>(shared_from_this(), r, ops);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cyclone_qos.hpp"
 #include "raw_backend.hpp"
 
 namespace pendant::dds::detail {
@@ -16,37 +17,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& what, dds_return_t rc) {
   throw std::runtime_error("Cyclone DDS: " + what + ": " + dds_strretcode(rc));
-}
-
-dds_duration_t to_dds(const std::optional<std::chrono::nanoseconds>& d) {
-  return d ? static_cast<dds_duration_t>(d->count()) : DDS_INFINITY;
-}
-
-/// The reader QoS of a profile: the same mapping as cyclone_backend.cpp's typed readers, so a raw
-/// reader matches exactly the writers a typed reader of that profile matches.
-dds_qos_t* make_qos(const QosProfile& p) {
-  using P = QosProfile;
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q,
-                       p.reliability == P::Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
-                                                                  : DDS_RELIABILITY_BEST_EFFORT,
-                       static_cast<dds_duration_t>(p.max_blocking_time.count()));
-  dds_qset_durability(q, p.durability == P::Durability::kTransientLocal
-                             ? DDS_DURABILITY_TRANSIENT_LOCAL
-                             : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(
-      q, p.history == P::History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, p.depth);
-  dds_qset_deadline(q, to_dds(p.deadline));
-  const auto kind = p.liveliness == P::Liveliness::kManualByTopic ? DDS_LIVELINESS_MANUAL_BY_TOPIC
-                    : p.liveliness == P::Liveliness::kManualByParticipant
-                        ? DDS_LIVELINESS_MANUAL_BY_PARTICIPANT
-                        : DDS_LIVELINESS_AUTOMATIC;
-  dds_qset_liveliness(q, kind, to_dds(p.lease_duration));
-  dds_qset_ownership(
-      q, p.ownership == P::Ownership::kExclusive ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
-  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
-  dds_qset_data_representation(q, 1, &xcdr1);
-  return q;
 }
 
 class CycloneRaw final : public RawReadersBackend {
@@ -76,9 +46,8 @@ class CycloneRaw final : public RawReadersBackend {
         participant_, static_cast<const dds_topic_descriptor_t*>(ops.cyclone_descriptor),
         name.c_str(), nullptr, nullptr);
     if (t < 0) fail("creating topic " + name, t);
-    dds_qos_t* q = make_qos(p);
-    const dds_entity_t r = dds_create_reader(participant_, t, q, nullptr);
-    dds_delete_qos(q);
+    const CycloneQos qos(p);
+    const dds_entity_t r = dds_create_reader(participant_, t, qos.q, nullptr);
     if (r < 0) fail("creating a raw reader on " + name, r);
     const dds_entity_t c = dds_create_readcondition(r, DDS_ANY_STATE);
     if (c < 0) fail("creating a read condition", c);
