@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""The 500 Hz loop's end-to-end latency with and without the vehicle's real-time profile, side by
+side: `pendant latency --bus none` (DDS only, natively; sensor sample -> esc_output's MotorThrusts
+publish) per vendor, in the order default, --realtime, --realtime, default (ABBA: a linear drift
+of the machine's load cancels between the two modes), each with ddsperf's one-way figure of the
+same moment. Writes bench/results/loop_latency.json.
+
+    bench/loop/loop_latency.py [--duration 60] [--dds cyclonedds,fastdds,mixed] [--bin DIR]
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "bench" / "delay"))
+import common  # noqa: E402  (host line, commit, the results schema)
+
+# Debian's interpreter (the launcher needs its PyYAML and matplotlib), as the launcher runs itself.
+PYTHON = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else sys.executable
+ORDER = ["default", "realtime", "realtime", "default"]
+VENDOR = {"cyclonedds": "Cyclone DDS", "fastdds": "Fast DDS", "mixed": "mixed"}
+
+
+def one_run(args, vendor, mode, out):
+    cmd = [PYTHON, "-m", "pendant_launch", "latency", "--bus", "none", "--dds", vendor,
+           "--duration", str(args.duration), "--no-record", "--bin", args.bin, "--out", str(out)]
+    if mode == "realtime":
+        cmd.append("--realtime")
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "launch"))
+    print(f"== {vendor} {mode}: {common.uptime()}", flush=True)
+    subprocess.run(cmd, cwd=ROOT, env=env, check=False)
+    try:
+        return json.loads((out / "latency.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def median_of(runs, key):
+    values = [r[key] for r in runs if r.get(key) is not None]
+    return round(statistics.median(values)) if values else None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bin", default=str(ROOT / "build" / "release" / "bin"))
+    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--dds", default="cyclonedds,fastdds,mixed")
+    ap.add_argument("--out", default=str(ROOT / "out" / "bench_loop"))
+    ap.add_argument("--result", default=str(ROOT / "bench" / "results" / "loop_latency.json"))
+    args = ap.parse_args()
+    os.environ.setdefault("PENDANT_DOMAIN", "205")  # and 206 for ddsperf
+    rows, cpu_rows = [], []
+    for vendor in args.dds.split(","):
+        runs = {"default": [], "realtime": []}
+        for i, mode in enumerate(ORDER):
+            runs[mode].append(one_run(args, vendor, mode, Path(args.out) / f"{vendor}-{i}-{mode}"))
+        for mode in ("default", "realtime"):
+            rs = [r for r in runs[mode] if r.get("samples")]
+            samples = sum(r["samples"] for r in rs)
+            lost = sum(r.get("lost", 0) for r in rs)
+            misses = sum(r.get("deadline_misses", 0) for r in rs)
+            ddsperf = [r["ddsperf"]["median_us"] for r in rs if "median_us" in r.get("ddsperf", {})]
+            # Each figure is the median over the mode's two runs of that run's percentile.
+            rows.append([VENDOR[vendor], "--realtime" if mode == "realtime" else "default",
+                         median_of(rs, "p50_us"), median_of(rs, "p90_us"), median_of(rs, "p99_us"),
+                         median_of(rs, "p999_us"), max((r.get("max_us") or 0 for r in rs), default=None),
+                         samples, lost, misses,
+                         round(statistics.median(ddsperf)) if ddsperf else None])
+            cpu = {}
+            for r in rs:
+                for name, p in (r.get("processes") or {}).items():
+                    cpu.setdefault(name, []).append(p["cpu_s"] / max(r.get("duration_s", 1), 1e-9))
+            services = ["imu_ingest", "estimator", "controller", "esc_output"]
+            share = sum(statistics.median(cpu[n]) for n in services if n in cpu)
+            cpu_rows.append([VENDOR[vendor], rows[-1][1], round(100 * share, 1)])
+    notes = ["Each mode ran twice per vendor in the order default, --realtime, --realtime, default; "
+             "a percentile is the median of the two runs' own percentiles, max the larger max, "
+             "samples/lost/misses the sums. 'Lost': a sensor sample whose command never reached "
+             "esc_output; a deadline miss: end to end above the 2 ms period.",
+             "--realtime: the vehicle config's real-time profile (services.*.realtime: SCHED_FIFO "
+             "85 esc_output .. 70 imu_ingest, memory locked, no CPU pinning on 2 cores); default: "
+             "the simulation overlay's default scheduler. plant_sim (the simulated flight "
+             "controller) runs on the default scheduler in both.",
+             "ddsperf: Cyclone's ping/pong at the loop's rate just before each run (one way = "
+             "RTT / 2), the DDS floor of one hop; the chain has four DDS hops.",
+             common.uptime()]
+    common.write_result(
+        args.result, "loop_latency",
+        "The 500 Hz loop with and without the real-time profile (DDS only, natively)",
+        f"bench/loop/loop_latency.py --duration {args.duration:g} --dds {args.dds}",
+        [{"caption": f"Sensor sample -> esc_output's MotorThrusts publish, {args.duration:g} s "
+                     "runs at 500 Hz",
+          "columns": ["vendor", "mode", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us",
+                      "samples", "lost", "deadline misses", "ddsperf one way median us"],
+          "rows": rows},
+         {"caption": "CPU of the four services (utime + stime over the run, % of one core)",
+          "columns": ["vendor", "mode", "services' CPU %"], "rows": cpu_rows}],
+        notes, uml=False)
+
+
+if __name__ == "__main__":
+    main()
