@@ -223,10 +223,28 @@ TEST(EscOutputLogic, StaleEstimateStreamLatchesEvenThoughCommandsKeepComing) {
   EXPECT_GT(logic.counters().stale_sources, 250u);
 }
 
-TEST(EscOutputLogic, ByDefaultATimeoutNeverLatches) {
+TEST(EscOutputLogic, ByDefaultAFaultLatchesAfterHalfASecond) {
+  // The default is the vehicle's: a timeout lasting 500 ms latches failsafe until arm().
   EscOutputLogic logic{allocation::make_geometry(PlatformKind::kPlanarThrust), EscOutputParams{}};
   logic.arm();
   logic.on_command(command(1.0, 0.0, 0.0, 100 * kMs), 100 * kMs);
+  EXPECT_EQ(logic.on_tick(130 * kMs).zero_reason, ZeroReason::kCommandTimeout);  // fault from here
+  EXPECT_EQ(logic.on_tick(629 * kMs).zero_reason, ZeroReason::kCommandTimeout);
+  EXPECT_EQ(logic.on_tick(630 * kMs).zero_reason, ZeroReason::kFailsafe);
+  EXPECT_EQ(logic.on_command(command(1.0, 0.0, 0.0, 631 * kMs), 631 * kMs).zero_reason,
+            ZeroReason::kFailsafe);
+  logic.arm();
+  EXPECT_EQ(logic.on_command(command(1.0, 0.0, 0.0, 700 * kMs), 700 * kMs).zero_reason,
+            ZeroReason::kNone);
+}
+
+TEST(EscOutputLogic, LatchAfterZeroNeverLatches) {
+  EscOutputParams p;
+  p.latch_after_ns = 0;
+  EscOutputLogic logic{allocation::make_geometry(PlatformKind::kPlanarThrust), p};
+  logic.arm();
+  logic.on_command(command(1.0, 0.0, 0.0, 100 * kMs), 100 * kMs);
+  EXPECT_EQ(logic.on_tick(130 * kMs).zero_reason, ZeroReason::kCommandTimeout);
   EXPECT_EQ(logic.on_tick(10'000 * kMs).zero_reason, ZeroReason::kCommandTimeout);
   EXPECT_EQ(logic.on_command(command(1.0, 0.0, 0.0, 10'001 * kMs), 10'001 * kMs).zero_reason,
             ZeroReason::kNone);

@@ -46,10 +46,9 @@ struct EscOutputParams {
   std::uint64_t command_timeout_ns = 20'000'000;  ///< newest command older than this -> zero
   std::uint64_t max_source_age_ns = 20'000'000;   ///< command's sensor sample older -> zero
   bool latch_faults = false;                      ///< timeouts/staleness latch kFailsafe at once
-  /// A timeout/staleness fault lasting longer than this latches kFailsafe (0: never, the default:
-  /// under user-mode-linux on a loaded CI machine the whole stack stalls for more than 0.5 s at
-  /// times, and a latch would end the run; on a vehicle set it, e.g. 500 ms).
-  std::uint64_t latch_after_ns = 0;
+  /// A timeout/staleness fault lasting longer than this latches kFailsafe until an explicit arm()
+  /// (0: never). A fault that long is a dead process upstream, not a late sample.
+  std::uint64_t latch_after_ns = 500'000'000;
   /// Another channel takes over when the active one is behind by more than this (sample time).
   std::uint64_t failover_window_ns = 5'000'000;
 };

@@ -5,8 +5,8 @@
 //     max_source_age_ms: 20    # command derived from a sensor sample older than this -> zero
 //                             # thrust
 //     latch_faults: false      # true: a timeout/stale fault also needs an explicit re-arm at once
-//     latch_after_ms: 0        # a timeout/stale fault lasting longer latches failsafe (0: never;
-//                             # 500 on a vehicle)
+//     latch_after_ms: 500      # a timeout/stale fault lasting longer latches failsafe until an
+//                             # explicit arm (0: never)
 //     failover_window_ms: 5    # standby channel takes over when the active one is this far behind
 #pragma once
 
