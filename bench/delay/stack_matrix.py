@@ -51,10 +51,15 @@ def main():
     ap.add_argument("--duration", type=float, default=15.0)
     ap.add_argument("--factor", type=float, default=1.5)
     ap.add_argument("--result", default=str(common.ROOT / "bench" / "results" / "stack_matrix.json"))
+    ap.add_argument("--keep-other-buses", action="store_true",
+                    help="keep the result file's rows of the buses not run now (one bus per run)")
     args = ap.parse_args()
     os.environ.setdefault("PENDANT_DOMAIN", "231")
     out_root = Path(args.out).resolve()
     rows = []
+    if args.keep_other_buses and Path(args.result).exists():
+        old = json.loads(Path(args.result).read_text())["tables"][0]["rows"]
+        rows = [r for r in old if r[2] not in args.buses.split(",")]
     skipped = []
     for bus in args.buses.split(","):
         if bus == "guest" and (os.geteuid() != 0 or not Path("/dev/net/tun").exists()):
@@ -106,13 +111,14 @@ def main():
     common.write_result(
         args.result, "stack_matrix",
         "The stack per platform x law x swap x bus: settling against 1.5 x offline",
-        "bench/delay/stack_matrix.py --buses " + args.buses,
+        "bench/delay/stack_matrix.py --buses none; bench/delay/stack_matrix.py --buses guest "
+        "--keep-other-buses",
         [{"caption": "Whole stack (imu_ingest, estimator, controller, esc_output, plant_sim), "
                      f"{args.dds}, {args.duration:g} s runs",
           "columns": ["platform", "law / swap", "bus", "offline settling s", "bound s",
                       "stack settling s", "CAN latency p50 us", "verdict"],
           "rows": rows}],
-        notes, uml="guest" in args.buses.split(","))
+        notes, uml="guest" in {r[2] for r in rows})
 
 
 if __name__ == "__main__":
