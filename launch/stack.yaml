@@ -12,6 +12,10 @@ processes:                 # in start order: consumers first, so the first sampl
     disabled_by: no_record
     beside: true           # it only reads: started before the rest, stopped after them, not
                            # in the ready wait or --start-order, never restarted in a timed run
+  composed:                # --composed: the services it lists as threads of this one process
+    exe: pendant-composed  # (services/composed), in their place: each listed process' arguments
+    composes: [esc_output, controller, estimator, imu_ingest]   # become one --node "NAME ARGS"
+    enabled_by: composed
   esc_output:
     args: [--platform, "{platform}", --can, "{bus_iface}"]
     placement: bus         # beside the bus (a bus provider may run it elsewhere: bus/guest)
@@ -89,6 +93,11 @@ options:
     set_by: bus
     help: "plant_sim applies the thrusts the ESC nodes beside the bus decoded from the frames"
     args: {plant_sim: [--remote-escs]}
+  composed:
+    help: "imu_ingest, estimator, controller and esc_output as threads of one pendant-composed
+      process (services/composed/README.md): one DDS vendor, esc_output on this host (no guest
+      bus; auto: vcan, else none)"
+    native_bus: true       # the bus provider may not move esc_output elsewhere
   esc_nodes:                # opt-in until the frames-closed loop damps reliably in a slow guest
     help: "the ESC nodes beside a bus plant_sim does not see (the guest bus): plant_sim applies the
       thrusts they decoded from the frames; without it plant_sim applies esc_output's thrust

@@ -106,6 +106,7 @@ def cmd_up(args, desc):
             ("/" if args.opt_record.endswith("/") else "")
     opts = options(args, desc, d)
     security.prepare(opts, log)  # refused before the supervisor starts (--dds mixed)
+    stack.check_composed(desc, dict(opts.options, dds=opts.dds))  # --composed --dds mixed too
     opts.bus = buses.resolve(stack.bus_of(desc, opts.options, opts.bus),
                              stack.vendor_of(desc, opts.dds, "esc_output")).name
     spec = {"options": dataclasses.asdict(opts), "log_dir": str(log_dir),

@@ -125,7 +125,9 @@ def cmd_latency(args, desc):
     domain = int(os.environ["PENDANT_DOMAIN"])
     opts = timed(args, desc, out, settings={"sensors": {"orientation_rate_hz": args.rate},
                                             "plant_sim": {"max_duration_s": args.duration + 60}})
-    bus = buses.resolve(opts.bus, stack.vendor_of(desc, opts.dds, "esc_output"), domain)
+    # The run's bus (an option may name it: --fc px4, --composed), so ddsperf measures where it runs.
+    bus = buses.resolve(stack.bus_of(desc, opts.options, opts.bus),
+                        stack.vendor_of(desc, opts.dds, "esc_output"), domain)
     doc = {}
     bus.setup(out)
     try:

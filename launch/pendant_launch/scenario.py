@@ -147,7 +147,7 @@ class Stack:
     def service_names(self):
         """Every service of the run (what `pendantctl wait --ready` waits for), wherever it runs;
         not the helpers beside the stack (the recorder)."""
-        return [s.name for s in self.specs if not s.beside]
+        return [n for s in self.specs if not s.beside for n in s.services]
 
     def operator_env(self):
         return dict(self.env(stack.vendor_of(self.desc, self.opts.dds, "controller")),

@@ -7,7 +7,14 @@ that switch. An option with `choices:` may map a value to its own `args`/`env` a
 `values: {VALUE: {...}}` (`--fc px4`: other processes' arguments, and no CAN bus). Templates use str.format names: the run's values (platform, controller, bus_iface,
 plant_iface, out) and every option by its name. An option with `set_by: bus` is no flag: the run
 sets it from the bus provider (scenario.Stack), and it maps onto processes like the others.
+
+A process with `composes: [NAME, ...]` (pendant-composed, `--composed`) runs those processes as
+threads of itself when it is enabled: each one's arguments, as it would run alone, become one
+`--node "NAME ARGS"` of it, in its place; they share one DDS vendor (a vendor map that splits them is
+refused) and their environment. An option with `native_bus: true` keeps esc_output on this host:
+--bus guest is refused and auto means vcan, else none.
 """
+import shlex
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,6 +34,7 @@ class ProcessSpec:
     placement: str = "host"  # host | bus (beside the bus: the bus provider decides where)
     ends_run: bool = False
     beside: bool = False  # a helper beside the stack (the recorder): not in the ready wait
+    services: list = field(default_factory=list)  # the services it runs (health instance names)
 
 
 def load(path=DEFAULT):
@@ -36,7 +44,7 @@ def load(path=DEFAULT):
     if not isinstance(procs, dict) or not procs:
         raise ValueError(f"{path}: processes: must map names to processes")
     known = {"exe", "args", "placement", "enabled_by", "disabled_by", "ends_run", "env",
-             "beside"}
+             "beside", "composes"}
     options = desc.get("options") or {}
     for name, p in procs.items():
         bad = set(p or {}) - known
@@ -45,6 +53,10 @@ def load(path=DEFAULT):
         for key in ("enabled_by", "disabled_by"):
             if (p or {}).get(key) and p[key] not in options:
                 raise ValueError(f"{path}: processes.{name}.{key}: '{p[key]}' is not an option")
+        for member in (p or {}).get("composes") or []:
+            if member not in procs or member == name or (procs[member] or {}).get("composes"):
+                raise ValueError(f"{path}: processes.{name}.composes: '{member}' is not another "
+                                 f"process that composes none")
     for name, o in options.items():
         o = o or {}
         if o.get("set_by", "flag") not in ("flag", "bus"):
@@ -103,15 +115,28 @@ def _mapping(o, value):
 
 def bus_of(desc, values, bus):
     """The --bus a run uses: `bus` unless an option's value names one (--fc px4: none); raises
-    ValueError when --bus names another."""
-    for name, o in (desc.get("options") or {}).items():
+    ValueError when --bus names another. An option with `native_bus` set (--composed) refuses the
+    guest bus and makes auto vcan where this host has it, else none."""
+    options = desc.get("options") or {}
+    for name, o in options.items():
         forced = _mapping(o, values.get(name)).get("bus")
         if forced is None or values.get(name) in (None, False):
             continue
         if bus not in ("auto", forced):
             raise ValueError(f"--bus {bus}: --{name.replace('_', '-')} {values[name]} runs with "
                              f"--bus {forced}")
-        return forced
+        bus = forced
+        break
+    for name, o in options.items():
+        if not (o or {}).get("native_bus") or values.get(name) in (None, False):
+            continue
+        if bus == "guest":
+            raise ValueError(f"--bus guest: --{name.replace('_', '-')} runs esc_output in one "
+                             f"process with the other services on this host; the guest bus runs "
+                             f"it in a guest (use --bus vcan, can:IFACE or none)")
+        if bus == "auto":
+            from . import bus as buses
+            bus = "vcan" if buses.vcan_available() else "none"
     return bus
 
 
@@ -143,16 +168,20 @@ def expand(templates, values):
     return out
 
 
+def _enabled(p, values):
+    return not (p.get("enabled_by") and not values.get(p["enabled_by"])) and \
+        not (p.get("disabled_by") and values.get(p["disabled_by"]))
+
+
 def processes(desc, values, bin_dir):
     """The ProcessSpecs of a run, in start order. values: platform, controller, dds, bus_iface,
     plant_iface, out and every option (option_values)."""
+    check_composed(desc, values)
     options = desc.get("options") or {}
-    specs = []
+    specs = {}
     for name, p in desc["processes"].items():
         p = p or {}
-        if p.get("enabled_by") and not values.get(p["enabled_by"]):
-            continue
-        if p.get("disabled_by") and values.get(p["disabled_by"]):
+        if not _enabled(p, values):
             continue
         templates = list(p.get("args", []))
         env = dict(p.get("env") or {})
@@ -165,7 +194,41 @@ def processes(desc, values, bin_dir):
                 env.update(m.get("env", {}).get(target, {}))
         argv = [str(Path(bin_dir) / p.get("exe", name))] + expand(templates, values)
         env = {k: str(v).format(**values) for k, v in env.items()}
-        specs.append(ProcessSpec(name, argv, vendor_of(desc, values["dds"], name), env,
-                                 p.get("placement", "host"), bool(p.get("ends_run")),
-                                 bool(p.get("beside"))))
-    return specs
+        specs[name] = ProcessSpec(name, argv, vendor_of(desc, values["dds"], name), env,
+                                  p.get("placement", "host"), bool(p.get("ends_run")),
+                                  bool(p.get("beside")), [name])
+    for name in list(specs):
+        members = [specs.pop(m) for m in desc["processes"][name].get("composes") or []
+                   if m in specs]
+        if members:
+            _compose(specs[name], members, desc["processes"][name], values)
+    return list(specs.values())
+
+
+def check_composed(desc, values):
+    """Raises ValueError when --dds (values["dds"], a vendor map) would split the services of an
+    enabled composing process (--composed) over two vendors: one process runs one."""
+    for name, p in desc["processes"].items():
+        p = p or {}
+        if not p.get("composes") or not _enabled(p, values):
+            continue
+        vendors = {m: vendor_of(desc, values["dds"], m) for m in p["composes"]}
+        if len(set(vendors.values())) > 1:
+            flag = "--" + str(p.get("enabled_by", name)).replace("_", "-")
+            raise ValueError(f"{flag}: --dds {values['dds']} puts " + ", ".join(
+                f"{m} on {v}" for m, v in vendors.items()) + "; one process runs one DDS vendor "
+                f"(--dds {' or '.join(VENDORS)}, or the services as separate processes)")
+
+
+def _compose(spec, members, p, values):
+    """`spec` (pendant-composed) takes the place of `members`: one --node "NAME ARGS" each."""
+    flag = "--" + str(p.get("enabled_by", spec.name)).replace("_", "-")
+    for m in members:
+        for k, v in m.env.items():
+            if spec.env.setdefault(k, v) != v:
+                raise ValueError(f"{flag}: {m.name} needs {k}={v}, another of its services "
+                                 f"{k}={spec.env[k]}: they cannot share one process")
+        spec.argv += ["--node", shlex.join([Path(m.argv[0]).name] + m.argv[1:])]
+    spec.vendor = members[0].vendor  # all the same (check_composed)
+    spec.services = [s for m in members for s in m.services]
+    spec.placement = "bus" if any(m.placement == "bus" for m in members) else spec.placement

@@ -1,6 +1,7 @@
 # pendant::service: the frame every service's node fills in (shared command line, config file,
 # lifecycle, health reporting, real-time setup, clean stop) and run_service(), a thin main().
-add_library(pendant_service src/service_options.cpp src/health_reporter.cpp src/service_node.cpp)
+add_library(pendant_service src/service_options.cpp src/health_reporter.cpp src/service_node.cpp
+            src/run_nodes.cpp)
 add_library(pendant::service ALIAS pendant_service)
 target_include_directories(pendant_service PUBLIC include)
 target_compile_definitions(pendant_service PRIVATE PENDANT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

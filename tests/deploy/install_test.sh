@@ -16,10 +16,11 @@ trap 'rm -rf "${work}"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 services=(imu_ingest estimator controller esc_output plant_sim)
-binaries=("${services[@]}" pendantctl pendant-record)
+binaries=("${services[@]}" pendantctl pendant-record pendant-composed)
 units=(pendant.target pendant-sim.target pendant-vcan.service)
 for s in "${services[@]}"; do units+=("pendant-${s}.service"); done
 units+=(pendant-controller-standby.service pendant-record.service)
+units+=(pendant-composed.service pendant-composed.target)
 
 check_tree() {  # root prefix sysconf
   local root="$1" prefix="$2" sysconf="$3"
@@ -54,6 +55,18 @@ check_tree() {  # root prefix sysconf
   done
   grep -q "^ExecStart=${prefix}/bin/controller .* --standby " \
     "${unitdir}/pendant-controller-standby.service" || fail "the standby unit does not run --standby"
+  # The composed form: one process for the four services, reading the same site settings.
+  local composed="${unitdir}/pendant-composed.service"
+  grep -q "^ExecStart=${prefix}/bin/pendant-composed " "${composed}" ||
+    fail "pendant-composed.service does not start ${prefix}/bin/pendant-composed"
+  for s in esc_output controller estimator imu_ingest; do
+    grep -q "^ExecStart=.* --node \"${s}[ \"]" "${composed}" ||
+      fail "pendant-composed.service runs no ${s} node"
+  done
+  grep -q "^EnvironmentFile=-${sysconf}/default/pendant$" "${composed}" ||
+    fail "pendant-composed.service does not read ${sysconf}/default/pendant"
+  grep -q "^Environment=PENDANT_CONFIG=${sysconf}/pendant/pendant.yaml$" "${composed}" ||
+    fail "pendant-composed.service: PENDANT_CONFIG"
   # The installed binary runs (links and starts from the installed path).
   "${root}${prefix}/bin/pendantctl" --help >/dev/null || fail "installed pendantctl does not run"
 }

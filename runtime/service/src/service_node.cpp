@@ -43,25 +43,4 @@ void ServiceNode::on_state_changed(rt::LifecycleState /*from*/, rt::LifecycleSta
   if (health_) health_->publish(to, rt::monotonic_ns());
 }
 
-int run_node(ServiceNode& node, dds::StopOnSignal& stop) {
-  node.configure();  // throws on configuration errors -> exit status 2 in run_service
-  stop.attach(node.waitset());
-  if (!node.options().start_inactive && !node.activate()) {
-    std::fprintf(stderr, "%s: error: %s\n", node.options().instance.c_str(),
-                 node.last_error().c_str());
-    node.shutdown();
-    return 1;
-  }
-  std::fprintf(stderr, "%s: %s on %s domain %u\n", node.options().instance.c_str(),
-               std::string(rt::to_string(node.state())).c_str(),
-               std::string(dds::to_string(node.options().dds.vendor)).c_str(),
-               node.options().dds.domain);
-  while (!stop.requested() && !node.waitset().stopped()) {
-    node.spin_once(node.waitset());
-    node.health().maybe_publish(node.state(), rt::monotonic_ns());
-  }
-  node.shutdown();
-  return 0;
-}
-
 }  // namespace pendant::service

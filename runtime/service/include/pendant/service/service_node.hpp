@@ -7,15 +7,20 @@
 //
 // run_service parses the shared command line (service_options.hpp) plus the node's own options,
 // blocks SIGINT/SIGTERM for a clean stop, configures the node (a configuration error prints
-// "<service>: error: <message>" and exits with status 2 before anything is armed or published),
+// "<instance>: error: <message>" and exits with status 2 before anything is armed or published),
 // activates it unless --inactive, then calls spin_once() until a stop is requested, publishes a
 // final health report and shuts down.
+//
+// Several nodes in one process (pendant-composed, services/composed): parse_node() makes each from
+// its own command line and run_nodes() runs them, each on a thread of its own with its own
+// participant and the same lifecycle, one stop for all (see run_nodes).
 //
 // A node derives from ServiceNode and implements:
 //   configure_node(root)  - read its config sections from `root`, create its readers/writers
 //                           (participant() is ready), register health counters. Throw on error.
 //   spin_once(waitset)    - wait for input (WaitSet::wait with a short timeout) and process it.
 // and optionally on_activate/on_deactivate (LifecycleNode) and add_options(app) for extra flags.
+// A node keeps no state outside its object (no globals): several run side by side in one process.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -26,6 +31,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "pendant/config/config_node.hpp"
 #include "pendant/dds/dds.hpp"
@@ -82,27 +89,68 @@ class ServiceNode : public rt::LifecycleNode {
   const rt::RealtimeReport& realtime_report() const noexcept { return realtime_report_; }
 };
 
-/// Runs a node of type Node (constructible from ServiceOptions) as the whole process. Returns the
-/// exit status: 0 on a clean stop, 2 on a configuration error, 1 on any other failure.
+/// One kind of service a process can run: its fixed name and how to make its node.
+struct ServiceKind {
+  std::string_view name;
+  std::unique_ptr<ServiceNode> (*make)(ServiceOptions options);
+};
+
+template <typename Node>
+constexpr ServiceKind service_kind(std::string_view name) {
+  return {name, [](ServiceOptions options) -> std::unique_ptr<ServiceNode> {
+            return std::make_unique<Node>(std::move(options));
+          }};
+}
+
+/// A node made from its command line, or the exit status when there is none.
+struct ParsedNode {
+  std::unique_ptr<ServiceNode> node;  ///< null: exit with `status`
+  int status = 0;  ///< 0 after --help, CLI11's code after a usage error (both printed)
+};
+
+/// Makes the node of `kind` from `args` (without the program name; the shared options of
+/// service_options.hpp and the node's own), `program` naming it in usage messages. --help and usage
+/// errors are printed as CLI11 prints them. @throws std::exception when the node cannot be made
+/// (callers report it as a configuration error).
+ParsedNode parse_node(const ServiceKind& kind, std::vector<std::string> args,
+                      const std::string& program);
+
+/// Runs one node on the calling thread until a stop: configure (an error is printed as
+/// "<instance>: error: <message>", status 2), activate unless --inactive (a refusal: status 1),
+/// spin_once() until `stop` or its wait set is stopped, shutdown. 0 after a clean stop; an
+/// exception from the loop is printed and gives 1.
 int run_node(ServiceNode& node, dds::StopOnSignal& stop);
 
+/// Runs `nodes` in one process, each on a thread of its own (one node: on the calling thread, as
+/// run_node). They are configured one after the other in the order given, each on its own thread
+/// (the order of a start of separate processes: consumers first), and none is activated before all
+/// are configured: a configuration error of any node ends the start (printed, naming the node; the
+/// nodes configured before it are shut down, the later ones never configured) with status 2. Then
+/// each activates and loops as run_node; `stop` (SIGINT/SIGTERM) stops them all, and so does any
+/// node leaving its loop (an activation refused, an exception), so the process is one unit for its
+/// supervisor. Returns the worst status: 2, else 1, else 0.
+///
+/// Real time: each node's services.<name>.realtime is applied on its own thread while it
+/// configures, before its participant exists (ServiceNode::on_configure). The SCHED_FIFO priority
+/// is the thread's own (and that of the threads it creates: Fast DDS's participant threads); the
+/// CPU affinity too (sched_setaffinity of the calling thread); mlockall is the process' (any node
+/// that asks locks the whole process). Cyclone DDS runs one domain per process whose threads
+/// (receive, delivery, timed events) are created with the first participant: they take the first
+/// configured node's settings.
+int run_nodes(std::vector<std::unique_ptr<ServiceNode>>& nodes, dds::StopOnSignal& stop);
+
+/// Runs a node of type Node (constructible from ServiceOptions) as the whole process. Returns the
+/// exit status: 0 on a clean stop, 2 on a configuration error, 1 on any other failure.
 template <typename Node>
 int run_service(int argc, char** argv, const char* service_name) {
   // Block SIGINT/SIGTERM before any thread (DDS's included) exists.
   dds::StopOnSignal stop;
-  ServiceOptions options;
-  options.service = service_name;
-  CLI::App app{std::string("Pendant ") + service_name};
-  add_service_options(app, options);
   try {
-    auto node = std::make_unique<Node>(options);
-    node->add_options(app);
-    app.parse(argc, argv);
-    if (options.instance.empty()) options.instance = options.service;
-    node->mutable_options() = options;
-    return run_node(*node, stop);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    auto parsed = parse_node(service_kind<Node>(service_name),
+                             std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc),
+                             argc > 0 ? argv[0] : service_name);
+    if (!parsed.node) return parsed.status;
+    return run_node(*parsed.node, stop);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", service_name, e.what());
     return 2;

@@ -1,0 +1,127 @@
+// parse_node, run_node and run_nodes (service_node.hpp): one node per process, or several as
+// threads of one process (pendant-composed).
+#include <algorithm>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#include "pendant/rt/clock.hpp"
+#include "pendant/service/service_node.hpp"
+
+namespace pendant::service {
+
+ParsedNode parse_node(const ServiceKind& kind, std::vector<std::string> args,
+                      const std::string& program) {
+  ServiceOptions options;
+  options.service = std::string(kind.name);
+  CLI::App app{"Pendant " + options.service, program};
+  add_service_options(app, options);
+  auto node = kind.make(options);
+  node->add_options(app);
+  try {
+    std::reverse(args.begin(), args.end());  // CLI11 takes a vector last argument first
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    // CLI11's message does not say whose command line it was (one of several nodes' here).
+    if (e.get_exit_code() != 0) std::fprintf(stderr, "%s: ", program.c_str());
+    return {nullptr, app.exit(e)};
+  }
+  if (options.instance.empty()) options.instance = options.service;
+  node->mutable_options() = options;
+  return {std::move(node), 0};
+}
+
+namespace {
+
+/// configure(); a configuration error is printed naming the node. False on error.
+bool configure_or_report(ServiceNode& node) {
+  try {
+    node.configure();
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", node.options().instance.c_str(), e.what());
+    return false;
+  }
+}
+
+/// A configured node: activate (unless --inactive), loop until a stop, shutdown. The status.
+int run_configured(ServiceNode& node, dds::StopOnSignal& stop) {
+  stop.attach(node.waitset());
+  if (!node.options().start_inactive && !node.activate()) {
+    std::fprintf(stderr, "%s: error: %s\n", node.options().instance.c_str(),
+                 node.last_error().c_str());
+    node.shutdown();
+    return 1;
+  }
+  std::fprintf(stderr, "%s: %s on %s domain %u\n", node.options().instance.c_str(),
+               std::string(rt::to_string(node.state())).c_str(),
+               std::string(dds::to_string(node.options().dds.vendor)).c_str(),
+               node.options().dds.domain);
+  int status = 0;
+  try {
+    while (!stop.requested() && !node.waitset().stopped()) {
+      node.spin_once(node.waitset());
+      node.health().maybe_publish(node.state(), rt::monotonic_ns());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", node.options().instance.c_str(), e.what());
+    status = 1;
+  }
+  node.shutdown();
+  return status;
+}
+
+}  // namespace
+
+int run_node(ServiceNode& node, dds::StopOnSignal& stop) {
+  if (!configure_or_report(node)) return 2;
+  return run_configured(node, stop);
+}
+
+int run_nodes(std::vector<std::unique_ptr<ServiceNode>>& nodes, dds::StopOnSignal& stop) {
+  if (nodes.size() == 1) return run_node(*nodes.front(), stop);
+  // The start: node i configures once node i-1 has (a handoff under `mutex`, so configuration
+  // code never runs on two threads at once); then all wait until every node is configured or one
+  // failed. Blocking here is fine: nothing runs a loop yet.
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::size_t configured = 0;  // nodes 0..configured-1 are configured
+  bool failed = false;
+  std::vector<dds::WaitSet*> waitsets;  // of the configured nodes: a node leaving stops them all
+  std::vector<int> status(nodes.size(), 0);
+
+  auto body = [&](std::size_t i) {
+    ServiceNode& node = *nodes[i];
+    {
+      std::unique_lock lock(mutex);
+      changed.wait(lock, [&] { return configured == i || failed; });
+      if (failed) return;  // an earlier node failed: this one is never configured
+      const bool ok = configure_or_report(node);
+      if (ok) {
+        waitsets.push_back(&node.waitset());
+        ++configured;
+      } else {
+        failed = true;
+        status[i] = 2;
+      }
+      changed.notify_all();
+      changed.wait(lock, [&] { return configured == nodes.size() || failed; });
+      if (failed) {
+        if (ok) node.shutdown();
+        return;
+      }
+    }
+    status[i] = run_configured(node, stop);
+    // This node left its loop (a stop, or a failure): the process stops as one.
+    std::lock_guard lock(mutex);
+    for (auto* w : waitsets) w->stop();
+  };
+
+  std::vector<std::thread> threads;
+  threads.reserve(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) threads.emplace_back(body, i);
+  for (auto& t : threads) t.join();
+  return *std::max_element(status.begin(), status.end());
+}
+
+}  // namespace pendant::service
