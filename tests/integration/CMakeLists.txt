@@ -52,6 +52,18 @@ pendant_stack_test(stack_damping_pt_lqr_mixed_start_order damping --platform pt 
 pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr --dds cyclonedds
   --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound 7.5)
 
+# The composed form (services/composed): the four services as threads of one pendant-composed
+# process, DDS only (--bus none: no CAN needed, so no `vcan` label; plant_sim applies esc_output's
+# thrust reports), damped within the same bound as the separate processes' run above.
+math(EXPR _domain "${_domain} + 1")
+pendant_add_test(NAME stack_damping_pt_lqr_composed_cyclonedds
+  COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} damping --bin ${_bin}
+          --recorder $<TARGET_FILE:pendant_stack_recorder>
+          --out ${_out}/stack_damping_pt_lqr_composed_cyclonedds --bus none --composed
+          --platform pt --controller lqr --dds cyclonedds --duration 12
+          --settle-bound ${_settle_pt_lqr}
+  LABELS integration TIMEOUT 180 ENV PENDANT_DOMAIN=${_domain} SKIPPABLE REALTIME)
+
 # Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L): zero
 # within 20 ms, strictly where the bus is native; on the guest bus plus its scheduling allowance,
 # printed beside each figure. Skipped (77) where --bus auto gives no CAN bus.

@@ -7,7 +7,8 @@ what went out on the CAN bus (candump -L, decoded with pendant-can).
   stack_test.py damping --platform pt --controller lqr --dds cyclonedds --settle-bound 6 ...
       the loop damps the platform from the paper's initial condition: every |q_i| < 0.01 rad from
       some t <= --settle-bound on, no restarts, nothing non-finite. --start-order/--start-delay
-      start the processes in another order (the loop must close once all are up).
+      start the processes in another order (the loop must close once all are up). --composed
+      runs the four services as threads of one pendant-composed process (the launcher's flag).
   stack_test.py swap --swap-at 1.5 --swap-to pdplus --settle-bound 9 ...
       a controller swap mid-transient: still damped, and the commanded wrench at the swap jumps
       no further than the new law asks at that state (see README.md, "Bounds").
@@ -124,6 +125,7 @@ def run_stack(args, out, capture_can, record=(), **timed):
     opts = scenario.RunOptions(out=str(out / "run"), bin=args.bin, platform=args.platform,
                                controller=args.controller, dds=args.dds, bus=args.bus,
                                duration=args.duration, capture=capture_can,
+                               options={"composed": True} if args.composed else {},
                                beside=[recorder] if record else [], **timed)
     (out / "run").mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
@@ -626,11 +628,15 @@ def main():
     ap.add_argument("--cont-at", type=float, default=1.75)
     ap.add_argument("--disarm-at", type=float, default=3.5)
     ap.add_argument("--zero-bound-ms", type=float, default=20.0)
+    ap.add_argument("--composed", action="store_true",
+                    help="the four services as one pendant-composed process (launcher --composed)")
     args = ap.parse_args()
     args.slack_ms = 0.0
     if args.scenario != "selfcheck":
         try:  # the bus this test asks for: a missing one is a skip, with the reason
-            bus = buses.resolve(args.bus, stack.vendor_of(stack.load(), args.dds, "esc_output"))
+            desc = stack.load()
+            bus = buses.resolve(stack.bus_of(desc, {"composed": args.composed}, args.bus),
+                                stack.vendor_of(desc, args.dds, "esc_output"))
         except ValueError as e:
             log(f"SKIP: {e}")
             return SKIP
@@ -647,7 +653,8 @@ def main():
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    log(f"{args.scenario}: {args.platform}/{args.controller} on {args.dds}, "
+    log(f"{args.scenario}: {args.platform}/{args.controller} on {args.dds}"
+        f"{' (composed)' if args.composed else ''}, "
         f"bus {os.environ.get('PENDANT_CAN_MODE', '-')}, out {out}")
     c = Checks()
     t0 = time.monotonic()
@@ -662,7 +669,7 @@ def main():
         c.check("run produced its files", False, f"{type(e).__name__}: {e}")
         result = {}
     result.update({"scenario": args.scenario, "platform": args.platform,
-                   "controller": args.controller, "dds": args.dds,
+                   "controller": args.controller, "dds": args.dds, "composed": args.composed,
                    "bus": os.environ.get("PENDANT_CAN_MODE", "unknown"),
                    "test_wall_s": time.monotonic() - t0, "checks": c.items, "ok": c.ok})
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
