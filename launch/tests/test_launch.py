@@ -129,6 +129,28 @@ class StackDescription(unittest.TestCase):
         self.assertIn("--esc-nodes", flags)
         self.assertNotIn("--remote-escs", flags)
 
+    def test_composed_runs_the_four_services_as_one_process(self):
+        import shlex
+        s = self.specs(composed=True, standby=True, fc="px4")
+        self.assertEqual(list(s), ["composed", "controller_standby", "plant_sim"])
+        c = s["composed"]
+        self.assertEqual(c.argv[0], "/b/pendant-composed")
+        nodes = [shlex.split(c.argv[i + 1]) for i, a in enumerate(c.argv) if a == "--node"]
+        self.assertEqual(nodes, [  # each service's own arguments, options' included, in order
+            ["esc_output", "--platform", "ma", "--can", "vcan0", "--output", "px4"],
+            ["controller", "--platform", "ma", "--controller", "pdplus"],
+            ["estimator"], ["imu_ingest", "--fc", "px4"]])
+        self.assertEqual(c.services, ["esc_output", "controller", "estimator", "imu_ingest"])
+        self.assertEqual((c.vendor, c.placement), ("cyclonedds", "bus"))
+        self.assertEqual(self.specs(composed=True, dds="fastdds")["composed"].vendor, "fastdds")
+        with self.assertRaisesRegex(ValueError, "--composed: --dds mixed puts esc_output on "
+                                                "fastdds, controller on cyclonedds"):
+            self.specs(composed=True, dds="mixed")
+        with self.assertRaisesRegex(ValueError, "--bus guest: --composed"):
+            stack.bus_of(self.desc, {"composed": True}, "guest")
+        self.assertEqual(stack.bus_of(self.desc, {"composed": True}, "none"), "none")
+        self.assertIn(stack.bus_of(self.desc, {"composed": True}, "auto"), ("vcan", "none"))
+
     def test_mixed_vendor_map(self):
         s = self.specs(dds="mixed")
         self.assertEqual({n: p.vendor for n, p in s.items()},
