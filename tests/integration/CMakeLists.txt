@@ -54,15 +54,18 @@ pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr 
 
 # The composed form (services/composed): the four services as threads of one pendant-composed
 # process, DDS only (--bus none: no CAN needed, so no `vcan` label; plant_sim applies esc_output's
-# thrust reports), damped within the same bound as the separate processes' run above.
-math(EXPR _domain "${_domain} + 1")
-pendant_add_test(NAME stack_damping_pt_lqr_composed_cyclonedds
-  COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} damping --bin ${_bin}
-          --recorder $<TARGET_FILE:pendant_stack_recorder>
-          --out ${_out}/stack_damping_pt_lqr_composed_cyclonedds --bus none --composed
-          --platform pt --controller lqr --dds cyclonedds --duration 12
-          --settle-bound ${_settle_pt_lqr}
-  LABELS integration TIMEOUT 180 ENV PENDANT_DOMAIN=${_domain} SKIPPABLE REALTIME)
+# thrust reports), damped within the same bound as the separate processes' runs above; one run
+# per vendor (the four share one in this form).
+foreach(_vendor cyclonedds fastdds)
+  math(EXPR _domain "${_domain} + 1")
+  pendant_add_test(NAME stack_damping_pt_lqr_composed_${_vendor}
+    COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} damping --bin ${_bin}
+            --recorder $<TARGET_FILE:pendant_stack_recorder>
+            --out ${_out}/stack_damping_pt_lqr_composed_${_vendor} --bus none --composed
+            --platform pt --controller lqr --dds ${_vendor} --duration 12
+            --settle-bound ${_settle_pt_lqr}
+    LABELS integration TIMEOUT 180 ENV PENDANT_DOMAIN=${_domain} SKIPPABLE REALTIME)
+endforeach()
 
 # Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L): zero
 # within 20 ms, strictly where the bus is native; on the guest bus plus its scheduling allowance,
