@@ -246,6 +246,11 @@ void StopOnSignal::attach(WaitSet& waitset) {
   if (impl_->requested) waitset.stop();
 }
 
+void StopOnSignal::detach(WaitSet& waitset) {
+  std::lock_guard lock(impl_->mutex);
+  std::erase(impl_->waitsets, &waitset);
+}
+
 bool StopOnSignal::requested() const noexcept {
   return impl_->requested;
 }

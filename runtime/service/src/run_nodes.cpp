@@ -1,5 +1,7 @@
 // parse_node, run_node and run_nodes (service_node.hpp): one node per process, or several as
 // threads of one process (pendant-composed).
+#include <pthread.h>
+
 #include <algorithm>
 #include <condition_variable>
 #include <mutex>
@@ -51,6 +53,7 @@ int run_configured(ServiceNode& node, dds::StopOnSignal& stop) {
     std::fprintf(stderr, "%s: error: %s\n", node.options().instance.c_str(),
                  node.last_error().c_str());
     node.shutdown();
+    stop.detach(node.waitset());
     return 1;
   }
   std::fprintf(stderr, "%s: %s on %s domain %u\n", node.options().instance.c_str(),
@@ -68,6 +71,7 @@ int run_configured(ServiceNode& node, dds::StopOnSignal& stop) {
     status = 1;
   }
   node.shutdown();
+  stop.detach(node.waitset());  // the node (and its wait set) may be destroyed before `stop`
   return status;
 }
 
@@ -92,6 +96,8 @@ int run_nodes(std::vector<std::unique_ptr<ServiceNode>>& nodes, dds::StopOnSigna
 
   auto body = [&](std::size_t i) {
     ServiceNode& node = *nodes[i];
+    // The thread carries the node's name in ps -L, top -H and /proc/PID/task (15 characters).
+    pthread_setname_np(pthread_self(), node.options().instance.substr(0, 15).c_str());
     {
       std::unique_lock lock(mutex);
       changed.wait(lock, [&] { return configured == i || failed; });

@@ -254,8 +254,11 @@ class StopOnSignal {
   StopOnSignal(const StopOnSignal&) = delete;
   StopOnSignal& operator=(const StopOnSignal&) = delete;
 
-  /// `waitset` must outlive this object or be detached by destroying this object first.
+  /// `waitset` must outlive this object or be detached (detach, or destroying this object) first.
   void attach(WaitSet& waitset);
+  /// Stops stopping `waitset` (before it is destroyed: a signal after that would reach freed
+  /// memory). Not attached: nothing happens.
+  void detach(WaitSet& waitset);
   /// True once SIGINT or SIGTERM arrived.
   bool requested() const noexcept;
 
