@@ -7,6 +7,9 @@
   (none is activated before all are configured); the failing node second (controller: the one
   configured before it is shut down, the later ones never configured) and last (imu_ingest);
 - the shipped configuration: all four report active, and SIGTERM stops them all with status 0;
+- real time per thread: with services.<node>.realtime.fifo_priority set for each node, every node's
+  thread runs SCHED_FIFO at its own node's priority (four nodes, four priorities in one process);
+  left out, with the reason, where the process may not set SCHED_FIFO (no CAP_SYS_NICE);
 - command-line refusals with status 2: a service that does not exist, two DDS vendors, two nodes
   with one name.
 
@@ -92,6 +95,50 @@ def case_start_stop(args, out):
     check("SIGTERM stops every node: exit status 0", code == 0, f"status {code} ({log})")
 
 
+PRIORITIES = {"esc_output": 85, "controller": 80, "estimator": 75, "imu_ingest": 70}
+
+
+def case_realtime(args, out):
+    doc = yaml.safe_load(Path(args.config).read_text())
+    for node, prio in PRIORITIES.items():
+        doc.setdefault("services", {}).setdefault(node, {})["realtime"] = {"fifo_priority": prio}
+    config = out / "realtime.yaml"
+    config.write_text(yaml.safe_dump(doc))
+    argv = [str(Path(args.bin) / "pendant-composed")]
+    for n in NODES:
+        argv += ["--node", n]
+    log = out / "realtime.log"
+    with open(log, "w") as f:
+        p = subprocess.Popen(argv, env=dict(os.environ, PENDANT_CONFIG=str(config)), stdout=f,
+                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and p.poll() is None and \
+                len(ACTIVE.findall(log.read_text())) < len(NODES):
+            time.sleep(0.1)
+        text = log.read_text()
+        if "real-time setup: SCHED_FIFO" in text:
+            print("[composed_start_test] real time per thread left out: this process may not set "
+                  "SCHED_FIFO (" + text[text.index("real-time setup"):].splitlines()[0] + ")")
+            return
+        seen = {}
+        for task in Path(f"/proc/{p.pid}/task").iterdir():
+            name = (task / "comm").read_text().strip()
+            if name in PRIORITIES:
+                tid = int(task.name)
+                seen[name] = (os.sched_getscheduler(tid) == os.SCHED_FIFO,
+                              os.sched_getparam(tid).sched_priority)
+        check("each node's thread at its own SCHED_FIFO priority",
+              seen == {n: (True, prio) for n, prio in PRIORITIES.items()},
+              f"(SCHED_FIFO, priority) per node thread: {seen}")
+        p.send_signal(signal.SIGTERM)
+        p.wait(15)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+
+
 def case_refusals(args, out):
     cfg, errs = args.config, []
     code, err, _ = composed(args, ["no_such_service"], cfg)
@@ -122,6 +169,7 @@ def main():
     case_config_error(args, out, "controller")
     case_config_error(args, out, "imu_ingest")
     case_start_stop(args, out)
+    case_realtime(args, out)
     case_refusals(args, out)
     print(f"[composed_start_test] {'FAILED: ' + ', '.join(failures) if failures else 'PASSED'}")
     return 1 if failures else 0
