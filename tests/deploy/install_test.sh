@@ -49,9 +49,12 @@ check_tree() {  # root prefix sysconf
       "${unitdir}/pendant-${s}.service" || fail "pendant-${s}.service: PENDANT_CONFIG"
     grep -q "^Restart=on-failure$" "${unitdir}/pendant-${s}.service" ||
       fail "pendant-${s}.service: no Restart=on-failure"
-    grep -q "^#CPUAffinity=" "${unitdir}/pendant-${s}.service" || fail "pendant-${s}: no CPUAffinity"
-    grep -q "^#CPUSchedulingPriority=" "${unitdir}/pendant-${s}.service" ||
-      fail "pendant-${s}: no CPUSchedulingPriority"
+    # The limits that let a service apply the config's real-time profile without root.
+    grep -q "^LimitRTPRIO=99$" "${unitdir}/pendant-${s}.service" || fail "pendant-${s}: no LimitRTPRIO"
+    if [[ "${s}" != plant_sim ]]; then
+      grep -q "^LimitMEMLOCK=infinity$" "${unitdir}/pendant-${s}.service" ||
+        fail "pendant-${s}: no LimitMEMLOCK"
+    fi
   done
   grep -q "^ExecStart=${prefix}/bin/controller .* --standby " \
     "${unitdir}/pendant-controller-standby.service" || fail "the standby unit does not run --standby"
