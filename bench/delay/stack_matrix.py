@@ -52,14 +52,14 @@ def main():
     ap.add_argument("--factor", type=float, default=1.5)
     ap.add_argument("--result", default=str(common.ROOT / "bench" / "results" / "stack_matrix.json"))
     ap.add_argument("--keep-other-buses", action="store_true",
-                    help="keep the result file's rows of the buses not run now (one bus per run)")
+                    help="keep the result file's rows of the cases not run now")
     args = ap.parse_args()
     os.environ.setdefault("PENDANT_DOMAIN", "231")
     out_root = Path(args.out).resolve()
     rows = []
+    kept = []  # --keep-other-buses: the result file's rows, each replaced by its rerun if any
     if args.keep_other_buses and Path(args.result).exists():
-        old = json.loads(Path(args.result).read_text())["tables"][0]["rows"]
-        rows = [r for r in old if r[2] not in args.buses.split(",")]
+        kept = json.loads(Path(args.result).read_text())["tables"][0]["rows"]
     skipped = []
     for bus in args.buses.split(","):
         if bus == "guest" and (os.geteuid() != 0 or not Path("/dev/net/tun").exists()):
@@ -100,6 +100,8 @@ def main():
                              lat.get("p50_us", "-") if isinstance(lat, dict) else "-",
                              verdict])
                 print(f"   -> {rows[-1]}", flush=True)
+    fresh = {tuple(r[:3]): r for r in rows}
+    rows = [fresh.pop(tuple(r[:3]), r) for r in kept] + list(fresh.values())
     notes = ["Settling: plant_sim's true state, first time after which every |q_i| < 0.01 rad to "
              "the end, from the arm (the paper's q0 = (0.15, 0.2, 0.2, 0, 0) rad). Offline "
              "reference: pendant-offline --stack-config (same model and control sections) "

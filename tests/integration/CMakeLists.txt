@@ -16,10 +16,12 @@ set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.py)
 set(_bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
 
-# Settling bounds (s after arming, every |q_i| < 0.01 rad from then on): the offline simulator's
-# settling time with the EKF in the loop, plus 2 s for the stack (README.md, "Bounds").
-set(_settle_pt_lqr 6.0)
-set(_settle_ma_lqr 6.0)
+# Settling bounds (s after arming, every |q_i| < 0.01 rad from then on): 1.5 x the offline
+# simulator's settling time with the EKF and the ESCs' rotor lag in the loop, rounded up to 0.5 s
+# (README.md, "Bounds").
+set(_settle_pt_lqr 2.0)
+set(_settle_ma_lqr 2.0)
+set(_settle_pt_swap 2.0)
 
 set(_domain 170)
 
@@ -50,7 +52,7 @@ pendant_stack_test(stack_damping_pt_lqr_mixed_start_order damping --platform pt 
   --start-order plant_sim,imu_ingest,estimator,controller,esc_output --start-delay 1.0)
 # LQR -> PD+ in the middle of the transient; the wrench at the swap and the damping after it.
 pendant_stack_test(stack_swap_pt_lqr_pdplus swap --platform pt --controller lqr --dds cyclonedds
-  --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound 7.5)
+  --duration 12 --swap-at 1.5 --swap-to pdplus --settle-bound ${_settle_pt_swap})
 
 # The composed form (services/composed): the four services as threads of one pendant-composed
 # process, DDS only (--bus none: no CAN needed, so no `vcan` label; plant_sim applies esc_output's

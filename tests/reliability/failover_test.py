@@ -20,7 +20,7 @@ Then, asserted:
     bus with a scheduling allowance isolated zeros are allowed (late commands or deadline ticks
     in the guest), none in a run longer than the allowance (the strict verdict is printed too);
   - the platform stays damped: plant_sim's settling time (every |q_i| < 0.01 rad from then to the
-    end) within the bound of the undisturbed run (6 s for pt/LQR, tests/integration's derivation);
+    end) within the bound of the undisturbed run (2 s for pt/LQR, tests/integration's derivation);
   - nothing non-finite: esc_output's non_finite == 0 and plant_sim's non_finite_state == 0;
   - the supervisor restarted the killed controller; the standby withheld its commands while the
     primary lived (actuation::StandbyGate) and took over at least once.
@@ -50,7 +50,7 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--kill-at", type=float, default=2.0)
-    ap.add_argument("--settle-bound", type=float, default=6.0)
+    ap.add_argument("--settle-bound", type=float, default=2.0)
     ap.add_argument("--dds", default="cyclonedds")
     ap.add_argument("--bus", default="auto", help="the launcher's --bus: " + buses.CHOICES)
     ap.add_argument("--recorder", default=None, help="pendant_stack_recorder (--bus none)")

@@ -25,7 +25,7 @@ set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
 pendant_add_test(NAME security_stack_cyclonedds
   COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py
           --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --probe $<TARGET_FILE:pendant_security_probe>
-          --out ${_out}/security_stack_cyclonedds --dds cyclonedds --settle-bound 6.0
+          --out ${_out}/security_stack_cyclonedds --dds cyclonedds --settle-bound 2.0
   LABELS integration security TIMEOUT 240)
 if(TEST security_stack_cyclonedds)
   set_tests_properties(security_stack_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
