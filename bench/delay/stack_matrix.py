@@ -94,7 +94,7 @@ def main():
                 failed = [c["name"] for c in res.get("checks", []) if not c.get("ok")]
                 verdict = "pass" if rc == 0 else ("skipped" if rc == 77 else
                                                   "FAIL: " + "; ".join(failed)[:120])
-                lat = res.get("can_latency") or {}
+                lat = res.get("latency") or {}
                 rows.append([platform, case, bus, round(t_off, 2), bound,
                              "never" if settle is None else round(settle, 2),
                              lat.get("p50_us", "-") if isinstance(lat, dict) else "-",
@@ -108,6 +108,8 @@ def main():
              "--estimator ekf, with the guest bus's 30 ms rotor lag where it applies.",
              f"Swaps at {SWAP_AT} s after arming (mid-transient); the offline reference swaps at "
              "the same time.",
+             "Latency: sensor sample to the CAN frame (guest bus) or to esc_output's MotorThrusts "
+             "publish (DDS only), the run's median; '-' where the run did not report it.",
              "Timing on this shared 2-core VM is noisy; the guest is one emulated CPU (its figures "
              "are an upper bound).", common.uptime()] + skipped
     common.write_result(
@@ -118,7 +120,7 @@ def main():
         [{"caption": "Whole stack (imu_ingest, estimator, controller, esc_output, plant_sim), "
                      f"{args.dds}, {args.duration:g} s runs",
           "columns": ["platform", "law / swap", "bus", "offline settling s", "bound s",
-                      "stack settling s", "CAN latency p50 us", "verdict"],
+                      "stack settling s", "latency p50 us", "verdict"],
           "rows": rows}],
         notes, uml="guest" in {r[2] for r in rows})
 

@@ -262,7 +262,7 @@ def scenario_damping(args, out, c):
     log(f"esc_output watchdog timeouts during the run: {timeouts} (informational)")
     return {"settling_time_s": settle, "settle_bound_s": args.settle_bound, "wall_s": wall,
             "max_abs_q_rad": summary.get("max_abs_q_rad"), "esc_output_timeouts": timeouts,
-            "can_latency": summary.get("can_latency"), "start_order": args.start_order,
+            "latency": summary.get("latency"), "start_order": args.start_order,
             "start_delay_s": args.start_delay}
 
 
