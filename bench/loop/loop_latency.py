@@ -67,7 +67,8 @@ def main():
             # Each figure is the median over the mode's two runs of that run's percentile.
             rows.append([VENDOR[vendor], "--realtime" if mode == "realtime" else "default",
                          median_of(rs, "p50_us"), median_of(rs, "p90_us"), median_of(rs, "p99_us"),
-                         median_of(rs, "p999_us"), max((r.get("max_us") or 0 for r in rs), default=None),
+                         median_of(rs, "p999_us"),
+                         max((r.get("max_us") or 0 for r in rs), default=None),
                          samples, lost, misses,
                          round(statistics.median(ddsperf)) if ddsperf else None])
             cpu = {}

@@ -5,8 +5,9 @@ estimator, imu_ingest), every thread in /proc/PID/task (the loop's and the DDS v
 delivery and event threads) runs SCHED_FIFO at the priority of services.<name>.realtime in
 deploy/config/pendant.yaml, and the process's memory is locked (VmLck > 0 in /proc/PID/status) where
 the profile says lock_memory. One thread is left out by name: "stop-signal" (dds::StopOnSignal),
-created before the profile is applied, off the sample path: it only waits for SIGTERM. Exit 77 (skipped) where this process may not use SCHED_FIFO (no
-CAP_SYS_NICE): there the services fall back to the default scheduler by design.
+created before the profile is applied, off the sample path: it only waits for SIGTERM. Exit 77
+(skipped) where this process may not use SCHED_FIFO (no CAP_SYS_NICE): there the services fall
+back to the default scheduler by design.
 """
 import argparse
 import json
@@ -82,9 +83,9 @@ def check_vendor(args, vendor, profile):
     run_dir.mkdir(parents=True)
     launcher = [sys.executable, "-m", "pendant_launch"]
     env = dict(os.environ, PYTHONPATH=str(ROOT / "launch"))
-    up = subprocess.run(launcher + ["up", "--bus", "none", "--realtime", "--no-record", "--no-plant",
-                                    "--dds", vendor, "--bin", args.bin, "--run-dir", str(run_dir),
-                                    "--log-dir", str(log_dir)],
+    up = subprocess.run(launcher + ["up", "--bus", "none", "--realtime", "--no-record",
+                                    "--no-plant", "--dds", vendor, "--bin", args.bin,
+                                    "--run-dir", str(run_dir), "--log-dir", str(log_dir)],
                         cwd=ROOT, env=env, capture_output=True, text=True)
     failures = []
     try:
@@ -102,7 +103,8 @@ def check_vendor(args, vendor, profile):
                   f"{len(ts)} threads SCHED_FIFO {want['fifo_priority']}"
                   + "".join(f"; {n} (tid {tid}) policy {p} priority {r}" for tid, n, p, r in wrong))
             if wrong or not ts:
-                failures.append(f"{vendor} {name}: threads not at SCHED_FIFO {want['fifo_priority']}")
+                failures.append(f"{vendor} {name}: threads not at SCHED_FIFO "
+                                f"{want['fifo_priority']}")
             if want.get("lock_memory"):
                 print(f"{'ok  ' if kb > 0 else 'FAIL'} {vendor} {name}: memory locked "
                       f"(VmLck {kb} kB)")
