@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""The 500 Hz loop's end-to-end latency with and without the vehicle's real-time profile, side by
-side: `pendant latency --bus none` (DDS only, natively; sensor sample -> esc_output's MotorThrusts
-publish) per vendor, in the order default, --realtime, --realtime, default (ABBA: a linear drift
-of the machine's load cancels between the two modes), each with ddsperf's one-way figure of the
-same moment. Writes bench/results/loop_latency.json.
+"""The 500 Hz loop's end-to-end latency in two modes side by side, by default without and with the
+vehicle's real-time profile (`--modes default,composed`: separate processes against the composed
+form): `pendant latency --bus none` (DDS only, natively; sensor sample -> esc_output's MotorThrusts
+publish) per vendor, in the order A, B, B, A (ABBA: a linear drift of the machine's load cancels
+between the two modes), each with ddsperf's one-way figure of the same moment. Writes
+bench/results/loop_latency.json (or --result FILE, whose stem is the result's id).
 
     bench/loop/loop_latency.py [--duration 60] [--dds cyclonedds,fastdds,mixed] [--bin DIR]
+        [--modes default,realtime|default,composed] [--result FILE]
 """
 import argparse
 import json
@@ -21,15 +23,15 @@ import common  # noqa: E402  (host line, commit, the results schema)
 
 # Debian's interpreter (the launcher needs its PyYAML and matplotlib), as the launcher runs itself.
 PYTHON = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else sys.executable
-ORDER = ["default", "realtime", "realtime", "default"]
+FLAGS = {"default": [], "realtime": ["--realtime"], "composed": ["--composed"]}
+LABEL = {"default": "default", "realtime": "--realtime", "composed": "--composed"}
 VENDOR = {"cyclonedds": "Cyclone DDS", "fastdds": "Fast DDS", "mixed": "mixed"}
 
 
 def one_run(args, vendor, mode, out):
     cmd = [PYTHON, "-m", "pendant_launch", "latency", "--bus", "none", "--dds", vendor,
            "--duration", str(args.duration), "--no-record", "--bin", args.bin, "--out", str(out)]
-    if mode == "realtime":
-        cmd.append("--realtime")
+    cmd += FLAGS[mode]
     env = dict(os.environ, PYTHONPATH=str(ROOT / "launch"))
     print(f"== {vendor} {mode}: {common.uptime()}", flush=True)
     subprocess.run(cmd, cwd=ROOT, env=env, check=False)
@@ -50,22 +52,25 @@ def main():
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--dds", default="cyclonedds,fastdds,mixed")
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_loop"))
+    ap.add_argument("--modes", default="default,realtime", help="A,B of: " + ", ".join(FLAGS))
     ap.add_argument("--result", default=str(ROOT / "bench" / "results" / "loop_latency.json"))
     args = ap.parse_args()
+    a, b = args.modes.split(",")
+    order = [a, b, b, a]
     os.environ.setdefault("PENDANT_DOMAIN", "205")  # and 206 for ddsperf
     rows, cpu_rows = [], []
     for vendor in args.dds.split(","):
-        runs = {"default": [], "realtime": []}
-        for i, mode in enumerate(ORDER):
+        runs = {a: [], b: []}
+        for i, mode in enumerate(order):
             runs[mode].append(one_run(args, vendor, mode, Path(args.out) / f"{vendor}-{i}-{mode}"))
-        for mode in ("default", "realtime"):
+        for mode in (a, b):
             rs = [r for r in runs[mode] if r.get("samples")]
             samples = sum(r["samples"] for r in rs)
             lost = sum(r.get("lost", 0) for r in rs)
             misses = sum(r.get("deadline_misses", 0) for r in rs)
             ddsperf = [r["ddsperf"]["median_us"] for r in rs if "median_us" in r.get("ddsperf", {})]
             # Each figure is the median over the mode's two runs of that run's percentile.
-            rows.append([VENDOR[vendor], "--realtime" if mode == "realtime" else "default",
+            rows.append([VENDOR[vendor], LABEL[mode],
                          median_of(rs, "p50_us"), median_of(rs, "p90_us"), median_of(rs, "p99_us"),
                          median_of(rs, "p999_us"),
                          max((r.get("max_us") or 0 for r in rs), default=None),
@@ -76,23 +81,29 @@ def main():
                 for name, p in (r.get("processes") or {}).items():
                     cpu.setdefault(name, []).append(p["cpu_s"] / max(r.get("duration_s", 1), 1e-9))
             services = ["imu_ingest", "estimator", "controller", "esc_output"]
+            services += ["pendant-composed"]  # the four as one process (--composed)
             share = sum(statistics.median(cpu[n]) for n in services if n in cpu)
             cpu_rows.append([VENDOR[vendor], rows[-1][1], round(100 * share, 1)])
-    notes = ["Each mode ran twice per vendor in the order default, --realtime, --realtime, default; "
+    notes = [f"Each mode ran twice per vendor in the order {a}, {b}, {b}, {a}; "
              "a percentile is the median of the two runs' own percentiles, max the larger max, "
              "samples/lost/misses the sums. 'Lost': a sensor sample whose command never reached "
              "esc_output; a deadline miss: end to end above the 2 ms period.",
-             "--realtime: the vehicle config's real-time profile (services.*.realtime: SCHED_FIFO "
+             "--composed: the four services as threads of one pendant-composed process "
+             "(services/composed). --realtime: the vehicle config's real-time profile (services.*.realtime: SCHED_FIFO "
              "85 esc_output .. 70 imu_ingest, memory locked, no CPU pinning on 2 cores); default: "
              "the simulation overlay's default scheduler. plant_sim (the simulated flight "
              "controller) runs on the default scheduler in both.",
              "ddsperf: Cyclone's ping/pong at the loop's rate just before each run (one way = "
              "RTT / 2), the DDS floor of one hop; the chain has four DDS hops.",
              common.uptime()]
+    title = {"realtime": "with and without the real-time profile",
+             "composed": "as separate processes and composed in one"}.get(b, f"{a} and {b}")
     common.write_result(
-        args.result, "loop_latency",
-        "The 500 Hz loop with and without the real-time profile (DDS only, natively)",
-        f"bench/loop/loop_latency.py --duration {args.duration:g} --dds {args.dds}",
+        args.result, Path(args.result).stem,
+        f"The 500 Hz loop {title} (DDS only, natively)",
+        f"bench/loop/loop_latency.py --duration {args.duration:g} --dds {args.dds} "
+        f"--modes {args.modes}" + ("" if Path(args.result).stem == "loop_latency"
+                                   else f" --result bench/results/{Path(args.result).name}"),
         [{"caption": f"Sensor sample -> esc_output's MotorThrusts publish, {args.duration:g} s "
                      "runs at 500 Hz",
           "columns": ["vendor", "mode", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us",
