@@ -1,5 +1,5 @@
 # pendant::estimation: the continuous-discrete EKF with intermittent multi-rate measurements (pure).
-add_library(pendant_estimation src/ekf.cpp)
+add_library(pendant_estimation src/ekf.cpp src/estimator_core.cpp)
 add_library(pendant::estimation ALIAS pendant_estimation)
 target_include_directories(pendant_estimation PUBLIC include)
 target_link_libraries(pendant_estimation PUBLIC pendant::model PRIVATE pendant::sensors
@@ -12,9 +12,17 @@ target_include_directories(pendant_estimation_config PUBLIC config/include)
 target_link_libraries(pendant_estimation_config PUBLIC pendant::estimation pendant::config
                       PRIVATE pendant::warnings)
 
+# EstimatorCore <-> the messages, shared by services/estimator and tools/replay (header only).
+add_library(pendant_estimation_wire INTERFACE)
+add_library(pendant::estimation_wire ALIAS pendant_estimation_wire)
+target_include_directories(pendant_estimation_wire INTERFACE wire/include)
+target_link_libraries(pendant_estimation_wire INTERFACE pendant::estimation pendant::msg)
+
 pendant_add_gtest(NAME ekf_test SOURCES test/ekf_test.cpp
                   LINK pendant::estimation pendant::sensors pendant::allocation_guard
                   LABELS unit TIMEOUT 120)
+pendant_add_gtest(NAME estimator_core_test SOURCES test/estimator_core_test.cpp
+                  LINK pendant::estimation pendant::allocation_guard LABELS unit TIMEOUT 60)
 pendant_add_gtest(NAME ekf_config_test SOURCES test/ekf_config_test.cpp
                   LINK pendant::estimation_config LABELS unit TIMEOUT 30)
 

@@ -71,8 +71,9 @@ int main(int argc, char** argv) {
     j["platform"] = r.platform;
     j["controller"] = r.controller_name;
     j["replay_s"] = secs;
-    j["estimator_reordered"] = r.estimator_reordered;
-    j["estimator_skipped"] = r.estimator_skipped;
+    j["estimator_unnamed"] = r.estimator_unnamed;
+    j["estimator_missing_input"] = r.estimator_missing_input;
+    j["estimator_seeded"] = r.estimator_seeded;
     j["per_stage"] = {{"ingest", to_json(r.ingest)},
                       {"estimator", to_json(r.estimator)},
                       {"controller", to_json(r.controller)}};

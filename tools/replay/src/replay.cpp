@@ -11,6 +11,7 @@
 #include "pendant/controller_switch/controller_switcher.hpp"
 #include "pendant/estimation/ekf.hpp"
 #include "pendant/estimation/ekf_config.hpp"
+#include "pendant/estimation/estimator_wire.hpp"
 #include "pendant/ingest/frames.hpp"
 #include "pendant/ingest/ingest_config.hpp"
 #include "pendant/ingest/sensor_validator.hpp"
@@ -76,79 +77,30 @@ class IngestStage {
   ingest::SensorValidator validator_;
 };
 
-/// estimator: the EKF on measurements, holding the latest motor thrusts' achieved wrench.
+/// estimator: core/estimation's EstimatorCore, the object the estimator service runs.
 class EstimatorStage {
  public:
   EstimatorStage(const model::PendulumModel& model, const estimation::EkfParams& p)
-      : ekf_(model, p) {}
+      : core_(model, p) {}
   void on_thrusts(const msg::MotorThrusts& t) {
-    model::Vector6d u;
-    for (int i = 0; i < 6; ++i) u(i) = t.achieved_wrench_b[static_cast<std::size_t>(i)];
-    if (u.allFinite()) ekf_.hold_input(u);
+    core_.on_input(t.header.timestamp, estimation::achieved_wrench(t));
   }
+  /// The estimate due (header: the measurement's, as the service derives it), if any.
   std::optional<msg::JointStateEstimate> on_measurement(const msg::Measurement& m,
                                                         std::uint64_t now) {
-    using estimation::EkfStatus;
-    if (!ekf_.initialized()) {
-      if (!m.orientation_available) return std::nullopt;
-      epoch_ns_ = m.orientation_timestamp_sample;
-      const Eigen::Quaterniond q(m.quaternion_wb[0], m.quaternion_wb[1], m.quaternion_wb[2],
-                                 m.quaternion_wb[3]);
-      ekf_.initialize_from_orientation(0.0, q);
-      return publish(m, now);
-    }
-    bool advanced = false;
-    auto account = [&](EkfStatus s) {
-      if (s == EkfStatus::kOk) {
-        advanced = true;
-      } else if (s == EkfStatus::kTimeJump) {
-        ekf_.reset();
-      }
-    };
-    if (m.orientation_available) {
-      const Eigen::Quaterniond q(m.quaternion_wb[0], m.quaternion_wb[1], m.quaternion_wb[2],
-                                 m.quaternion_wb[3]);
-      account(ekf_.update_orientation(t(m.orientation_timestamp_sample), q));
-    }
-    if (m.velocity_available && ekf_.initialized()) {
-      last_velocity_ns_ = now;
-      account(ekf_.update_velocity(t(m.velocity_timestamp_sample),
-                                   {m.velocity_w[0], m.velocity_w[1], m.velocity_w[2]}));
-    }
-    if (!m.orientation_available && !m.velocity_available) ++missed_updates_;
-    if (advanced) return publish(m, now);
-    return std::nullopt;
+    if (!core_.on_measurement(estimation::from_wire(m), now)) return std::nullopt;
+    msg::JointStateEstimate e{};
+    e.header = m.header;
+    estimation::to_wire(core_.estimate(), &e);
+    return e;
+  }
+  bool initialized() const { return core_.ekf().initialized(); }
+  bool seed(std::uint64_t t_ns, const msg::JointStateEstimate& e) {
+    return core_.seed(t_ns, estimation::from_wire(e)) == estimation::EkfStatus::kOk;
   }
 
  private:
-  static constexpr std::uint64_t kVelocityMissingNs = 200'000'000;  // estimator_node.cpp
-  double t(std::uint64_t ns) const {
-    return static_cast<double>(static_cast<std::int64_t>(ns - epoch_ns_)) * 1e-9;
-  }
-  std::optional<msg::JointStateEstimate> publish(const msg::Measurement& m, std::uint64_t now) {
-    if (!ekf_.initialized()) return std::nullopt;
-    msg::JointStateEstimate e{};
-    e.header = m.header;
-    const auto& x = ekf_.state();
-    const auto& p = ekf_.covariance();
-    for (int i = 0; i < 5; ++i) {
-      e.q[static_cast<std::size_t>(i)] = x(i);
-      e.qdot[static_cast<std::size_t>(i)] = x(5 + i);
-    }
-    for (int r = 0; r < 10; ++r)
-      for (int c = 0; c < 10; ++c) e.covariance[static_cast<std::size_t>(r * 10 + c)] = p(r, c);
-    e.healthy = x.allFinite() && now - last_velocity_ns_ <= kVelocityMissingNs;
-    e.diverged = !x.allFinite();
-    e.missed_updates = static_cast<std::uint32_t>(missed_updates_);
-    e.nis = m.orientation_available ? ekf_.last_orientation_innovation().nis
-                                    : ekf_.last_velocity_innovation().nis;
-    if (!x.allFinite()) return std::nullopt;
-    return e;
-  }
-  estimation::Ekf ekf_;
-  std::uint64_t epoch_ns_ = 0;
-  std::uint64_t last_velocity_ns_ = 0;
-  std::uint64_t missed_updates_ = 0;
+  estimation::EstimatorCore core_;
 };
 
 /// controller: the switcher's law on every estimate (primary channel, no standby gate).
@@ -244,6 +196,11 @@ void compare(StageComparison& c, const msg::JointStateEstimate& a,
   k.value("nis", a.nis, b.nis);
   k.flag("diverged", a.diverged, b.diverged);
   k.flag("missed_updates", a.missed_updates, b.missed_updates);
+  // healthy is not compared: it depends on the estimator's receive times (`now`), not recorded.
+  k.flag("input_timestamp", a.input_timestamp, b.input_timestamp);
+  k.flag("velocity_timestamp_sample", a.velocity_timestamp_sample, b.velocity_timestamp_sample);
+  k.flag("velocity_input_timestamp", a.velocity_input_timestamp, b.velocity_input_timestamp);
+  k.flag("updates", a.updates, b.updates);
   k.done(a.header.source_seq);
 }
 
@@ -253,12 +210,6 @@ void compare(StageComparison& c, const msg::WrenchCommand& a, const msg::WrenchC
   k.flag("controller", static_cast<std::uint64_t>(a.controller),
          static_cast<std::uint64_t>(b.controller));
   k.done(a.header.source_seq);
-}
-
-bool equal(const msg::JointStateEstimate& a, const msg::JointStateEstimate& b) {
-  StageComparison scratch;
-  compare(scratch, a, b);
-  return scratch.exact == 1;
 }
 
 template <typename T>
@@ -358,68 +309,86 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
         compare(r.ingest, *m, *it->second);
     }
   }
-  // The motor thrusts in publish order. The estimator holds the latest thrust sample it has taken
-  // when it processes a measurement; which one that was depends on where its wake-ups fell (all
-  // pending thrusts are taken before the pending measurements), which is not recorded. Default: the
-  // last one published before the measurement. Where that does not reproduce the recorded
-  // estimate, the other thrust samples it could have held (published after the one held before and
-  // before the recorded estimate was published) are tried; the choice is kept for the chained pass.
-  std::vector<const msg::MotorThrusts*> thrusts;
-  for (const auto& t : rec.thrusts) thrusts.push_back(&t.msg);
-  std::stable_sort(thrusts.begin(), thrusts.end(), [](const auto* x, const auto* y) {
-    return x->header.timestamp < y->header.timestamp;
-  });
-  auto published_by = [&](std::uint64_t t, std::size_t from) {
-    while (from < thrusts.size() && thrusts[from]->header.timestamp <= t) ++from;
-    return from;
+  // The estimator's schedule, from what each recorded estimate names (estimate.idl): the velocity
+  // measurement fused since the previous estimate (if any) with the thrusts sample held then, and
+  // the orientation measurement with the thrusts held at it, in the order the estimator took them.
+  // Measurements without a place in it were lost to the live estimator (its reader history) or not
+  // named (updates beyond those named: `estimator_unnamed`).
+  std::map<std::uint64_t, const msg::MotorThrusts*> thrust_at;  // by publish time
+  for (const auto& t : rec.thrusts) thrust_at.emplace(t.msg.header.timestamp, &t.msg);
+  std::map<std::uint64_t, const msg::Measurement*> velocity_at;  // by velocity sample time
+  for (const auto& m : rec.measurement)
+    if (m.msg.velocity_available) velocity_at.emplace(m.msg.velocity_timestamp_sample, &m.msg);
+  std::vector<const msg::JointStateEstimate*> estimates;  // in the estimator's publish order
+  for (const auto& e : rec.estimate) estimates.push_back(&e.msg);
+  std::stable_sort(estimates.begin(), estimates.end(),
+                   [](const auto* x, const auto* y) { return x->header.seq < y->header.seq; });
+  struct Step {
+    Key key;                              ///< the measurement's
+    std::uint64_t input_ns;               ///< thrusts sample held (publish time), 0: none
+    std::uint64_t at;                     ///< the recorded measurement's publish time
+    const msg::JointStateEstimate* twin;  ///< the estimate it yielded (orientation steps)
   };
-  std::map<Key, std::size_t> held_count;  // measurement -> thrust samples taken before it
+  std::vector<Step> steps;
+  const msg::JointStateEstimate* seeded = nullptr;
   {
-    std::vector<const msg::Measurement*> ms;
-    for (const auto& m : rec.measurement) ms.push_back(&m.msg);
-    std::stable_sort(ms.begin(), ms.end(), [](const auto* x, const auto* y) {
-      return x->header.timestamp < y->header.timestamp;
-    });
-    std::optional<EstimatorStage> est;
-    est.emplace(model, ekf_params);
-    std::size_t taken = 0;
-    auto attempt = [&](std::size_t count, const msg::Measurement& m) {
-      std::pair<EstimatorStage, std::optional<msg::JointStateEstimate>> out{*est, std::nullopt};
-      if (count > taken) out.first.on_thrusts(*thrusts[count - 1]);
-      out.second = out.first.on_measurement(m, m.header.timestamp);
-      return out;
-    };
-    for (const auto* m : ms) {
-      // A measurement the live estimator made no estimate of was lost to it (its reader's history
-      // overflowed while it was late) or did not advance the filter; feeding it would change the
-      // filter where the live one did not change: only measurements with a recorded estimate.
-      if (rec_est.find(key_of(m->header)) == rec_est.end()) {
-        ++r.estimator_skipped;
+    const msg::JointStateEstimate* prev = nullptr;
+    for (const auto* e : estimates) {
+      if (prev && e->header.seq == prev->header.seq) continue;  // a duplicate in the recording
+      const auto mq = rec_meas.find(key_of(e->header));
+      if (mq == rec_meas.end()) {
+        ++r.estimator_unnamed;  // its measurement is not recorded
+        prev = e;
         continue;
       }
-      const std::size_t c0 = published_by(m->header.timestamp, taken);
-      auto best = attempt(c0, *m);
-      std::size_t chosen = c0;
-      const auto twin = rec_est.find(key_of(m->header));
-      if (twin != rec_est.end() && !(best.second && equal(*best.second, *twin->second))) {
-        const std::size_t c_max = published_by(twin->second->header.timestamp, taken);
-        for (std::size_t c = c_max + 1; c-- > taken;) {
-          if (c == c0) continue;
-          auto trial = attempt(c, *m);
-          if (trial.second && equal(*trial.second, *twin->second)) {
-            best = std::move(trial);
-            chosen = c;
-            ++r.estimator_reordered;
-            break;
-          }
+      if (!prev && e->updates > 1) seeded = e;  // the recording began after the estimator did
+      std::uint64_t named = 1;
+      const std::uint64_t v = e->velocity_timestamp_sample;
+      const bool in_mq =
+          mq->second->velocity_available && mq->second->velocity_timestamp_sample == v;
+      if (prev && v != 0 && v != prev->velocity_timestamp_sample) {
+        ++named;
+        if (in_mq) {
+          // fused with the orientation sample, in the same measurement
+        } else if (const auto mv = velocity_at.find(v); mv != velocity_at.end()) {
+          steps.push_back({key_of(mv->second->header), e->velocity_input_timestamp,
+                           mv->second->header.timestamp, nullptr});
+        } else {
+          ++r.estimator_unnamed;  // its measurement is not recorded
         }
       }
-      est.emplace(std::move(best.first));
-      taken = std::max(taken, chosen);
-      held_count[key_of(m->header)] = chosen;
-      if (!best.second) continue;
+      if (prev && e->updates != prev->updates + named) ++r.estimator_unnamed;
+      steps.push_back({mq->first, e->input_timestamp, mq->second->header.timestamp, e});
+      prev = e;
+    }
+  }
+  // Per stage: the estimator on the schedule's recorded measurements and thrusts.
+  auto hold = [&](EstimatorStage& est, std::uint64_t input_ns, std::uint64_t* missing) {
+    if (input_ns == 0) return;
+    if (const auto t = thrust_at.find(input_ns); t != thrust_at.end()) {
+      est.on_thrusts(*t->second);
+    } else if (missing) {
+      ++*missing;  // not recorded: the previous one stays held
+    }
+  };
+  {
+    EstimatorStage est(model, ekf_params);
+    for (const auto& st : steps) {
+      const msg::Measurement& m = *rec_meas.at(st.key);
+      if (st.twin == seeded && seeded && !est.initialized()) {
+        // Start from the first recorded estimate (its state, covariance, sample time and input).
+        if (est.seed(m.orientation_timestamp_sample, *seeded)) r.estimator_seeded = 1;
+        hold(est, st.input_ns, &r.estimator_missing_input);
+        continue;
+      }
+      hold(est, st.input_ns, &r.estimator_missing_input);
+      auto e = est.on_measurement(m, m.header.timestamp);
+      // A time jump resets the filter and yields nothing; the live one then started again from
+      // this very sample only if this was its initialising estimate.
+      if (!e && st.twin && !est.initialized()) e = est.on_measurement(m, m.header.timestamp);
+      if (!e) continue;
       ++r.estimator.replayed;
-      if (twin != rec_est.end()) compare(r.estimator, *best.second, *twin->second);
+      if (st.twin) compare(r.estimator, *e, *st.twin);
     }
   }
   // Per stage: controller on the recorded estimates and switch requests.
@@ -447,31 +416,76 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     IngestStage ingest(ingest_params);
     EstimatorStage est(model, ekf_params);
     ControllerStage ctl(*kind, model, control_params, controller);
+    // Ingest on every sensor sample, in publish order.
+    std::map<Key, msg::Measurement> replayed;
+    std::vector<std::pair<std::uint64_t, Key>> extra;  // not recorded (another config): by time
+    {
+      std::vector<Event> ev;
+      add(ev, rec.attitude, kAttitude);
+      add(ev, rec.velocity, kVelocity);
+      std::stable_sort(ev.begin(), ev.end(),
+                       [](const Event& a, const Event& b) { return a.t < b.t; });
+      for (const auto& e : ev) {
+        const auto& sh =
+            e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
+        const std::uint64_t lt =
+            e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
+        const auto m = e.kind == kAttitude
+                           ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
+                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
+        if (!m) continue;
+        if (rec_meas.find(key_of(m->header)) == rec_meas.end())
+          extra.emplace_back(e.t, key_of(m->header));
+        replayed.emplace(key_of(m->header), *m);
+      }
+    }
+    // The estimator on the schedule (a measurement the live estimator consumed, as ingest now made
+    // it, with the thrusts it held), and on the measurements only this config's ingest accepted,
+    // with the thrusts published last before their sensor sample.
+    std::vector<std::pair<std::uint64_t, msg::JointStateEstimate>> out;  // estimate, publish time
+    auto feed = [&](const Key& key, std::uint64_t at) {
+      const auto it = replayed.find(key);
+      if (it == replayed.end()) return;  // this config's ingest rejected it
+      if (!est.initialized() && seeded && key == key_of(seeded->header) &&
+          est.seed(it->second.orientation_timestamp_sample, *seeded)) {
+        hold(est, seeded->input_timestamp, nullptr);
+        return;
+      }
+      auto e = est.on_measurement(it->second, at);
+      if (!e && !est.initialized()) e = est.on_measurement(it->second, at);
+      if (!e) return;
+      const auto twin = rec_est.find(key_of(e->header));
+      out.emplace_back(twin != rec_est.end() ? twin->second->header.timestamp : at, *e);
+    };
+    std::size_t x = 0;
+    auto feed_extra_until = [&](std::uint64_t t) {
+      for (; x < extra.size() && extra[x].first <= t; ++x) {
+        const auto th = thrust_at.upper_bound(extra[x].first);
+        if (th != thrust_at.begin()) est.on_thrusts(*std::prev(th)->second);
+        feed(extra[x].second, extra[x].first);
+      }
+    };
+    for (const auto& st : steps) {
+      feed_extra_until(st.at);
+      hold(est, st.input_ns, nullptr);
+      feed(st.key, st.at);
+    }
+    feed_extra_until(UINT64_MAX);
+    // The controller on the chained estimates and the recorded switch requests, by publish time.
     std::vector<Event> ev;
     add(ev, rec.switch_requests, kSwitch);
-    add(ev, rec.attitude, kAttitude);
-    add(ev, rec.velocity, kVelocity);
+    for (std::size_t i = 0; i < out.size(); ++i) ev.push_back({out[i].first, kEstimate, i});
     std::stable_sort(ev.begin(), ev.end(),
                      [](const Event& a, const Event& b) { return a.t < b.t; });
-    // A measurement reaches the estimator when the recorded one was published (its place among the
-    // thrusts); without a recorded twin, when its sensor sample was.
-    std::map<Key, std::uint64_t> meas_time;
-    for (const auto& s : rec.measurement)
-      meas_time.emplace(key_of(s.msg.header), s.msg.header.timestamp);
-    std::vector<std::pair<std::uint64_t, msg::Measurement>> pending;
     std::uint64_t t0 = 0;
     std::array<double, 5> sq{};
     std::array<double, 6> sw{};
-    std::size_t taken = 0;
-    auto deliver = [&](const msg::Measurement& m, std::uint64_t t) {
-      const auto h = held_count.find(key_of(m.header));
-      const std::size_t count = h != held_count.end() ? h->second : published_by(t, taken);
-      if (count > taken) {
-        est.on_thrusts(*thrusts[count - 1]);
-        taken = count;
+    for (const auto& ei : ev) {
+      if (ei.kind == kSwitch) {
+        ctl.on_switch_request(rec.switch_requests[ei.i].msg);
+        continue;
       }
-      const auto e = est.on_measurement(m, t);
-      if (!e) return;
+      const msg::JointStateEstimate* e = &out[ei.i].second;
       ++r.chained_estimate.replayed;
       const auto it = rec_est.find(key_of(e->header));
       if (it != rec_est.end()) compare(r.chained_estimate, *e, *it->second);
@@ -479,7 +493,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       if (w) ++r.chained_wrench.replayed;
       const auto wt = w ? rec_wrench.find(key_of(w->header)) : rec_wrench.end();
       if (wt != rec_wrench.end()) compare(r.chained_wrench, *w, *wt->second);
-      if (it == rec_est.end()) return;
+      if (it == rec_est.end()) continue;
       if (t0 == 0) t0 = e->header.timestamp_sample;
       ChainedPoint p{};
       p.t_s =
@@ -502,34 +516,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
         }
       }
       r.points.push_back(p);
-    };
-    auto flush_until = [&](std::uint64_t t) {
-      std::size_t k = 0;
-      for (; k < pending.size() && pending[k].first <= t; ++k)
-        deliver(pending[k].second, pending[k].first);
-      pending.erase(pending.begin(), pending.begin() + static_cast<long>(k));
-    };
-    for (const auto& e : ev) {
-      flush_until(e.t);
-      if (e.kind == kSwitch) {
-        ctl.on_switch_request(rec.switch_requests[e.i].msg);
-      } else {
-        const auto& sh =
-            e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
-        const std::uint64_t lt =
-            e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
-        const auto m = e.kind == kAttitude
-                           ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
-                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
-        if (!m) continue;
-        const auto it = meas_time.find(key_of(m->header));
-        const std::uint64_t at = it != meas_time.end() ? std::max(it->second, e.t) : e.t;
-        auto pos = std::upper_bound(pending.begin(), pending.end(), at,
-                                    [](std::uint64_t v, const auto& p) { return v < p.first; });
-        pending.insert(pos, {at, *m});
-      }
     }
-    flush_until(UINT64_MAX);
     const double n = static_cast<double>(std::max<std::size_t>(r.points.size(), 1));
     std::size_t nw = 0;
     for (const auto& p : r.points) nw += p.has_wrench ? 1 : 0;

@@ -77,12 +77,15 @@ struct ChainedPoint {
 struct Result {
   StageComparison ingest, estimator, controller;     ///< per stage
   StageComparison chained_estimate, chained_wrench;  ///< chained
-  /// Estimates reproduced only with another held thrust sample than the last one published before
-  /// their measurement (the estimator's batch boundaries, see the file comment).
-  std::uint64_t estimator_reordered = 0;
-  /// Recorded measurements without a recorded estimate, not fed to the per-stage estimator (lost
-  /// to the live estimator, or not advancing its filter).
-  std::uint64_t estimator_skipped = 0;
+  /// Filter updates the recorded estimates do not name (estimate.idl: more than one velocity
+  /// sample between two estimates, or an estimate or measurement the recording lost): the per-stage
+  /// estimator cannot re-run them, so the estimates after one may differ.
+  std::uint64_t estimator_unnamed = 0;
+  /// Named thrusts samples not in the recording (the previously held one stays held).
+  std::uint64_t estimator_missing_input = 0;
+  /// 1 when the recording began after the estimator did: its filter starts from the first recorded
+  /// estimate (EstimatorCore::seed), which is not compared.
+  std::uint64_t estimator_seeded = 0;
   std::array<double, 5> max_abs_dq{}, rms_dq{};            ///< chained estimate - recorded, rad
   std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};  ///< chained wrench - recorded, N, N m
   std::vector<ChainedPoint> points;
