@@ -2,8 +2,8 @@
 
 #include <chrono>
 
-#include "pendant/ingest/frames.hpp"
 #include "pendant/ingest/ingest_config.hpp"
+#include "pendant/ingest/measurement_wire.hpp"
 #include "pendant/rt/clock.hpp"
 #include "pendant/service/message_header.hpp"
 
@@ -101,46 +101,23 @@ void ImuIngestNode::spin_once(dds::WaitSet& waitset) {
 }
 
 void ImuIngestNode::on_attitude(const msg::Attitude& in, std::uint64_t now_ns) noexcept {
-  ingest::AttitudeSample s;
-  s.t_sample_ns = in.header.timestamp_sample;
-  s.seq = static_cast<std::uint32_t>(in.header.seq);
-  const Eigen::Quaterniond q_fc(in.quaternion_ned_frd[0], in.quaternion_ned_frd[1],
-                                in.quaternion_ned_frd[2], in.quaternion_ned_frd[3]);
-  s.q_wb = ingest::attitude_fc_to_model(q_fc);
-  s.rate_b =
-      ingest::flip_yz({in.angular_rate_frd[0], in.angular_rate_frd[1], in.angular_rate_frd[2]});
-  if (validator_->check(s, now_ns) != Verdict::kAccepted) return;
-  msg::Measurement m{};
-  m.header = service::derived_header(in.header, 0);
-  m.orientation_available = true;
-  m.angular_rate_available = true;
-  m.orientation_timestamp_sample = s.t_sample_ns;
-  m.angular_rate_timestamp_sample = s.t_sample_ns;
-  m.quaternion_wb = {s.q_wb.w(), s.q_wb.x(), s.q_wb.y(), s.q_wb.z()};
-  m.angular_rate_b = {s.rate_b.x(), s.rate_b.y(), s.rate_b.z()};
-  publish(m);
+  auto m = ingest::measure(*validator_, in, now_ns);
+  if (!m) return;
+  m->header = service::derived_header(in.header, 0);
+  publish(*m);
 }
 
 void ImuIngestNode::on_velocity(const msg::Velocity& in, std::uint64_t now_ns) noexcept {
-  ingest::VelocitySample s;
-  s.t_sample_ns = in.header.timestamp_sample;
-  s.seq = static_cast<std::uint32_t>(in.header.seq);
-  s.v_w = ingest::flip_yz({in.velocity_ned[0], in.velocity_ned[1], in.velocity_ned[2]});
-  if (validator_->check(s, now_ns) != Verdict::kAccepted) return;
-  msg::Measurement m{};
-  m.header = service::derived_header(in.header, 0);
-  m.velocity_available = true;
-  m.velocity_timestamp_sample = s.t_sample_ns;
-  m.velocity_w = {s.v_w.x(), s.v_w.y(), s.v_w.z()};
-  publish(m);
+  auto m = ingest::measure(*validator_, in, now_ns);
+  if (!m) return;
+  m->header = service::derived_header(in.header, 0);
+  publish(*m);
 }
 
 void ImuIngestNode::publish(msg::Measurement& m) noexcept {
   // Inactive: validate and count, publish nothing (lifecycle.hpp).
   if (state() != rt::LifecycleState::kActive) return;
-  const auto& a = active_validator().counters(Sensor::kAttitude);
-  const auto& v = active_validator().counters(Sensor::kVelocity);
-  m.rejected_count = static_cast<std::uint32_t>(a.rejected() + v.rejected());
+  m.rejected_count = ingest::rejected_count(active_validator());
   m.header.seq = seq_++;
   m.header.timestamp = rt::monotonic_ns();
   if (measurement_.write(m)) {

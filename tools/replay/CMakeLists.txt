@@ -7,7 +7,7 @@ target_include_directories(pendant_replay PUBLIC include)
 target_link_libraries(pendant_replay PUBLIC pendant::msg pendant::config
                       PRIVATE pendant::mcap pendant::ingest_config pendant::estimation_config
                       pendant::control_config pendant::model_config pendant::controller_switch
-                      pendant::estimation_wire pendant::ingest pendant::warnings)
+                      pendant::estimation_wire pendant::ingest_wire pendant::warnings)
 
 add_executable(pendant-replay src/main.cpp)
 target_link_libraries(pendant-replay PRIVATE pendant::replay CLI11::CLI11 nlohmann_json::nlohmann_json

@@ -12,9 +12,8 @@
 #include "pendant/estimation/ekf.hpp"
 #include "pendant/estimation/ekf_config.hpp"
 #include "pendant/estimation/estimator_wire.hpp"
-#include "pendant/ingest/frames.hpp"
 #include "pendant/ingest/ingest_config.hpp"
-#include "pendant/ingest/sensor_validator.hpp"
+#include "pendant/ingest/measurement_wire.hpp"
 #include "pendant/model/model_config.hpp"
 #include "pendant/model/pendulum.hpp"
 #include "pendant/model/platform.hpp"
@@ -29,49 +28,20 @@ Key key_of(const msg::SampleHeader& h) {
 
 // ---- the stages: each mirrors its service's node (services/<name>/<name>_node.cpp) ------------
 
-/// imu_ingest: validate, convert frames, one Measurement per accepted sample.
+/// imu_ingest: core/ingest's measure(), the step the imu_ingest service runs.
 class IngestStage {
  public:
   explicit IngestStage(const ingest::IngestParams& p) : validator_(p) {}
   std::optional<msg::Measurement> on_attitude(const msg::Attitude& in, std::uint64_t now) {
-    ingest::AttitudeSample s;
-    s.t_sample_ns = in.header.timestamp_sample;
-    s.seq = static_cast<std::uint32_t>(in.header.seq);
-    const Eigen::Quaterniond q_fc(in.quaternion_ned_frd[0], in.quaternion_ned_frd[1],
-                                  in.quaternion_ned_frd[2], in.quaternion_ned_frd[3]);
-    s.q_wb = ingest::attitude_fc_to_model(q_fc);
-    s.rate_b =
-        ingest::flip_yz({in.angular_rate_frd[0], in.angular_rate_frd[1], in.angular_rate_frd[2]});
-    if (validator_.check(s, now) != ingest::Verdict::kAccepted) return std::nullopt;
-    msg::Measurement m{};
-    m.header = in.header;
-    m.orientation_available = true;
-    m.angular_rate_available = true;
-    m.orientation_timestamp_sample = s.t_sample_ns;
-    m.angular_rate_timestamp_sample = s.t_sample_ns;
-    m.quaternion_wb = {s.q_wb.w(), s.q_wb.x(), s.q_wb.y(), s.q_wb.z()};
-    m.angular_rate_b = {s.rate_b.x(), s.rate_b.y(), s.rate_b.z()};
-    return finish(m);
+    return finish(ingest::measure(validator_, in, now));
   }
   std::optional<msg::Measurement> on_velocity(const msg::Velocity& in, std::uint64_t now) {
-    ingest::VelocitySample s;
-    s.t_sample_ns = in.header.timestamp_sample;
-    s.seq = static_cast<std::uint32_t>(in.header.seq);
-    s.v_w = ingest::flip_yz({in.velocity_ned[0], in.velocity_ned[1], in.velocity_ned[2]});
-    if (validator_.check(s, now) != ingest::Verdict::kAccepted) return std::nullopt;
-    msg::Measurement m{};
-    m.header = in.header;
-    m.velocity_available = true;
-    m.velocity_timestamp_sample = s.t_sample_ns;
-    m.velocity_w = {s.v_w.x(), s.v_w.y(), s.v_w.z()};
-    return finish(m);
+    return finish(ingest::measure(validator_, in, now));
   }
 
  private:
-  msg::Measurement finish(msg::Measurement& m) {
-    m.rejected_count =
-        static_cast<std::uint32_t>(validator_.counters(ingest::Sensor::kAttitude).rejected() +
-                                   validator_.counters(ingest::Sensor::kVelocity).rejected());
+  std::optional<msg::Measurement> finish(std::optional<msg::Measurement> m) {
+    if (m) m->rejected_count = ingest::rejected_count(validator_);
     return m;
   }
   ingest::SensorValidator validator_;
