@@ -36,8 +36,8 @@ bool EstimatorCore::on_measurement(const MeasurementSample& m, std::uint64_t now
     }
     ++updates_;
     held_input_ns_ = 0;  // initialisation holds a zero wrench until the next input
-    velocity_t_ns_ = 0;
-    velocity_input_ns_ = 0;
+    first_velocity_t_ns_ = last_velocity_t_ns_ = 0;
+    first_velocity_input_ns_ = last_velocity_input_ns_ = 0;
     return emit(now_ns);
   }
   bool reached_orientation = false;
@@ -52,8 +52,12 @@ bool EstimatorCore::on_measurement(const MeasurementSample& m, std::uint64_t now
     const EkfStatus s = ekf_.update_velocity(filter_time_s(m.velocity_t_ns), m.v_w);
     if (s == EkfStatus::kOk || s == EkfStatus::kGated) {
       ++updates_;
-      velocity_t_ns_ = m.velocity_t_ns;
-      velocity_input_ns_ = held_input_ns_;
+      if (first_velocity_t_ns_ == 0) {
+        first_velocity_t_ns_ = m.velocity_t_ns;
+        first_velocity_input_ns_ = held_input_ns_;
+      }
+      last_velocity_t_ns_ = m.velocity_t_ns;
+      last_velocity_input_ns_ = held_input_ns_;
     }
     account(s);
   }
@@ -71,9 +75,13 @@ bool EstimatorCore::emit(std::uint64_t now_ns) noexcept {
   out_.missed_updates = static_cast<std::uint32_t>(counters_.missed_updates);
   out_.nis = ekf_.last_orientation_innovation().nis;
   out_.input_ns = held_input_ns_;
-  out_.velocity_t_ns = velocity_t_ns_;
-  out_.velocity_input_ns = velocity_input_ns_;
+  out_.first_velocity_t_ns = first_velocity_t_ns_;
+  out_.first_velocity_input_ns = first_velocity_input_ns_;
+  out_.last_velocity_t_ns = last_velocity_t_ns_;
+  out_.last_velocity_input_ns = last_velocity_input_ns_;
   out_.updates = updates_;
+  first_velocity_t_ns_ = last_velocity_t_ns_ = 0;  // the next estimate names its own
+  first_velocity_input_ns_ = last_velocity_input_ns_ = 0;
   ++counters_.estimates;
   return true;
 }
@@ -83,8 +91,8 @@ EkfStatus EstimatorCore::seed(std::uint64_t t_ns, const EstimateOutput& e) noexc
   if (s != EkfStatus::kOk) return s;
   held_input_ns_ = 0;  // as initialisation: a zero wrench until the next on_input
   updates_ = e.updates;
-  velocity_t_ns_ = e.velocity_t_ns;
-  velocity_input_ns_ = e.velocity_input_ns;
+  first_velocity_t_ns_ = last_velocity_t_ns_ = 0;
+  first_velocity_input_ns_ = last_velocity_input_ns_ = 0;
   counters_.missed_updates = e.missed_updates;
   out_ = e;
   return s;

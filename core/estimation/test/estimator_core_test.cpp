@@ -123,18 +123,28 @@ TEST(EstimatorCore, EstimateNamesTheInputsItConsumed) {
   core.on_input(t0 - 5, wrench(3.0));
   ASSERT_TRUE(core.on_measurement(attitude(t0), t0));
   EXPECT_EQ(core.estimate().input_ns, 0u);  // initialisation holds a zero wrench
-  EXPECT_EQ(core.estimate().velocity_t_ns, 0u);
+  EXPECT_EQ(core.estimate().first_velocity_t_ns, 0u);
+  // Three velocity samples between two attitude samples, under two inputs.
   core.on_input(t0 + 10, wrench(1.0));
+  core.on_measurement(velocity(t0 + 500'000), t0 + 600'000);
   core.on_measurement(velocity(t0 + 1'000'000), t0 + 1'100'000);
   core.on_input(t0 + 20, wrench(2.0));
+  core.on_measurement(velocity(t0 + 1'500'000), t0 + 1'600'000);
   core.on_input(t0 + 30, wrench(std::numeric_limits<double>::quiet_NaN()));  // not held
   ASSERT_TRUE(core.on_measurement(attitude(t0 + kAttitudePeriodNs), t0 + 2'100'000));
-  const EstimateOutput& e = core.estimate();
+  const EstimateOutput e = core.estimate();
   EXPECT_EQ(e.input_ns, t0 + 20);
-  EXPECT_EQ(e.velocity_t_ns, t0 + 1'000'000);
-  EXPECT_EQ(e.velocity_input_ns, t0 + 10);
-  EXPECT_EQ(e.updates, 3u);
+  EXPECT_EQ(e.first_velocity_t_ns, t0 + 500'000);
+  EXPECT_EQ(e.first_velocity_input_ns, t0 + 10);
+  EXPECT_EQ(e.last_velocity_t_ns, t0 + 1'500'000);
+  EXPECT_EQ(e.last_velocity_input_ns, t0 + 20);
+  EXPECT_EQ(e.updates, 5u);  // the initialising sample, three velocities, this orientation
   EXPECT_EQ(core.counters().non_finite_inputs, 1u);
+  // The next estimate names only what came after this one.
+  ASSERT_TRUE(core.on_measurement(attitude(t0 + 2 * kAttitudePeriodNs), t0 + 4'100'000));
+  EXPECT_EQ(core.estimate().first_velocity_t_ns, 0u);
+  EXPECT_EQ(core.estimate().last_velocity_t_ns, 0u);
+  EXPECT_EQ(core.estimate().updates, 6u);
 }
 
 TEST(EstimatorCore, TimeJumpResetsAndTheNextOrientationStartsAgain) {
@@ -150,7 +160,7 @@ TEST(EstimatorCore, TimeJumpResetsAndTheNextOrientationStartsAgain) {
   const std::uint64_t t2 = t0 + gap + kAttitudePeriodNs;
   ASSERT_TRUE(core.on_measurement(attitude(t2), t2));
   EXPECT_EQ(core.ekf().time_s(), filter_time_s(t2));
-  EXPECT_EQ(core.estimate().velocity_t_ns, 0u);              // none since the restart
+  EXPECT_EQ(core.estimate().last_velocity_t_ns, 0u);         // none since the restart
   EXPECT_EQ(core.estimate().x.tail<5>(), Vector5d::Zero());  // qdot = 0 at initialisation
 }
 

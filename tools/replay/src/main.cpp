@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
     j["controller"] = r.controller_name;
     j["replay_s"] = secs;
     j["estimator_unnamed"] = r.estimator_unnamed;
+    j["estimator_after_unnamed"] = r.estimator_after_unnamed;
     j["estimator_missing_input"] = r.estimator_missing_input;
     j["estimator_seeded"] = r.estimator_seeded;
     j["per_stage"] = {{"ingest", to_json(r.ingest)},

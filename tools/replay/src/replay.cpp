@@ -26,7 +26,7 @@ Key key_of(const msg::SampleHeader& h) {
   return {h.source_timestamp_sample, h.source_seq};
 }
 
-// ---- the stages: each mirrors its service's node (services/<name>/<name>_node.cpp) ------------
+// ---- the stages: the step each service runs on a sample (core/ingest, core/estimation) ---------
 
 /// imu_ingest: core/ingest's measure(), the step the imu_ingest service runs.
 class IngestStage {
@@ -168,8 +168,14 @@ void compare(StageComparison& c, const msg::JointStateEstimate& a,
   k.flag("missed_updates", a.missed_updates, b.missed_updates);
   // healthy is not compared: it depends on the estimator's receive times (`now`), not recorded.
   k.flag("input_timestamp", a.input_timestamp, b.input_timestamp);
-  k.flag("velocity_timestamp_sample", a.velocity_timestamp_sample, b.velocity_timestamp_sample);
-  k.flag("velocity_input_timestamp", a.velocity_input_timestamp, b.velocity_input_timestamp);
+  k.flag("first_velocity_timestamp_sample", a.first_velocity_timestamp_sample,
+         b.first_velocity_timestamp_sample);
+  k.flag("first_velocity_input_timestamp", a.first_velocity_input_timestamp,
+         b.first_velocity_input_timestamp);
+  k.flag("last_velocity_timestamp_sample", a.last_velocity_timestamp_sample,
+         b.last_velocity_timestamp_sample);
+  k.flag("last_velocity_input_timestamp", a.last_velocity_input_timestamp,
+         b.last_velocity_input_timestamp);
   k.flag("updates", a.updates, b.updates);
   k.done(a.header.source_seq);
 }
@@ -280,10 +286,10 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     }
   }
   // The estimator's schedule, from what each recorded estimate names (estimate.idl): the velocity
-  // measurement fused since the previous estimate (if any) with the thrusts sample held then, and
-  // the orientation measurement with the thrusts held at it, in the order the estimator took them.
-  // Measurements without a place in it were lost to the live estimator (its reader history) or not
-  // named (updates beyond those named: `estimator_unnamed`).
+  // measurements fused since the previous estimate with the thrusts sample held at each, then the
+  // orientation measurement with the thrusts held at it, in the order the estimator took them.
+  // Measurements without a place in it were lost to the live estimator (its reader history). An
+  // update the estimates do not name is counted (`estimator_unnamed`).
   std::map<std::uint64_t, const msg::MotorThrusts*> thrust_at;  // by publish time
   for (const auto& t : rec.thrusts) thrust_at.emplace(t.msg.header.timestamp, &t.msg);
   std::map<std::uint64_t, const msg::Measurement*> velocity_at;  // by velocity sample time
@@ -298,37 +304,63 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::uint64_t input_ns;               ///< thrusts sample held (publish time), 0: none
     std::uint64_t at;                     ///< the recorded measurement's publish time
     const msg::JointStateEstimate* twin;  ///< the estimate it yielded (orientation steps)
+    bool unnamed;                         ///< updates before it that no estimate names
   };
   std::vector<Step> steps;
   const msg::JointStateEstimate* seeded = nullptr;
   {
     const msg::JointStateEstimate* prev = nullptr;
+    bool started = false;
     for (const auto* e : estimates) {
       if (prev && e->header.seq == prev->header.seq) continue;  // a duplicate in the recording
       const auto mq = rec_meas.find(key_of(e->header));
+      // The first estimate of a recorded measurement starts the replay: from its sample when it
+      // was the filter's first, else (the recording began after the estimator did, or lost the
+      // first measurements) from the estimate itself.
+      if (!started && mq != rec_meas.end()) {
+        started = true;
+        if (e->updates > 1) seeded = e;
+      }
       if (mq == rec_meas.end()) {
-        ++r.estimator_unnamed;  // its measurement is not recorded
+        // Its measurement is not recorded: the updates up to it are not named (before the start:
+        // nothing is lost, the start is after it).
+        if (started) r.estimator_unnamed += prev ? e->updates - prev->updates : 1;
         prev = e;
         continue;
       }
-      if (!prev && e->updates > 1) seeded = e;  // the recording began after the estimator did
-      std::uint64_t named = 1;
-      const std::uint64_t v = e->velocity_timestamp_sample;
-      const bool in_mq =
-          mq->second->velocity_available && mq->second->velocity_timestamp_sample == v;
-      if (prev && v != 0 && v != prev->velocity_timestamp_sample) {
-        ++named;
-        if (in_mq) {
-          // fused with the orientation sample, in the same measurement
-        } else if (const auto mv = velocity_at.find(v); mv != velocity_at.end()) {
-          steps.push_back({key_of(mv->second->header), e->velocity_input_timestamp,
-                           mv->second->header.timestamp, nullptr});
-        } else {
-          ++r.estimator_unnamed;  // its measurement is not recorded
+      const std::uint64_t unnamed_before = r.estimator_unnamed;
+      const msg::Measurement& q = *mq->second;
+      const std::uint64_t v0 = e->first_velocity_timestamp_sample;
+      const std::uint64_t v1 = e->last_velocity_timestamp_sample;
+      // Velocity samples the estimate names: from the first to the last, all of those recorded
+      // (the estimator reached them in sample-time order), the one inside the orientation's own
+      // measurement left to it. Between the two, the held input is the first's when the first and
+      // last inputs are equal (the held input only moves forward), else not known.
+      std::uint64_t velocities = 0;
+      if (prev && v0 != 0) {
+        for (auto it = velocity_at.lower_bound(v0); it != velocity_at.end() && it->first <= v1;
+             ++it) {
+          ++velocities;
+          if (it->second == &q) continue;
+          const std::uint64_t in = it->first == v1 ? e->last_velocity_input_timestamp
+                                                   : e->first_velocity_input_timestamp;
+          if (it->first != v0 && it->first != v1 &&
+              e->first_velocity_input_timestamp != e->last_velocity_input_timestamp)
+            ++r.estimator_unnamed;  // its input lies between the two named ones
+          steps.push_back(
+              {key_of(it->second->header), in, it->second->header.timestamp, nullptr, false});
         }
       }
-      if (prev && e->updates != prev->updates + named) ++r.estimator_unnamed;
-      steps.push_back({mq->first, e->input_timestamp, mq->second->header.timestamp, e});
+      // Updates neither named nor recorded (the estimator reached more samples than the recording
+      // holds between the named ones, or an estimate the recording lost).
+      // Or fewer: some recorded between the named ones were lost to it, which ones is not known.
+      if (prev && e->updates != prev->updates + 1 + velocities) {
+        const std::uint64_t fed = prev->updates + 1 + velocities;
+        r.estimator_unnamed += e->updates > fed ? e->updates - fed : fed - e->updates;
+      }
+      if (e == seeded) r.estimator_unnamed = unnamed_before;  // its state holds all before it
+      steps.push_back({mq->first, e->input_timestamp, q.header.timestamp, e,
+                       r.estimator_unnamed != unnamed_before});
       prev = e;
     }
   }
@@ -343,6 +375,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   };
   {
     EstimatorStage est(model, ekf_params);
+    bool after_unnamed = false;
     for (const auto& st : steps) {
       const msg::Measurement& m = *rec_meas.at(st.key);
       if (st.twin == seeded && seeded && !est.initialized()) {
@@ -356,9 +389,12 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       // A time jump resets the filter and yields nothing; the live one then started again from
       // this very sample only if this was its initialising estimate.
       if (!e && st.twin && !est.initialized()) e = est.on_measurement(m, m.header.timestamp);
+      after_unnamed = after_unnamed || st.unnamed;
       if (!e) continue;
       ++r.estimator.replayed;
-      if (st.twin) compare(r.estimator, *e, *st.twin);
+      if (!st.twin) continue;
+      compare(r.estimator, *e, *st.twin);
+      if (after_unnamed) ++r.estimator_after_unnamed;
     }
   }
   // Per stage: controller on the recorded estimates and switch requests.
@@ -388,7 +424,6 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     ControllerStage ctl(*kind, model, control_params, controller);
     // Ingest on every sensor sample, in publish order.
     std::map<Key, msg::Measurement> replayed;
-    std::vector<std::pair<std::uint64_t, Key>> extra;  // not recorded (another config): by time
     {
       std::vector<Event> ev;
       add(ev, rec.attitude, kAttitude);
@@ -403,44 +438,27 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
         const auto m = e.kind == kAttitude
                            ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
                            : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
-        if (!m) continue;
-        if (rec_meas.find(key_of(m->header)) == rec_meas.end())
-          extra.emplace_back(e.t, key_of(m->header));
-        replayed.emplace(key_of(m->header), *m);
+        if (m) replayed.emplace(key_of(m->header), *m);
       }
     }
-    // The estimator on the schedule (a measurement the live estimator consumed, as ingest now made
-    // it, with the thrusts it held), and on the measurements only this config's ingest accepted,
-    // with the thrusts published last before their sensor sample.
+    // The estimator on the schedule: each measurement the live estimator consumed, as this config's
+    // ingest makes it (none where it now rejects the sample), with the thrusts the live one held.
+    // A sample the live chain did not pass to its estimator is not fed (it never saw it).
     std::vector<std::pair<std::uint64_t, msg::JointStateEstimate>> out;  // estimate, publish time
-    auto feed = [&](const Key& key, std::uint64_t at) {
-      const auto it = replayed.find(key);
-      if (it == replayed.end()) return;  // this config's ingest rejected it
-      if (!est.initialized() && seeded && key == key_of(seeded->header) &&
-          est.seed(it->second.orientation_timestamp_sample, *seeded)) {
-        hold(est, seeded->input_timestamp, nullptr);
-        return;
-      }
-      auto e = est.on_measurement(it->second, at);
-      if (!e && !est.initialized()) e = est.on_measurement(it->second, at);
-      if (!e) return;
-      const auto twin = rec_est.find(key_of(e->header));
-      out.emplace_back(twin != rec_est.end() ? twin->second->header.timestamp : at, *e);
-    };
-    std::size_t x = 0;
-    auto feed_extra_until = [&](std::uint64_t t) {
-      for (; x < extra.size() && extra[x].first <= t; ++x) {
-        const auto th = thrust_at.upper_bound(extra[x].first);
-        if (th != thrust_at.begin()) est.on_thrusts(*std::prev(th)->second);
-        feed(extra[x].second, extra[x].first);
-      }
-    };
     for (const auto& st : steps) {
-      feed_extra_until(st.at);
+      const auto it = replayed.find(st.key);
+      if (it == replayed.end()) continue;
+      if (!est.initialized() && st.twin && st.twin == seeded &&
+          est.seed(it->second.orientation_timestamp_sample, *seeded)) {
+        hold(est, st.input_ns, nullptr);
+        continue;
+      }
       hold(est, st.input_ns, nullptr);
-      feed(st.key, st.at);
+      auto e = est.on_measurement(it->second, st.at);
+      if (!e && st.twin && !est.initialized()) e = est.on_measurement(it->second, st.at);
+      if (!e) continue;
+      out.emplace_back(st.twin ? st.twin->header.timestamp : st.at, *e);
     }
-    feed_extra_until(UINT64_MAX);
     // The controller on the chained estimates and the recorded switch requests, by publish time.
     std::vector<Event> ev;
     add(ev, rec.switch_requests, kSwitch);

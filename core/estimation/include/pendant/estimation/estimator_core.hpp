@@ -17,11 +17,11 @@
 //   time, or the initialising sample), and for no other: a measurement of a slower sensor alone
 //   (velocity, 100 Hz) is fused at its own sample time and yields nothing; its information reaches
 //   the controller with the next attitude sample's estimate. A non-finite state is never output.
-// - What an estimate names (for a replay to re-run exactly these): the MotorThrusts sample held
-//   when the orientation sample was reached, the last velocity sample reached and the input held
-//   then (both by time), and the count of updates reached since start, so a consumer sees whether
-//   updates happened that the estimate does not name (more than one velocity sample between two
-//   estimates).
+// - What an estimate names (for a replay to re-run exactly these): the input held when the
+//   orientation sample was reached, the first and the last velocity sample reached since the
+//   previous estimate with the input held at each, and the count of updates reached since start,
+//   so a consumer knows how many velocity samples lie between (all of them with one input when the
+//   first and last inputs are equal: the held input only moves forward).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -56,11 +56,15 @@ struct EstimateOutput {
   bool healthy = false;             ///< state finite and a velocity sample taken recently
   bool diverged = false;
   std::uint32_t missed_updates = 0;  ///< measurements without any sensor since start
-  double nis = 0.0;                 ///< of the last orientation update attempted (applied or gated)
-  std::uint64_t input_ns = 0;       ///< publish time of the input held at it; 0: none yet
-  std::uint64_t velocity_t_ns = 0;  ///< last velocity sample reached; 0: none since (re)start
-  std::uint64_t velocity_input_ns = 0;  ///< publish time of the input held then; 0: none
-  std::uint64_t updates = 0;            ///< updates reached since start (see the file comment)
+  double nis = 0.0;            ///< of the last orientation update attempted (applied or gated)
+  std::uint64_t input_ns = 0;  ///< publish time of the input held at it; 0: none since (re)start
+  // The velocity samples reached since the previous estimate: the first and the last (sample
+  // time; publish time of the input held then), 0 when none.
+  std::uint64_t first_velocity_t_ns = 0;
+  std::uint64_t first_velocity_input_ns = 0;
+  std::uint64_t last_velocity_t_ns = 0;
+  std::uint64_t last_velocity_input_ns = 0;
+  std::uint64_t updates = 0;  ///< updates reached since start (see the file comment)
 };
 
 enum class EstimatorHealth : std::uint8_t {
@@ -115,8 +119,10 @@ class EstimatorCore {
   EstimateOutput out_;
   EstimatorCounters counters_;
   std::uint64_t held_input_ns_ = 0;
-  std::uint64_t velocity_t_ns_ = 0;
-  std::uint64_t velocity_input_ns_ = 0;
+  std::uint64_t first_velocity_t_ns_ = 0;
+  std::uint64_t first_velocity_input_ns_ = 0;
+  std::uint64_t last_velocity_t_ns_ = 0;
+  std::uint64_t last_velocity_input_ns_ = 0;
   std::uint64_t updates_ = 0;
   std::uint64_t last_measurement_ns_ = 0;
   std::uint64_t last_velocity_ns_ = 0;

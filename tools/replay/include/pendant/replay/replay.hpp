@@ -3,23 +3,24 @@
 //
 // Two passes over one recording:
 //  - per stage: each stage gets its own recorded inputs (ingest: the sensor samples; estimator: the
-//    recorded measurements and motor thrusts; controller: the recorded estimates and switch
-//    requests) and its outputs are compared with what the stage published. With the build and
-//    config of the recording ingest and controller reproduce them bit for bit; the estimator not
-//    yet (tools/replay/README.md; see Nondeterminism below).
+//    recorded measurements and motor thrusts each recorded estimate names; controller: the
+//    recorded estimates and switch requests) and its outputs are compared with what the stage
+//    published. With the build and config of the recording all three reproduce them bit for bit,
+//    up to the remainders counted below (tools/replay/README.md).
 //  - chained: ingest -> estimator -> controller on the recorded sensor samples alone (the recorded
 //    motor thrusts stand in for the plant: the replay is open loop, like PX4's EKF2 replay), with
 //    whatever config is given; its estimates and wrenches are compared with the recorded ones. This
 //    is how an EKF noise, gating, LQR weight or PD+ gain change is judged on flight data.
 //
-// Each stage mirrors its service's handling of a sample (services/imu_ingest, estimator,
-// controller: *_node.cpp); the replay test on a recorded run catches a drift between the two.
+// The ingest and estimator stages run the very code of their services (core/ingest's
+// measurement_wire.hpp, core/estimation's EstimatorCore); the controller stage the switcher.
 //
-// Nondeterminism: a service's `now` (imu_ingest's stale/future checks, the estimator's `healthy`)
-// is its receive time, which the recording does not hold; the recorder's receive time stands in
-// (log_time, the same host's CLOCK_MONOTONIC, microseconds apart). And the estimator holds the
-// latest motor thrusts when a measurement arrives: which thrust sample was the latest is taken from
-// the recorder's receive order. Both are counted: a stage's `exact` against its `matched`.
+// Nondeterminism, and how it is removed: a service's `now` (imu_ingest's stale/future checks, the
+// estimator's `healthy`, not compared) is its receive time, which the recording does not hold; the
+// publish time of the sample it made stands in (microseconds later). Which motor thrusts sample the
+// estimator held and which measurements it consumed depend on its wake-ups: each estimate names
+// them (estimate.idl), and the replay feeds exactly those. What an estimate cannot name (a second
+// velocity sample between two estimates, a sample the recorder lost) is counted.
 #pragma once
 
 #include <cstdint>
@@ -81,6 +82,9 @@ struct Result {
   /// sample between two estimates, or an estimate or measurement the recording lost): the per-stage
   /// estimator cannot re-run them, so the estimates after one may differ.
   std::uint64_t estimator_unnamed = 0;
+  /// Compared estimates from the first unnamed update on: the most that may differ (the rest are
+  /// exact with the build and config of the recording).
+  std::uint64_t estimator_after_unnamed = 0;
   /// Named thrusts samples not in the recording (the previously held one stays held).
   std::uint64_t estimator_missing_input = 0;
   /// 1 when the recording began after the estimator did: its filter starts from the first recorded
