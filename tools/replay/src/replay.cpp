@@ -351,9 +351,9 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
               {key_of(it->second->header), in, it->second->header.timestamp, nullptr, false});
         }
       }
-      // Updates neither named nor recorded (the estimator reached more samples than the recording
-      // holds between the named ones, or an estimate the recording lost).
-      // Or fewer: some recorded between the named ones were lost to it, which ones is not known.
+      // The update count says how many samples the estimator reached since the previous estimate:
+      // more than those fed here (the recording lost one, or an estimate), or fewer (some recorded
+      // between the named ones were lost to the estimator; which ones is not known): not named.
       if (prev && e->updates != prev->updates + 1 + velocities) {
         const std::uint64_t fed = prev->updates + 1 + velocities;
         r.estimator_unnamed += e->updates > fed ? e->updates - fed : fed - e->updates;
@@ -386,8 +386,9 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       }
       hold(est, st.input_ns, &r.estimator_missing_input);
       auto e = est.on_measurement(m, m.header.timestamp);
-      // A time jump resets the filter and yields nothing; the live one then started again from
-      // this very sample only if this was its initialising estimate.
+      // This sample reset the filter (a time jump) and yielded nothing, but the live estimator
+      // made an estimate of it: its filter had been reset before, by a sample no estimate names,
+      // and started from this one.
       if (!e && st.twin && !est.initialized()) e = est.on_measurement(m, m.header.timestamp);
       after_unnamed = after_unnamed || st.unnamed;
       if (!e) continue;
