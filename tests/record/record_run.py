@@ -141,11 +141,12 @@ def cmd_replay_same(a):
         fail(f"controller: {st['controller']['exact']} of {st['controller']['matched']} exact: "
              f"{st['controller']['first_difference']}")
     # estimator: every estimate bit-exact. The replay re-runs the filter on what each estimate names
-    # (estimate.idl: the held thrusts, the velocity samples fused since the previous estimate) and
+    # (estimate.idl: the held thrusts, the velocity samples reached since the previous estimate) and
     # starts from the first recorded estimate when the recording lost the filter's start. An update
-    # no estimate names (the recording lost a measurement the estimator consumed, or velocity
-    # samples under two inputs between two estimates) is counted, and only the estimates from it on
-    # (estimator_after_unnamed) may differ: that remainder is allowed and printed, nothing more.
+    # no estimate names (more than 8 velocity samples between two estimates, a measurement or an
+    # estimate the recording lost) shows in the update counts and is counted; only the estimates
+    # from the first on (estimator_after_unnamed) may differ: that remainder is allowed and
+    # printed, nothing more.
     est = st["estimator"]
     unnamed, after = j["estimator_unnamed"], j["estimator_after_unnamed"]
     missing, seeded = j["estimator_missing_input"], j["estimator_seeded"]

@@ -36,8 +36,7 @@ bool EstimatorCore::on_measurement(const MeasurementSample& m, std::uint64_t now
     }
     ++updates_;
     held_input_ns_ = 0;  // initialisation holds a zero wrench until the next input
-    first_velocity_t_ns_ = last_velocity_t_ns_ = 0;
-    first_velocity_input_ns_ = last_velocity_input_ns_ = 0;
+    clear_velocities();
     return emit(now_ns);
   }
   bool reached_orientation = false;
@@ -52,12 +51,18 @@ bool EstimatorCore::on_measurement(const MeasurementSample& m, std::uint64_t now
     const EkfStatus s = ekf_.update_velocity(filter_time_s(m.velocity_t_ns), m.v_w);
     if (s == EkfStatus::kOk || s == EkfStatus::kGated) {
       ++updates_;
-      if (first_velocity_t_ns_ == 0) {
-        first_velocity_t_ns_ = m.velocity_t_ns;
-        first_velocity_input_ns_ = held_input_ns_;
+      // Keep the last kNamedVelocities, oldest first.
+      std::size_t i = velocity_count_;
+      if (i >= kNamedVelocities) {
+        for (std::size_t k = 1; k < kNamedVelocities; ++k) {
+          velocity_t_ns_[k - 1] = velocity_t_ns_[k];
+          velocity_input_ns_[k - 1] = velocity_input_ns_[k];
+        }
+        i = kNamedVelocities - 1;
       }
-      last_velocity_t_ns_ = m.velocity_t_ns;
-      last_velocity_input_ns_ = held_input_ns_;
+      velocity_t_ns_[i] = m.velocity_t_ns;
+      velocity_input_ns_[i] = held_input_ns_;
+      ++velocity_count_;
     }
     account(s);
   }
@@ -75,15 +80,19 @@ bool EstimatorCore::emit(std::uint64_t now_ns) noexcept {
   out_.missed_updates = static_cast<std::uint32_t>(counters_.missed_updates);
   out_.nis = ekf_.last_orientation_innovation().nis;
   out_.input_ns = held_input_ns_;
-  out_.first_velocity_t_ns = first_velocity_t_ns_;
-  out_.first_velocity_input_ns = first_velocity_input_ns_;
-  out_.last_velocity_t_ns = last_velocity_t_ns_;
-  out_.last_velocity_input_ns = last_velocity_input_ns_;
+  out_.velocity_count = velocity_count_;
+  out_.velocity_t_ns = velocity_t_ns_;
+  out_.velocity_input_ns = velocity_input_ns_;
   out_.updates = updates_;
-  first_velocity_t_ns_ = last_velocity_t_ns_ = 0;  // the next estimate names its own
-  first_velocity_input_ns_ = last_velocity_input_ns_ = 0;
+  clear_velocities();  // the next estimate names its own
   ++counters_.estimates;
   return true;
+}
+
+void EstimatorCore::clear_velocities() noexcept {
+  velocity_count_ = 0;
+  velocity_t_ns_.fill(0);
+  velocity_input_ns_.fill(0);
 }
 
 EkfStatus EstimatorCore::seed(std::uint64_t t_ns, const EstimateOutput& e) noexcept {
@@ -91,8 +100,7 @@ EkfStatus EstimatorCore::seed(std::uint64_t t_ns, const EstimateOutput& e) noexc
   if (s != EkfStatus::kOk) return s;
   held_input_ns_ = 0;  // as initialisation: a zero wrench until the next on_input
   updates_ = e.updates;
-  first_velocity_t_ns_ = last_velocity_t_ns_ = 0;
-  first_velocity_input_ns_ = last_velocity_input_ns_ = 0;
+  clear_velocities();
   counters_.missed_updates = e.missed_updates;
   out_ = e;
   return s;

@@ -123,7 +123,7 @@ TEST(EstimatorCore, EstimateNamesTheInputsItConsumed) {
   core.on_input(t0 - 5, wrench(3.0));
   ASSERT_TRUE(core.on_measurement(attitude(t0), t0));
   EXPECT_EQ(core.estimate().input_ns, 0u);  // initialisation holds a zero wrench
-  EXPECT_EQ(core.estimate().first_velocity_t_ns, 0u);
+  EXPECT_EQ(core.estimate().velocity_count, 0u);
   // Three velocity samples between two attitude samples, under two inputs.
   core.on_input(t0 + 10, wrench(1.0));
   core.on_measurement(velocity(t0 + 500'000), t0 + 600'000);
@@ -134,17 +134,42 @@ TEST(EstimatorCore, EstimateNamesTheInputsItConsumed) {
   ASSERT_TRUE(core.on_measurement(attitude(t0 + kAttitudePeriodNs), t0 + 2'100'000));
   const EstimateOutput e = core.estimate();
   EXPECT_EQ(e.input_ns, t0 + 20);
-  EXPECT_EQ(e.first_velocity_t_ns, t0 + 500'000);
-  EXPECT_EQ(e.first_velocity_input_ns, t0 + 10);
-  EXPECT_EQ(e.last_velocity_t_ns, t0 + 1'500'000);
-  EXPECT_EQ(e.last_velocity_input_ns, t0 + 20);
+  ASSERT_EQ(e.velocity_count, 3u);
+  EXPECT_EQ(e.velocity_t_ns[0], t0 + 500'000);
+  EXPECT_EQ(e.velocity_input_ns[0], t0 + 10);
+  EXPECT_EQ(e.velocity_t_ns[1], t0 + 1'000'000);
+  EXPECT_EQ(e.velocity_input_ns[1], t0 + 10);
+  EXPECT_EQ(e.velocity_t_ns[2], t0 + 1'500'000);
+  EXPECT_EQ(e.velocity_input_ns[2], t0 + 20);
+  EXPECT_EQ(e.velocity_t_ns[3], 0u);
   EXPECT_EQ(e.updates, 5u);  // the initialising sample, three velocities, this orientation
   EXPECT_EQ(core.counters().non_finite_inputs, 1u);
   // The next estimate names only what came after this one.
   ASSERT_TRUE(core.on_measurement(attitude(t0 + 2 * kAttitudePeriodNs), t0 + 4'100'000));
-  EXPECT_EQ(core.estimate().first_velocity_t_ns, 0u);
-  EXPECT_EQ(core.estimate().last_velocity_t_ns, 0u);
+  EXPECT_EQ(core.estimate().velocity_count, 0u);
+  EXPECT_EQ(core.estimate().velocity_t_ns[0], 0u);
   EXPECT_EQ(core.estimate().updates, 6u);
+}
+
+TEST(EstimatorCore, NamesTheLastVelocitySamplesOfALongGap) {
+  EstimatorCore core(test_model(), EkfParams{});
+  const std::uint64_t t0 = kUptimeNs;
+  ASSERT_TRUE(core.on_measurement(attitude(t0), t0));
+  const std::size_t n = kNamedVelocities + 3;  // an attitude stall longer than the names
+  for (std::size_t k = 1; k <= n; ++k) {
+    const std::uint64_t t = t0 + k * kVelocityPeriodNs;
+    core.on_input(t, wrench(0.1 * static_cast<double>(k)));
+    core.on_measurement(velocity(t), t);
+  }
+  const std::uint64_t t1 = t0 + (n + 1) * kVelocityPeriodNs;
+  ASSERT_TRUE(core.on_measurement(attitude(t1), t1));
+  const EstimateOutput& e = core.estimate();
+  EXPECT_EQ(e.velocity_count, n);
+  for (std::size_t i = 0; i < kNamedVelocities; ++i) {
+    const std::uint64_t t = t0 + (n - kNamedVelocities + 1 + i) * kVelocityPeriodNs;
+    EXPECT_EQ(e.velocity_t_ns[i], t);
+    EXPECT_EQ(e.velocity_input_ns[i], t);
+  }
 }
 
 TEST(EstimatorCore, TimeJumpResetsAndTheNextOrientationStartsAgain) {
@@ -160,7 +185,7 @@ TEST(EstimatorCore, TimeJumpResetsAndTheNextOrientationStartsAgain) {
   const std::uint64_t t2 = t0 + gap + kAttitudePeriodNs;
   ASSERT_TRUE(core.on_measurement(attitude(t2), t2));
   EXPECT_EQ(core.ekf().time_s(), filter_time_s(t2));
-  EXPECT_EQ(core.estimate().last_velocity_t_ns, 0u);         // none since the restart
+  EXPECT_EQ(core.estimate().velocity_count, 0u);             // none since the restart
   EXPECT_EQ(core.estimate().x.tail<5>(), Vector5d::Zero());  // qdot = 0 at initialisation
 }
 

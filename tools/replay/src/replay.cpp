@@ -168,14 +168,13 @@ void compare(StageComparison& c, const msg::JointStateEstimate& a,
   k.flag("missed_updates", a.missed_updates, b.missed_updates);
   // healthy is not compared: it depends on the estimator's receive times (`now`), not recorded.
   k.flag("input_timestamp", a.input_timestamp, b.input_timestamp);
-  k.flag("first_velocity_timestamp_sample", a.first_velocity_timestamp_sample,
-         b.first_velocity_timestamp_sample);
-  k.flag("first_velocity_input_timestamp", a.first_velocity_input_timestamp,
-         b.first_velocity_input_timestamp);
-  k.flag("last_velocity_timestamp_sample", a.last_velocity_timestamp_sample,
-         b.last_velocity_timestamp_sample);
-  k.flag("last_velocity_input_timestamp", a.last_velocity_input_timestamp,
-         b.last_velocity_input_timestamp);
+  k.flag("velocity_count", a.velocity_count, b.velocity_count);
+  for (std::size_t i = 0; i < a.velocity_timestamp_sample.size(); ++i) {
+    k.flag("velocity_timestamp_sample", a.velocity_timestamp_sample[i],
+           b.velocity_timestamp_sample[i]);
+    k.flag("velocity_input_timestamp", a.velocity_input_timestamp[i],
+           b.velocity_input_timestamp[i]);
+  }
   k.flag("updates", a.updates, b.updates);
   k.done(a.header.source_seq);
 }
@@ -286,10 +285,10 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     }
   }
   // The estimator's schedule, from what each recorded estimate names (estimate.idl): the velocity
-  // measurements fused since the previous estimate with the thrusts sample held at each, then the
+  // measurements reached since the previous estimate with the thrusts sample held at each, then the
   // orientation measurement with the thrusts held at it, in the order the estimator took them.
   // Measurements without a place in it were lost to the live estimator (its reader history). An
-  // update the estimates do not name is counted (`estimator_unnamed`).
+  // update the estimates do not name shows in their update counts (`estimator_unnamed`).
   std::map<std::uint64_t, const msg::MotorThrusts*> thrust_at;  // by publish time
   for (const auto& t : rec.thrusts) thrust_at.emplace(t.msg.header.timestamp, &t.msg);
   std::map<std::uint64_t, const msg::Measurement*> velocity_at;  // by velocity sample time
@@ -322,45 +321,30 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
         if (e->updates > 1) seeded = e;
       }
       if (mq == rec_meas.end()) {
-        // Its measurement is not recorded: the updates up to it are not named (before the start:
-        // nothing is lost, the start is after it).
-        if (started) r.estimator_unnamed += prev ? e->updates - prev->updates : 1;
+        // Its measurement is not recorded (before the start: nothing is lost). The next estimate's
+        // update count shows the gap (the per-stage pass below counts it).
         prev = e;
         continue;
       }
-      const std::uint64_t unnamed_before = r.estimator_unnamed;
       const msg::Measurement& q = *mq->second;
-      const std::uint64_t v0 = e->first_velocity_timestamp_sample;
-      const std::uint64_t v1 = e->last_velocity_timestamp_sample;
-      // Velocity samples the estimate names: from the first to the last, all of those recorded
-      // (the estimator reached them in sample-time order), the one inside the orientation's own
-      // measurement left to it. Between the two, the held input is the first's when the first and
-      // last inputs are equal (the held input only moves forward), else not known.
-      std::uint64_t velocities = 0;
-      if (prev && v0 != 0) {
-        for (auto it = velocity_at.lower_bound(v0); it != velocity_at.end() && it->first <= v1;
-             ++it) {
-          ++velocities;
-          if (it->second == &q) continue;
-          const std::uint64_t in = it->first == v1 ? e->last_velocity_input_timestamp
-                                                   : e->first_velocity_input_timestamp;
-          if (it->first != v0 && it->first != v1 &&
-              e->first_velocity_input_timestamp != e->last_velocity_input_timestamp)
-            ++r.estimator_unnamed;  // its input lies between the two named ones
-          steps.push_back(
-              {key_of(it->second->header), in, it->second->header.timestamp, nullptr, false});
+      // The velocity samples it names, in the order the estimator reached them (the one inside
+      // the orientation's own measurement left to it). More than it names, or one the recording
+      // lost, leave a gap (counted below by the update counts).
+      const std::size_t named =
+          std::min<std::size_t>(e->velocity_count, e->velocity_timestamp_sample.size());
+      bool gap = e->velocity_count > named;
+      for (std::size_t i = 0; prev && i < named; ++i) {
+        const auto mv = velocity_at.find(e->velocity_timestamp_sample[i]);
+        if (mv == velocity_at.end()) {
+          gap = true;
+          continue;
         }
+        if (mv->second == &q) continue;
+        steps.push_back({key_of(mv->second->header), e->velocity_input_timestamp[i],
+                         mv->second->header.timestamp, nullptr, false});
       }
-      // The update count says how many samples the estimator reached since the previous estimate:
-      // more than those fed here (the recording lost one, or an estimate), or fewer (some recorded
-      // between the named ones were lost to the estimator; which ones is not known): not named.
-      if (prev && e->updates != prev->updates + 1 + velocities) {
-        const std::uint64_t fed = prev->updates + 1 + velocities;
-        r.estimator_unnamed += e->updates > fed ? e->updates - fed : fed - e->updates;
-      }
-      if (e == seeded) r.estimator_unnamed = unnamed_before;  // its state holds all before it
-      steps.push_back({mq->first, e->input_timestamp, q.header.timestamp, e,
-                       r.estimator_unnamed != unnamed_before});
+      steps.push_back(
+          {mq->first, e->input_timestamp, q.header.timestamp, e, gap && prev && e != seeded});
       prev = e;
     }
   }
@@ -376,12 +360,16 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   {
     EstimatorStage est(model, ekf_params);
     bool after_unnamed = false;
+    const msg::JointStateEstimate* prev_twin = nullptr;
+    std::uint64_t prev_updates = 0;
     for (const auto& st : steps) {
       const msg::Measurement& m = *rec_meas.at(st.key);
       if (st.twin == seeded && seeded && !est.initialized()) {
         // Start from the first recorded estimate (its state, covariance, sample time and input).
         if (est.seed(m.orientation_timestamp_sample, *seeded)) r.estimator_seeded = 1;
         hold(est, st.input_ns, &r.estimator_missing_input);
+        prev_twin = seeded;
+        prev_updates = seeded->updates;
         continue;
       }
       hold(est, st.input_ns, &r.estimator_missing_input);
@@ -394,6 +382,19 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       if (!e) continue;
       ++r.estimator.replayed;
       if (!st.twin) continue;
+      // The update counts say how many samples each filter reached since the previous estimate:
+      // a difference is a sample the live one reached and the recording lost or no estimate
+      // names, or one recorded between the named ones that the live one never saw.
+      if (prev_twin) {
+        const std::uint64_t live = st.twin->updates - prev_twin->updates;
+        const std::uint64_t here = e->updates - prev_updates;
+        if (live != here) {
+          r.estimator_unnamed += live > here ? live - here : here - live;
+          after_unnamed = true;
+        }
+      }
+      prev_twin = st.twin;
+      prev_updates = e->updates;
       compare(r.estimator, *e, *st.twin);
       if (after_unnamed) ++r.estimator_after_unnamed;
     }

@@ -18,14 +18,15 @@
 //   (velocity, 100 Hz) is fused at its own sample time and yields nothing; its information reaches
 //   the controller with the next attitude sample's estimate. A non-finite state is never output.
 // - What an estimate names (for a replay to re-run exactly these): the input held when the
-//   orientation sample was reached, the first and the last velocity sample reached since the
-//   previous estimate with the input held at each, and the count of updates reached since start,
-//   so a consumer knows how many velocity samples lie between (all of them with one input when the
-//   first and last inputs are equal: the held input only moves forward).
+//   orientation sample was reached, the velocity samples reached since the previous estimate (the
+//   last kNamedVelocities) with the input held at each, and the count of updates reached since
+//   start, so a consumer sees any update the estimates do not name.
 #pragma once
 
 #include <Eigen/Geometry>
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "pendant/estimation/ekf.hpp"
@@ -38,6 +39,9 @@ namespace pendant::estimation {
 inline double filter_time_s(std::uint64_t t_ns) noexcept {
   return static_cast<double>(t_ns) * 1e-9;
 }
+
+/// Velocity samples an estimate names (JointStateEstimate.velocity_timestamp_sample's size).
+inline constexpr std::size_t kNamedVelocities = 8;
 
 /// One validated measurement (the Measurement topic's content the filter uses; lambda_i flags).
 struct MeasurementSample {
@@ -58,12 +62,11 @@ struct EstimateOutput {
   std::uint32_t missed_updates = 0;  ///< measurements without any sensor since start
   double nis = 0.0;            ///< of the last orientation update attempted (applied or gated)
   std::uint64_t input_ns = 0;  ///< publish time of the input held at it; 0: none since (re)start
-  // The velocity samples reached since the previous estimate: the first and the last (sample
-  // time; publish time of the input held then), 0 when none.
-  std::uint64_t first_velocity_t_ns = 0;
-  std::uint64_t first_velocity_input_ns = 0;
-  std::uint64_t last_velocity_t_ns = 0;
-  std::uint64_t last_velocity_input_ns = 0;
+  // The velocity samples reached since the previous estimate: how many, and the last
+  // kNamedVelocities of them, oldest first (sample time; publish time of the input held then).
+  std::uint32_t velocity_count = 0;
+  std::array<std::uint64_t, kNamedVelocities> velocity_t_ns{};
+  std::array<std::uint64_t, kNamedVelocities> velocity_input_ns{};
   std::uint64_t updates = 0;  ///< updates reached since start (see the file comment)
 };
 
@@ -113,16 +116,16 @@ class EstimatorCore {
 
  private:
   void account(EkfStatus s) noexcept;
+  void clear_velocities() noexcept;
   bool emit(std::uint64_t now_ns) noexcept;
 
   Ekf ekf_;
   EstimateOutput out_;
   EstimatorCounters counters_;
   std::uint64_t held_input_ns_ = 0;
-  std::uint64_t first_velocity_t_ns_ = 0;
-  std::uint64_t first_velocity_input_ns_ = 0;
-  std::uint64_t last_velocity_t_ns_ = 0;
-  std::uint64_t last_velocity_input_ns_ = 0;
+  std::uint32_t velocity_count_ = 0;  ///< since the last estimate; named: the last ones
+  std::array<std::uint64_t, kNamedVelocities> velocity_t_ns_{};
+  std::array<std::uint64_t, kNamedVelocities> velocity_input_ns_{};
   std::uint64_t updates_ = 0;
   std::uint64_t last_measurement_ns_ = 0;
   std::uint64_t last_velocity_ns_ = 0;

@@ -78,17 +78,19 @@ struct ChainedPoint {
 struct Result {
   StageComparison ingest, estimator, controller;     ///< per stage
   StageComparison chained_estimate, chained_wrench;  ///< chained
-  /// Filter updates the recorded estimates do not name (estimate.idl: more than one velocity
-  /// sample between two estimates, or an estimate or measurement the recording lost): the per-stage
-  /// estimator cannot re-run them, so the estimates after one may differ.
+  /// Filter updates the per-stage estimator could not re-run: the difference between the updates
+  /// the live filter and the replayed one reached between two recorded estimates (more velocity
+  /// samples than an estimate names, a measurement or an estimate the recording lost). The
+  /// estimates from the first such gap on may differ.
   std::uint64_t estimator_unnamed = 0;
   /// Compared estimates from the first unnamed update on: the most that may differ (the rest are
   /// exact with the build and config of the recording).
   std::uint64_t estimator_after_unnamed = 0;
   /// Named thrusts samples not in the recording (the previously held one stays held).
   std::uint64_t estimator_missing_input = 0;
-  /// 1 when the recording began after the estimator did: its filter starts from the first recorded
-  /// estimate (EstimatorCore::seed), which is not compared.
+  /// 1 when the recording lost the filter's start (it began after the estimator did, or matched
+  /// the estimate topic before the measurement topic): the filter starts from the first recorded
+  /// estimate of a recorded measurement (EstimatorCore::seed), which is not compared.
   std::uint64_t estimator_seeded = 0;
   std::array<double, 5> max_abs_dq{}, rms_dq{};            ///< chained estimate - recorded, rad
   std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};  ///< chained wrench - recorded, N, N m

@@ -4,11 +4,16 @@
 #pragma once
 
 #include <cstddef>
+#include <type_traits>
 
 #include "pendant/estimation/estimator_core.hpp"
 #include "pendant/msg/all.hpp"
 
 namespace pendant::estimation {
+
+static_assert(std::is_same_v<decltype(msg::JointStateEstimate::velocity_timestamp_sample),
+                             std::array<std::uint64_t, kNamedVelocities>>,
+              "idl/estimate.idl names kNamedVelocities velocity samples");
 
 inline MeasurementSample from_wire(const msg::Measurement& m) noexcept {
   MeasurementSample s;
@@ -43,10 +48,9 @@ inline void to_wire(const EstimateOutput& e, msg::JointStateEstimate* out) noexc
   out->missed_updates = e.missed_updates;
   out->nis = e.nis;
   out->input_timestamp = e.input_ns;
-  out->first_velocity_timestamp_sample = e.first_velocity_t_ns;
-  out->first_velocity_input_timestamp = e.first_velocity_input_ns;
-  out->last_velocity_timestamp_sample = e.last_velocity_t_ns;
-  out->last_velocity_input_timestamp = e.last_velocity_input_ns;
+  out->velocity_count = e.velocity_count;
+  out->velocity_timestamp_sample = e.velocity_t_ns;
+  out->velocity_input_timestamp = e.velocity_input_ns;
   out->updates = e.updates;
 }
 
@@ -64,10 +68,9 @@ inline EstimateOutput from_wire(const msg::JointStateEstimate& in) noexcept {
   e.missed_updates = in.missed_updates;
   e.nis = in.nis;
   e.input_ns = in.input_timestamp;
-  e.first_velocity_t_ns = in.first_velocity_timestamp_sample;
-  e.first_velocity_input_ns = in.first_velocity_input_timestamp;
-  e.last_velocity_t_ns = in.last_velocity_timestamp_sample;
-  e.last_velocity_input_ns = in.last_velocity_input_timestamp;
+  e.velocity_count = in.velocity_count;
+  e.velocity_t_ns = in.velocity_timestamp_sample;
+  e.velocity_input_ns = in.velocity_input_timestamp;
   e.updates = in.updates;
   return e;
 }
