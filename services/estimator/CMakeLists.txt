@@ -4,7 +4,7 @@
 add_library(pendant_estimator_node STATIC estimator_node.cpp)
 add_library(pendant::estimator_node ALIAS pendant_estimator_node)
 target_include_directories(pendant_estimator_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pendant_estimator_node PUBLIC pendant::service pendant::estimation
+target_link_libraries(pendant_estimator_node PUBLIC pendant::service pendant::estimation_wire
                       pendant::estimation_config pendant::model_config PRIVATE pendant::warnings)
 add_executable(estimator main.cpp)
 target_link_libraries(estimator PRIVATE pendant::estimator_node pendant::warnings)
