@@ -37,6 +37,7 @@ def one_run(args, record, out):
     options = {name: None for name in stack.load().get("options", {})}
     if record:  # as `pendant sim` records by default; arm A is `pendant sim --no-record`
         options["record"] = str(rec)
+    options["realtime"] = args.realtime or None  # the vehicle's real-time profile in both arms
     opts = scenario.RunOptions(out=str(out / "stack"), bin=str(Path(args.bin).resolve()), dds=args.dds,
                                bus="none", duration=args.duration, options=options)
     t0 = time.monotonic()
@@ -74,6 +75,8 @@ def main():
     ap.add_argument("--work", default=str(ROOT / "out" / "bench_recorder"))
     ap.add_argument("--json", default=str(ROOT / "bench" / "results" / "recorder.json"))
     ap.add_argument("--note", action="append", default=[])
+    ap.add_argument("--realtime", action="store_true",
+                    help="both arms with the vehicle's real-time profile (as a vehicle runs)")
     a = ap.parse_args()
     uptime_start = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     runs = []
@@ -98,9 +101,11 @@ def main():
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
                             text=True).stdout.strip()
     doc = {
-        "id": "recorder",
-        "title": "pendant-record: its cost on the loop (ABBA) and its data rate",
-        "command": f"bench/recorder/run_recorder_bench.py --duration {a.duration:g} --rounds {a.rounds} --dds {a.dds}",
+        "id": Path(a.json).stem,
+        "title": "pendant-record: its cost on the loop (ABBA) and its data rate"
+                 + (", services with the real-time profile" if a.realtime else ""),
+        "command": f"bench/recorder/run_recorder_bench.py --duration {a.duration:g} --rounds {a.rounds} --dds {a.dds}"
+                   + (f" --realtime --json bench/results/{Path(a.json).name}" if a.realtime else ""),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "commit": commit,
         "host": host() + f"; uptime at start: {uptime_start}; at end: {uptime_end}",
@@ -117,6 +122,8 @@ def main():
         "notes": [f"{a.rounds} ABBA block(s) of {a.duration:g} s stack runs (pendant_launch, --bus none, "
                   f"{a.dds}); both arms run the same thrust-topic probe recorder the latency is read from.",
                   "The recorder runs at nice 10 with 2 threads (DDS take -> bounded queue -> zstd/writer)."]
+        + (["--realtime: the four services SCHED_FIFO 70-85 with memory locked (the vehicle config's "
+            "profile), the recorder and plant_sim on the default scheduler."] if a.realtime else [])
         + a.note,
     }
     Path(a.json).parent.mkdir(parents=True, exist_ok=True)

@@ -24,8 +24,8 @@ TEST(HeaderTimestamp, ReadsEitherByteOrderAtTheGeneratedOffset) {
   std::vector<std::uint8_t> be = {0x00, 0x00, 0x00, 0x00};  // CDR_BE
   const std::uint64_t t = 0x0102030405060708ULL;
   for (int i = 0; i < 16; ++i) {
-    le.push_back(i < 8 ? 0 : static_cast<std::uint8_t>(t >> (8 * (i - 8))));
-    be.push_back(i < 8 ? 0 : static_cast<std::uint8_t>(t >> (8 * (15 - i))));
+    le.push_back(i < 8 ? std::uint8_t{0} : static_cast<std::uint8_t>(t >> (8 * (i - 8))));
+    be.push_back(i < 8 ? std::uint8_t{0} : static_cast<std::uint8_t>(t >> (8 * (15 - i))));
   }
   EXPECT_EQ(header_timestamp(le, 8), t);
   EXPECT_EQ(header_timestamp(be, 8), t);
