@@ -15,7 +15,8 @@
 //   velocity_stopped  1.0 s of attitude only: imu_ingest says velocity unavailable, the estimator
 //              says velocity missing
 //   all_stopped       1.0 s of nothing: the estimator says no measurement
-//   resumed    1.0 s of good samples: both healthy again
+//   resumed    3.0 s of good samples: both healthy again (the estimator restarts its filter after
+//              the gap, and a loaded host may delay a health report by a period)
 // Health texts are recorded at the end of each phase. Exit 0 when it ran (the test judges).
 #include <CLI/CLI.hpp>
 
@@ -231,7 +232,7 @@ int main(int argc, char** argv) {
   inj.phase("bad", 2.0, true, true, true);
   inj.phase("velocity_stopped", 1.0, true, false, false);
   inj.phase("all_stopped", 1.0, false, false, false);
-  inj.phase("resumed", 1.5, true, true, false);
+  inj.phase("resumed", 3.0, true, true, false);
   std::ofstream(out) << inj.result().dump(2) << "\n";
   return 0;
 }
