@@ -168,10 +168,17 @@ class SwitchLink {
     req.request_id = new_request_id();
     copy_text(req.controller_name, name);
     if (written_ns != nullptr) *written_ns = req.header.timestamp;
-    switch_writer_.write(req);
     const auto end = std::chrono::steady_clock::now() + timeout;
+    auto next_write = std::chrono::steady_clock::now();
     msg::ActiveController state;
     while (std::chrono::steady_clock::now() < end) {
+      if (std::chrono::steady_clock::now() >= next_write) {
+        // Repeated until answered, as arm(): this writer may see the controller's reader matched
+        // before that reader has matched this writer, and a volatile reader drops what came
+        // earlier. The same request id again is idempotent (the same law requested again).
+        switch_writer_.write(req);
+        next_write += 200ms;
+      }
       while (active_.take(state)) {
         if (state.last_request_id != req.request_id) continue;
         if (state.last_request_accepted) {
