@@ -216,14 +216,14 @@ int main(int argc, char** argv) {
       o << std::setprecision(17);
       o << "recv_ns,t_sample_ns,source_seq,arm_state,zero_reason,reachable,count";
       for (int i = 0; i < 8; ++i) o << ",thrust" << i + 1;
-      o << '\n';
+      o << ",pub_ns\n";  // esc_output's publish time (header.timestamp, its CLOCK_MONOTONIC)
       for (const auto& r : thrust_rows) {
         o << r.recv_ns << ',' << r.m.header.timestamp_sample << ',' << r.m.header.source_seq << ','
           << static_cast<std::uint32_t>(r.m.arm_state) << ','  // wire values (idl/actuation.idl)
           << static_cast<std::uint32_t>(r.m.zero_reason) << ',' << (r.m.reachable ? 1 : 0) << ','
           << r.m.count;
         write_vector(o, r.m.thrust.data(), 8);
-        o << '\n';
+        o << ',' << r.m.header.timestamp << '\n';
       }
     }
     std::ofstream(dir / "clock.json")

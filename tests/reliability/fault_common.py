@@ -91,12 +91,16 @@ class ThrustCapture:
 
 def thrust_reports(path, offset_ns=0):
     """thrusts.csv (pendant_stack_recorder) -> [ThrustReport] in receipt order; zero when esc_output
-    gave a zero reason (disarmed, watchdog, stale, ...). Times are the recorder's CLOCK_MONOTONIC
-    receipt times + offset_ns (CLOCK_REALTIME - CLOCK_MONOTONIC to compare with time.time_ns())."""
+    gave a zero reason (disarmed, watchdog, stale, ...). Times are esc_output's publish times
+    (pub_ns: its header.timestamp, CLOCK_MONOTONIC of this host, where the DDS-only runs put
+    esc_output), so that the recorder's own scheduling (beside real-time services) does not move
+    them; the receipt times where a file has none. Plus offset_ns (CLOCK_REALTIME -
+    CLOCK_MONOTONIC to compare with time.time_ns())."""
     sys.path.insert(0, str(ROOT / "idl" / "gen"))
     from pendant_idlgen import wire_enums  # the CSV holds MotorThrusts.zero_reason's wire value
     zero_none = wire_enums()["ZeroReason"]["ZERO_NONE"]
     with open(path, newline="") as f:
-        return [ThrustReport(int(r["recv_ns"]) + offset_ns, int(r["zero_reason"]) != zero_none)
+        return [ThrustReport(int(r.get("pub_ns") or r["recv_ns"]) + offset_ns,
+                             int(r["zero_reason"]) != zero_none)
                 for r in csv.DictReader(f)]
 
