@@ -246,7 +246,6 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   r.platform = platform;
   r.controller_name = controller;
 
-  const auto rec_meas = index(rec.measurement);
   const auto rec_est = index(rec.estimate);
   const auto rec_wrench = index(rec.wrench);
   r.ingest.recorded = rec.measurement.size();
@@ -255,11 +254,18 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
 
   // imu_ingest's `now` for a sensor sample: the publish time of the measurement it made of it (its
   // clock microseconds after the check), else the recorder's receive time.
-  std::map<Key, std::uint64_t> ingest_now;
-  for (const auto& s : rec.measurement)
-    ingest_now.emplace(key_of(s.msg.header), s.msg.header.timestamp);
-  auto now_of = [&](const msg::SampleHeader& h, std::uint64_t log_time) {
-    const auto it = ingest_now.find(key_of(h));
+  // An attitude and a velocity sample may share (sample time, seq): both sensors' first samples
+  // at one tick. Here a measurement is told apart by its sensor too.
+  using SensorKey = std::pair<Key, bool>;  // (key, orientation_available)
+  std::map<SensorKey, std::uint64_t> ingest_now;
+  std::map<SensorKey, const msg::Measurement*> rec_meas_by_sensor;
+  for (const auto& s : rec.measurement) {
+    const SensorKey k{key_of(s.msg.header), static_cast<bool>(s.msg.orientation_available)};
+    ingest_now.emplace(k, s.msg.header.timestamp);
+    rec_meas_by_sensor.emplace(k, &s.msg);
+  }
+  auto now_of = [&](const msg::SampleHeader& h, std::uint64_t log_time, bool attitude) {
+    const auto it = ingest_now.find(SensorKey{key_of(h), attitude});
     return it != ingest_now.end() ? it->second : log_time;
   };
   // Per stage: ingest on the sensor samples, in publish order.
@@ -276,11 +282,12 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       const std::uint64_t lt =
           e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
       const auto m = e.kind == kAttitude
-                         ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
-                         : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
+                         ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt, true))
+                         : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt, false));
       if (!m) continue;
       ++r.ingest.replayed;
-      if (auto it = rec_meas.find(key_of(m->header)); it != rec_meas.end())
+      const SensorKey k{key_of(m->header), static_cast<bool>(m->orientation_available)};
+      if (auto it = rec_meas_by_sensor.find(k); it != rec_meas_by_sensor.end())
         compare(r.ingest, *m, *it->second);
     }
   }
@@ -312,15 +319,15 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     bool started = false;
     for (const auto* e : estimates) {
       if (prev && e->header.seq == prev->header.seq) continue;  // a duplicate in the recording
-      const auto mq = rec_meas.find(key_of(e->header));
+      const auto mq = rec_meas_by_sensor.find(SensorKey{key_of(e->header), true});
       // The first estimate of a recorded measurement starts the replay: from its sample when it
       // was the filter's first, else (the recording began after the estimator did, or lost the
       // first measurements) from the estimate itself.
-      if (!started && mq != rec_meas.end()) {
+      if (!started && mq != rec_meas_by_sensor.end()) {
         started = true;
         if (e->updates > 1) seeded = e;
       }
-      if (mq == rec_meas.end()) {
+      if (mq == rec_meas_by_sensor.end()) {
         // Its measurement is not recorded (before the start: nothing is lost). The next estimate's
         // update count shows the gap (the per-stage pass below counts it).
         prev = e;
@@ -344,7 +351,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
                          mv->second->header.timestamp, nullptr, false});
       }
       steps.push_back(
-          {mq->first, e->input_timestamp, q.header.timestamp, e, gap && prev && e != seeded});
+          {mq->first.first, e->input_timestamp, q.header.timestamp, e, gap && prev && e != seeded});
       prev = e;
     }
   }
@@ -363,7 +370,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     const msg::JointStateEstimate* prev_twin = nullptr;
     std::uint64_t prev_updates = 0;
     for (const auto& st : steps) {
-      const msg::Measurement& m = *rec_meas.at(st.key);
+      // Orientation steps yield an estimate (twin), velocity steps none.
+      const msg::Measurement& m = *rec_meas_by_sensor.at(SensorKey{st.key, st.twin != nullptr});
       if (st.twin == seeded && seeded && !est.initialized()) {
         // Start from the first recorded estimate (its state, covariance, sample time and input).
         if (est.seed(m.orientation_timestamp_sample, *seeded)) r.estimator_seeded = 1;
@@ -399,7 +407,13 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       if (after_unnamed) ++r.estimator_after_unnamed;
     }
   }
-  // Per stage: controller on the recorded estimates and switch requests.
+  // Per stage: controller on the recorded estimates and switch requests. The live controller
+  // takes the requests of a wake before its estimates, so a request published just after an
+  // estimate of the same wake applied before it: publish order alone may start the swap one
+  // period late. The recorded commands name the law that made them (the new law from the swap's
+  // first period on), so each change of law in the recorded commands is matched to the next
+  // request for that law, which is applied just before that estimate; the other requests (for
+  // the law already running, or refused ones) change nothing and apply in publish order.
   {
     ControllerStage ctl(*kind, model, control_params, controller);
     std::vector<Event> ev;
@@ -407,11 +421,42 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     add(ev, rec.estimate, kEstimate);
     std::stable_sort(ev.begin(), ev.end(),
                      [](const Event& a, const Event& b) { return a.t < b.t; });
+    auto kind_of_name = [](const auto& name) {
+      const std::string_view n(name.data(), strnlen(name.data(), name.size()));
+      return n == "lqr"      ? msg::ControllerKind::CONTROLLER_LQR
+             : n == "pdplus" ? msg::ControllerKind::CONTROLLER_PDPLUS
+                             : msg::ControllerKind::CONTROLLER_NONE;
+    };
+    std::vector<std::size_t> requests;  // switch requests in publish order
+    for (const auto& e : ev)
+      if (e.kind == kSwitch) requests.push_back(e.i);
+    std::map<std::size_t, std::size_t> apply_before;  // estimate -> the request applied before it
+    std::vector<bool> matched(rec.switch_requests.size(), false);
+    {
+      auto law = controller == "pdplus" ? msg::ControllerKind::CONTROLLER_PDPLUS
+                                        : msg::ControllerKind::CONTROLLER_LQR;
+      std::size_t next = 0;
+      for (const auto& e : ev) {
+        if (e.kind != kEstimate) continue;
+        const auto twin = rec_wrench.find(key_of(rec.estimate[e.i].msg.header));
+        if (twin == rec_wrench.end() || twin->second->controller == law) continue;
+        law = twin->second->controller;
+        for (std::size_t j = next; j < requests.size(); ++j) {
+          if (kind_of_name(rec.switch_requests[requests[j]].msg.controller_name) != law) continue;
+          apply_before[e.i] = requests[j];
+          matched[requests[j]] = true;
+          next = j + 1;
+          break;
+        }
+      }
+    }
     for (const auto& e : ev) {
       if (e.kind == kSwitch) {
-        ctl.on_switch_request(rec.switch_requests[e.i].msg);
+        if (!matched[e.i]) ctl.on_switch_request(rec.switch_requests[e.i].msg);
         continue;
       }
+      if (const auto it = apply_before.find(e.i); it != apply_before.end())
+        ctl.on_switch_request(rec.switch_requests[it->second].msg);
       const auto out = ctl.on_estimate(rec.estimate[e.i].msg);
       if (!out) continue;
       ++r.controller.replayed;
@@ -438,8 +483,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
         const std::uint64_t lt =
             e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
         const auto m = e.kind == kAttitude
-                           ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt))
-                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt));
+                           ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt, true))
+                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt, false));
         if (m) replayed.emplace(key_of(m->header), *m);
       }
     }
