@@ -268,6 +268,14 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     const auto it = ingest_now.find(SensorKey{key_of(h), attitude});
     return it != ingest_now.end() ? it->second : log_time;
   };
+  // One sensor sample (an attitude or velocity event) through an ingest stage, both passes alike.
+  auto ingest_one = [&](IngestStage& ingest, const Event& e) {
+    const bool att = e.kind == kAttitude;
+    const auto& sh = att ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
+    const std::uint64_t lt = att ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
+    return att ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt, true))
+               : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt, false));
+  };
   // Per stage: ingest on the sensor samples, in publish order.
   {
     IngestStage ingest(ingest_params);
@@ -277,13 +285,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::stable_sort(ev.begin(), ev.end(),
                      [](const Event& a, const Event& b) { return a.t < b.t; });
     for (const auto& e : ev) {
-      const auto& sh =
-          e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
-      const std::uint64_t lt =
-          e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
-      const auto m = e.kind == kAttitude
-                         ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt, true))
-                         : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt, false));
+      const auto m = ingest_one(ingest, e);
       if (!m) continue;
       ++r.ingest.replayed;
       const SensorKey k{key_of(m->header), static_cast<bool>(m->orientation_available)};
@@ -478,13 +480,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       std::stable_sort(ev.begin(), ev.end(),
                        [](const Event& a, const Event& b) { return a.t < b.t; });
       for (const auto& e : ev) {
-        const auto& sh =
-            e.kind == kAttitude ? rec.attitude[e.i].msg.header : rec.velocity[e.i].msg.header;
-        const std::uint64_t lt =
-            e.kind == kAttitude ? rec.attitude[e.i].log_time : rec.velocity[e.i].log_time;
-        const auto m = e.kind == kAttitude
-                           ? ingest.on_attitude(rec.attitude[e.i].msg, now_of(sh, lt, true))
-                           : ingest.on_velocity(rec.velocity[e.i].msg, now_of(sh, lt, false));
+        const auto m = ingest_one(ingest, e);
         if (m) replayed.emplace(key_of(m->header), *m);
       }
     }
