@@ -3,11 +3,13 @@
 # `vcan` (it may run inside the guest bus's virtual machine, where sanitizer runtimes do not work:
 # `-LE vcan`).
 set(PENDANT_VCAN_HARNESS ${CMAKE_SOURCE_DIR}/launch/with-bus CACHE INTERNAL "")
-# Tests that need a core to themselves to keep real time hold this ctest resource lock, so `ctest -j`
-# never runs two of them at once: the whole-stack runs (tests/integration) and every VCAN test (on a
-# kernel without CAN each is a guest that keeps one host core busy). Seen on the 2-core VM: a stack
-# run beside a guest missed discovery for 15 s or damped 0.5 s late.
-set(PENDANT_REALTIME_LOCK pendant_realtime_cpu CACHE INTERNAL "")
+# Tests that judge real time run alone (RUN_SERIAL): `ctest -j` runs nothing beside them, neither
+# another such run nor a CPU-bound unit or offline test. They are the whole-stack runs and every
+# VCAN test (on a kernel without CAN each is a guest that keeps one host core busy). Seen on the
+# 2-core VM: a stack run beside a guest missed discovery for 15 s or damped 0.5 s late; one beside
+# the latency smoke run or a second stack, its command watchdog fired. Use as
+# `set_tests_properties(t PROPERTIES ${PENDANT_REALTIME_PROPERTIES})` or the REALTIME option below.
+set(PENDANT_REALTIME_PROPERTIES RUN_SERIAL TRUE CACHE INTERNAL "")
 # The interpreter of the Python tests and the launcher: Debian's, not a PATH shim (pyenv & co.): the
 # launcher needs Debian's PyYAML and matplotlib, and a shim's extra processes cost seconds per start.
 find_program(PENDANT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin /bin NO_DEFAULT_PATH)
@@ -17,7 +19,7 @@ endif()
 
 # _pendant_register(cmd...): what both functions below share. VCAN runs cmd through
 # launch/with-bus (the host's vcan0 where the kernel has CAN, a guest's otherwise), adds the `vcan`
-# label and the REALTIME lock; REALTIME alone takes the lock; ENV sets the environment; SKIPPABLE
+# label and REALTIME; REALTIME alone runs the test alone; ENV sets the environment; SKIPPABLE
 # makes exit status 77 a skip (a test that prints why: a missing bus, a host too slow to judge).
 # A function, not a macro: a macro would substitute the command's text again and break an escaped
 # shell ${VAR} in it (the fuzz tests' \${PENDANT_FUZZ_SECONDS:-60}).
@@ -34,7 +36,7 @@ function(_pendant_register)
   endif()
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
   if(T_REALTIME)
-    set_tests_properties(${T_NAME} PROPERTIES RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+    set_tests_properties(${T_NAME} PROPERTIES ${PENDANT_REALTIME_PROPERTIES})
   endif()
   if(T_ENV)
     set_tests_properties(${T_NAME} PROPERTIES ENVIRONMENT "${T_ENV}")

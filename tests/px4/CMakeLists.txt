@@ -2,7 +2,7 @@
 # timed run of the launcher with --fc px4 (plant_sim --fc px4, imu_ingest --fc px4, esc_output
 # --output px4, no CAN bus) and checks damping against 1.5 x pendant-offline's settling time, the
 # offboard heartbeat and PX4's clock handling. Not in sanitizer builds (real time at 500 Hz, like
-# tests/integration). Runs serialised with the other real-time runs (PENDANT_REALTIME_LOCK).
+# tests/integration). Runs serialised with the other real-time runs (PENDANT_REALTIME_PROPERTIES: alone).
 if(NOT PENDANT_BUILD_TESTS OR PENDANT_SANITIZE)
   return()
 endif()
@@ -20,7 +20,7 @@ function(pendant_px4_loop_test name)
     LABELS integration TIMEOUT 150)
   if(TEST ${name})
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=${_domain}"
-      RESOURCE_LOCK ${PENDANT_REALTIME_LOCK} SKIP_RETURN_CODE 77)
+      ${PENDANT_REALTIME_PROPERTIES} SKIP_RETURN_CODE 77)
   endif()
 endfunction()
 

@@ -26,7 +26,7 @@ pendant_add_test(NAME replay_changed_config
 if(TEST record_stack_run)
   set_tests_properties(record_node_setup PROPERTIES FIXTURES_SETUP record_node)
   set_tests_properties(record_stack_run PROPERTIES FIXTURES_SETUP record_run ENVIRONMENT "PENDANT_DOMAIN=150"
-                       RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+                       ${PENDANT_REALTIME_PROPERTIES})
   set_tests_properties(record_official_readers PROPERTIES FIXTURES_REQUIRED "record_node;record_run")
   set_tests_properties(replay_same_config replay_changed_config PROPERTIES FIXTURES_REQUIRED record_run)
 endif()

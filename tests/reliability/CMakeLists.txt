@@ -60,8 +60,8 @@ pendant_add_test(NAME reliability_bad_config
 pendant_add_test(NAME reliability_unknown_controller
   COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py controller
           --bin ${_bin} --out ${_out}/unknown_controller --domain 154
-  LABELS reliability dds TIMEOUT 90)
+  LABELS reliability dds TIMEOUT 90 REALTIME)
 pendant_add_test(NAME reliability_bad_sensors
   COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py sensors
           --bin ${_bin} --out ${_out}/bad_sensors --domain 156
-  LABELS reliability dds TIMEOUT 90)
+  LABELS reliability dds TIMEOUT 90 REALTIME)

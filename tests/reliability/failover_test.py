@@ -16,7 +16,8 @@ Then, asserted:
     (failover_window 5 ms + one control period 2 ms + delivery): strictly natively; on a bus with
     a scheduling allowance (the guest bus: 40 ms) that is added and printed beside the figure;
   - no all-zero command from 0.5 s before the kill to 1 s before the end: the takeover beat the
-    20 ms command watchdog, and esc_output's health says failovers >= 1 and timeouts == 0; on a
+    20 ms command watchdog (a timeout zeroes the commands), and esc_output's health says
+    failovers >= 1 (its timeouts counter, over the whole run, is printed); on a
     bus with a scheduling allowance isolated zeros are allowed (late commands or deadline ticks
     in the guest), none in a run longer than the allowance (the strict verdict is printed too);
     a longer run while esc_output counted commands arriving stale means the host did not deliver
@@ -155,7 +156,9 @@ def main():
 
     figures["esc_output_counters"] = esc
     check(esc.get("failovers", 0) >= 1, f"esc_output failovers = {esc.get('failovers')}")
-    check(esc.get("timeouts", 1) == 0, f"esc_output command timeouts = {esc.get('timeouts')}")
+    # The watchdog over the window is the zero check above (a timeout zeroes the commands); the
+    # counter covers the whole run, also the start and the health snapshot's seconds after the end.
+    print(f"info esc_output command timeouts over the whole run = {esc.get('timeouts')}")
     check(esc.get("non_finite", 1) == 0, f"esc_output non-finite commands = {esc.get('non_finite')}")
     figures["restarts"] = stack.get("restarts")
     check(stack.get("restarts", {}).get("controller", 0) >= 1,

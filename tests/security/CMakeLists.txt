@@ -30,7 +30,7 @@ pendant_add_test(NAME security_stack_cyclonedds
 if(TEST security_stack_cyclonedds)
   set_tests_properties(security_stack_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
     ENVIRONMENT "PENDANT_DOMAIN=190"
-    RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+    ${PENDANT_REALTIME_PROPERTIES})
 endif()
 
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
@@ -43,5 +43,5 @@ pendant_add_test(NAME multihost_cyclonedds
   LABELS integration security TIMEOUT 240)
 if(TEST multihost_cyclonedds)
   set_tests_properties(multihost_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PENDANT_DOMAIN=191" RESOURCE_LOCK ${PENDANT_REALTIME_LOCK})
+    ENVIRONMENT "PENDANT_DOMAIN=191" ${PENDANT_REALTIME_PROPERTIES})
 endif()
