@@ -157,10 +157,23 @@ def cmd_replay_same(a):
     if est["matched"] - est["exact"] > allowed:
         fail(f"estimator: {est['exact']} of {est['matched']} exact ({allowed} allowed to differ): "
              f"{est['first_difference']}")
-    # The chained pass (ingest -> estimator -> controller on the sensor samples) is reported, not
-    # claimed: in about one run of five it differs from the start (tools/replay/README.md).
-    ch = j["chained"]["estimate"]
-    print(f"chained estimator: {ch['exact']} of {ch['matched']} exact")
+    # The chained pass (ingest -> estimator -> controller on the sensor samples, nothing recorded
+    # in between): the same claim, bit-exact estimates and commands but those from the first
+    # unnamed update on. It starts at the first orientation measurement its ingest made, seeded
+    # from that step's recorded estimate (a recording that began after imu_ingest's first samples
+    # lacks their sensor samples): a handful of steps, printed.
+    chained = j["chained"]
+    print(f"chained: seeded {chained['seeded']}, {chained['skipped_at_start']} schedule steps "
+          f"before the first it could ingest")
+    for stage in ("estimate", "wrench"):
+        ch = chained[stage]
+        print(f"chained {stage}: {ch['exact']} of {ch['matched']} exact "
+              f"({ch['recorded']} recorded), max |diff| {ch['max_abs_diff']:.3g}")
+        if ch["matched"] < 0.99 * ch["recorded"]:
+            fail(f"chained {stage}: only {ch['matched']} of {ch['recorded']} recorded outputs matched")
+        if ch["matched"] - ch["exact"] > allowed:
+            fail(f"chained {stage}: {ch['exact']} of {ch['matched']} exact ({allowed} allowed to "
+                 f"differ): {ch['first_difference']}")
     print("replay with the recording's config: " + ", ".join(f"{k} {v['exact']}/{v['matched']}" for k, v in st.items()))
 
 

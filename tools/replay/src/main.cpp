@@ -78,10 +78,14 @@ int main(int argc, char** argv) {
     j["per_stage"] = {{"ingest", to_json(r.ingest)},
                       {"estimator", to_json(r.estimator)},
                       {"controller", to_json(r.controller)}};
-    j["chained"] = {
-        {"estimate", to_json(r.chained_estimate)}, {"wrench", to_json(r.chained_wrench)},
-        {"max_abs_dq_rad", r.max_abs_dq},          {"rms_dq_rad", r.rms_dq},
-        {"max_abs_dwrench", r.max_abs_dwrench},    {"rms_dwrench", r.rms_dwrench}};
+    j["chained"] = {{"estimate", to_json(r.chained_estimate)},
+                    {"wrench", to_json(r.chained_wrench)},
+                    {"seeded", r.chained_seeded},
+                    {"skipped_at_start", r.chained_skipped_at_start},
+                    {"max_abs_dq_rad", r.max_abs_dq},
+                    {"rms_dq_rad", r.rms_dq},
+                    {"max_abs_dwrench", r.max_abs_dwrench},
+                    {"rms_dwrench", r.rms_dwrench}};
     std::ofstream(std::filesystem::path(out) / "replay.json") << j.dump(2) << "\n";
     std::ofstream csv(std::filesystem::path(out) / "replay.csv");
     csv << "t_s";

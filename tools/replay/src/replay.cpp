@@ -416,6 +416,9 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   // first period on), so each change of law in the recorded commands is matched to the next
   // request for that law, which is applied just before that estimate; the other requests (for
   // the law already running, or refused ones) change nothing and apply in publish order.
+  // The chained pass below applies the same schedule, by the estimate's sample (its key).
+  std::map<Key, std::size_t> apply_before;  // estimate's key -> the request applied before it
+  std::vector<bool> matched(rec.switch_requests.size(), false);
   {
     ControllerStage ctl(*kind, model, control_params, controller);
     std::vector<Event> ev;
@@ -432,8 +435,6 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::vector<std::size_t> requests;  // switch requests in publish order
     for (const auto& e : ev)
       if (e.kind == kSwitch) requests.push_back(e.i);
-    std::map<std::size_t, std::size_t> apply_before;  // estimate -> the request applied before it
-    std::vector<bool> matched(rec.switch_requests.size(), false);
     {
       auto law = controller == "pdplus" ? msg::ControllerKind::CONTROLLER_PDPLUS
                                         : msg::ControllerKind::CONTROLLER_LQR;
@@ -445,7 +446,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
         law = twin->second->controller;
         for (std::size_t j = next; j < requests.size(); ++j) {
           if (kind_of_name(rec.switch_requests[requests[j]].msg.controller_name) != law) continue;
-          apply_before[e.i] = requests[j];
+          apply_before[key_of(rec.estimate[e.i].msg.header)] = requests[j];
           matched[requests[j]] = true;
           next = j + 1;
           break;
@@ -457,7 +458,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
         if (!matched[e.i]) ctl.on_switch_request(rec.switch_requests[e.i].msg);
         continue;
       }
-      if (const auto it = apply_before.find(e.i); it != apply_before.end())
+      if (const auto it = apply_before.find(key_of(rec.estimate[e.i].msg.header));
+          it != apply_before.end())
         ctl.on_switch_request(rec.switch_requests[it->second].msg);
       const auto out = ctl.on_estimate(rec.estimate[e.i].msg);
       if (!out) continue;
@@ -471,8 +473,8 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     IngestStage ingest(ingest_params);
     EstimatorStage est(model, ekf_params);
     ControllerStage ctl(*kind, model, control_params, controller);
-    // Ingest on every sensor sample, in publish order.
-    std::map<Key, msg::Measurement> replayed;
+    // Ingest on every sensor sample, in publish order; told apart by sensor as above.
+    std::map<SensorKey, msg::Measurement> replayed;
     {
       std::vector<Event> ev;
       add(ev, rec.attitude, kAttitude);
@@ -481,18 +483,30 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
                        [](const Event& a, const Event& b) { return a.t < b.t; });
       for (const auto& e : ev) {
         const auto m = ingest_one(ingest, e);
-        if (m) replayed.emplace(key_of(m->header), *m);
+        if (m)
+          replayed.emplace(
+              SensorKey{key_of(m->header), static_cast<bool>(m->orientation_available)}, *m);
       }
     }
     // The estimator on the schedule: each measurement the live estimator consumed, as this config's
     // ingest makes it (none where it now rejects the sample), with the thrusts the live one held.
-    // A sample the live chain did not pass to its estimator is not fed (it never saw it).
+    // A sample the live chain did not pass to its estimator is not fed (it never saw it). The chain
+    // starts at the first orientation measurement this ingest made (a recording that began after
+    // the live ingest's first samples lacks the sensor samples of the first measurements), seeded
+    // from that step's recorded estimate as the per-stage pass is from the first.
     std::vector<std::pair<std::uint64_t, msg::JointStateEstimate>> out;  // estimate, publish time
     for (const auto& st : steps) {
-      const auto it = replayed.find(st.key);
-      if (it == replayed.end()) continue;
-      if (!est.initialized() && st.twin && st.twin == seeded &&
-          est.seed(it->second.orientation_timestamp_sample, *seeded)) {
+      const auto it = replayed.find(SensorKey{st.key, st.twin != nullptr});
+      if (it == replayed.end()) {
+        if (!est.initialized()) ++r.chained_skipped_at_start;
+        continue;
+      }
+      if (!est.initialized() && r.chained_seeded == 0) {
+        if (!st.twin) {
+          ++r.chained_skipped_at_start;
+          continue;
+        }
+        if (est.seed(it->second.orientation_timestamp_sample, *st.twin)) r.chained_seeded = 1;
         hold(est, st.input_ns, nullptr);
         continue;
       }
@@ -502,7 +516,9 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
       if (!e) continue;
       out.emplace_back(st.twin ? st.twin->header.timestamp : st.at, *e);
     }
-    // The controller on the chained estimates and the recorded switch requests, by publish time.
+    // The controller on the chained estimates and the recorded switch requests: the per-stage
+    // schedule (a request matched to a change of law applies just before that estimate, the
+    // others by publish time).
     std::vector<Event> ev;
     add(ev, rec.switch_requests, kSwitch);
     for (std::size_t i = 0; i < out.size(); ++i) ev.push_back({out[i].first, kEstimate, i});
@@ -513,10 +529,12 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::array<double, 6> sw{};
     for (const auto& ei : ev) {
       if (ei.kind == kSwitch) {
-        ctl.on_switch_request(rec.switch_requests[ei.i].msg);
+        if (!matched[ei.i]) ctl.on_switch_request(rec.switch_requests[ei.i].msg);
         continue;
       }
       const msg::JointStateEstimate* e = &out[ei.i].second;
+      if (const auto a = apply_before.find(key_of(e->header)); a != apply_before.end())
+        ctl.on_switch_request(rec.switch_requests[a->second].msg);
       ++r.chained_estimate.replayed;
       const auto it = rec_est.find(key_of(e->header));
       if (it != rec_est.end()) compare(r.chained_estimate, *e, *it->second);

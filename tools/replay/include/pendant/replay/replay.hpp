@@ -92,6 +92,11 @@ struct Result {
   /// the estimate topic before the measurement topic): the filter starts from the first recorded
   /// estimate of a recorded measurement (EstimatorCore::seed), which is not compared.
   std::uint64_t estimator_seeded = 0;
+  /// The chained pass: 1 when its filter started from a recorded estimate (the first orientation
+  /// step whose measurement its ingest made), and the schedule's steps before that (measurements
+  /// whose sensor samples the recording lacks: it began after the live ingest's first samples).
+  std::uint64_t chained_seeded = 0;
+  std::uint64_t chained_skipped_at_start = 0;
   std::array<double, 5> max_abs_dq{}, rms_dq{};            ///< chained estimate - recorded, rad
   std::array<double, 6> max_abs_dwrench{}, rms_dwrench{};  ///< chained wrench - recorded, N, N m
   std::vector<ChainedPoint> points;
