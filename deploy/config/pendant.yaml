@@ -49,6 +49,10 @@ esc_output:                  # watchdog: zero thrust when commands stop or their
   # A timeout or stale fault lasting longer than this latches failsafe until an explicit arm
   # (0 = never).
   latch_after_ms: 500
+  # Armed with no operator heartbeat (pendantctl session / heartbeat) for this long -> disarm, as
+  # the operator's disarm would. 0 = never: a lost ground link changes nothing on the vehicle (the
+  # suspended platform is safe either way; a vehicle whose operator must hold the link sets it).
+  ground_link_timeout_ms: 0
 
 esc_sim: {}                  # the simulated DroneCAN ESCs hosted by plant_sim
 

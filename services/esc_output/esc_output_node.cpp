@@ -74,10 +74,12 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
   }
   wrench_ = participant().create_reader<msg::WrenchCommand>("command");
   arm_ = participant().create_reader<msg::ArmCommand>("state");
+  heartbeat_ = participant().create_reader<msg::OperatorHeartbeat>("event");
   thrusts_ = participant().create_writer<msg::MotorThrusts>("stream");
   telemetry_ = participant().create_writer<msg::EscTelemetry>("diagnostics");
   waitset().attach(wrench_);
   waitset().attach(arm_);
+  waitset().attach(heartbeat_);
   const auto& c = logic_->counters();
   auto& h = health();
   h.add_counter("commands", &c.commands);
@@ -96,6 +98,7 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
   h.add_counter("failovers", &c.failovers);
   h.add_counter("not_sent", &not_sent_);
   h.add_counter("active_channel", &active_channel_);
+  h.add_counter("ground_link_disarms", &c.ground_link_disarms);
 }
 
 void EscOutputNode::update_arbitration_counters() noexcept {
@@ -121,6 +124,8 @@ void EscOutputNode::spin_once(dds::WaitSet& waitset) {
   waitset.wait(std::chrono::nanoseconds(wait_ns));
   msg::ArmCommand a;
   while (arm_.take(a)) on_arm(a, rt::monotonic_ns());
+  msg::OperatorHeartbeat hb;
+  while (heartbeat_.take(hb)) logic_->on_ground_heartbeat(rt::monotonic_ns());
   msg::WrenchCommand w;
   while (wrench_.take(w)) {
     const std::uint64_t now = rt::monotonic_ns();

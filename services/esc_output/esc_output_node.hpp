@@ -69,6 +69,7 @@ class EscOutputNode final : public service::ServiceNode {
   dronecan::Decoder decoder_;
   dds::Reader<msg::WrenchCommand> wrench_;
   dds::Reader<msg::ArmCommand> arm_;
+  dds::Reader<msg::OperatorHeartbeat> heartbeat_;  ///< the ground link (ground_link_timeout_ms)
   dds::Writer<msg::MotorThrusts> thrusts_;
   dds::Writer<msg::EscTelemetry> telemetry_;
   std::uint8_t node_id_ = 10;

@@ -45,3 +45,14 @@ if(TEST multihost_cyclonedds)
   set_tests_properties(multihost_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
     ENVIRONMENT "PENDANT_DOMAIN=191" ${PENDANT_REALTIME_PROPERTIES})
 endif()
+# The same with the vehicle watching the ground link (esc_output.ground_link_timeout_ms 2000, the
+# ground's pendantctl heartbeat): the impaired link keeps it armed, the cut disarms it.
+pendant_add_test(NAME multihost_ground_link_cyclonedds
+  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
+          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/multihost_ground_link_cyclonedds
+          --dds cyclonedds --ground-link-timeout-ms 2000
+  LABELS integration security TIMEOUT 240)
+if(TEST multihost_ground_link_cyclonedds)
+  set_tests_properties(multihost_ground_link_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "PENDANT_DOMAIN=192" ${PENDANT_REALTIME_PROPERTIES})
+endif()

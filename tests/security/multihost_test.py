@@ -19,6 +19,12 @@ The run, times from the ground's arm command:
   cut       every frame dropped for longer than any DDS lease (12 s): the vehicle stays armed
             (esc_output's thrust reports never say disarmed) and keeps following commands
   restored  the ground sees the services again and disarms the vehicle (the disarm arrives)
+With --ground-link-timeout-ms T (the vehicle's esc_output.ground_link_timeout_ms set to T, the
+ground running `pendantctl heartbeat` from before the arm): the impaired link keeps the vehicle
+armed; the cut disarms it, its first disarmed report no earlier than T - 1 s after the cut (the
+last heartbeats before it may be lost to the impairment) and no later than T + 300 ms (frames in
+flight at the cut still arrive 50 ms late; esc_output's next period on a loaded host); it stays
+disarmed after the link is back until an operator arms.
 Checks: those, and the loop damps. Latency (attitude sample published -> esc_output's thrusts
 published, from plant_sim's trace: one host's CLOCK_MONOTONIC, the vehicle's) is printed per phase;
 with --bench the phases are clean, impaired, impaired, clean (ABBA) with a live `pendantctl status`
@@ -152,6 +158,19 @@ def disarmed_between(trace, t0, t1):
     return n
 
 
+def first_disarmed_after(trace, t0):
+    with open(trace, newline="") as f:
+        times = [int(r["published_ns"]) for r in csv.DictReader(f)
+                 if int(r["published_ns"]) >= t0 and int(r["zero_reason"]) == ZERO_DISARMED]
+    return min(times) if times else None
+
+
+def live_after(trace, t0):
+    with open(trace, newline="") as f:
+        return sum(1 for r in csv.DictReader(f)
+                   if int(r["published_ns"]) > t0 and int(r["zero_reason"]) == 0)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--root", required=True)
@@ -161,6 +180,8 @@ def main():
     ap.add_argument("--secure", action="store_true", help="DDS Security (a folder made here)")
     ap.add_argument("--bench", default=None, metavar="FILE.json")
     ap.add_argument("--phase-s", type=float, default=None, help="seconds per phase")
+    ap.add_argument("--ground-link-timeout-ms", type=float, default=0.0,
+                    help="the vehicle's esc_output.ground_link_timeout_ms (0: the shipped never)")
     ap.add_argument("--ground-cmd", default=None,
                     help="one more program on the ground for the whole run (e.g. the recorder; "
                          "PENDANT_SECURITY_IDENTITY=recorder in secure mode)")
@@ -185,6 +206,13 @@ def main():
                         "init", str(sec), "--dds", args.dds, "--name", "multihost"], check=True)
         extra = ["--secure", str(sec)]
         env["PENDANT_SECURITY_DIR"] = str(sec)  # the ground's copy (operator identity)
+    link_timeout_ns = int(args.ground_link_timeout_ms * 1e6)
+    if link_timeout_ns:
+        import yaml  # Debian's PyYAML, as the launcher's
+        cfg = yaml.safe_load((root / "deploy" / "config" / "pendant.yaml").read_text())
+        cfg["esc_output"]["ground_link_timeout_ms"] = args.ground_link_timeout_ms
+        (out / "vehicle.yaml").write_text(yaml.safe_dump(cfg))
+        extra += ["--config", str(out / "vehicle.yaml")]
     vehicle, ground, link, relay = make_topology(out)
     run_dir, plant = out / "vehicle_run", out / "plant"
     stack = [sys.executable, "-m", "pendant_launch"]  # the launcher (launch/README.md)
@@ -195,6 +223,10 @@ def main():
         vehicle.run(*stack, "up", "--no-record", "--bin", args.bin, "--platform", "pt", "--controller", "lqr",
                     "--dds", args.dds, "--bus", "none", "--run-dir", str(run_dir),
                     "--plant-out", str(plant), *extra, env=env)
+        if link_timeout_ns:  # the ground link the vehicle now watches
+            aux.append(ground.popen(str(Path(args.bin) / "pendantctl"), "heartbeat", env=env,
+                                    stdout=open(out / "heartbeat.log", "w"),
+                                    stderr=subprocess.STDOUT))
         if args.ground_cmd:
             aux.append(ground.popen("bash", "-c", args.ground_cmd, env=env,
                                     stdout=open(out / "ground_cmd.log", "w"),
@@ -268,12 +300,29 @@ def main():
         log(f"vehicle latency, {p['phase']:<9} {p['seconds']:5.1f} s: {p['samples']} samples, "
             f"p50 {p['p50_us']} us, p99 {p['p99_us']} us, max {p['max_us']} us")
     summary = json.loads((plant / "plant.json").read_text())
-    if not args.bench:
+    if not args.bench and link_timeout_ns:
+        n_before = disarmed_between(trace, armed_ns, cut_ns)
+        c.check("the impaired link keeps the vehicle armed (heartbeats arrive)", n_before == 0,
+                f"{n_before} thrust reports said disarmed before the cut")
+        first = first_disarmed_after(trace, cut_ns)
+        after = None if first is None else (first - cut_ns) / 1e6
+        # Frames in flight at the cut still arrive (the impaired link delays them 50 ms), and the
+        # report is esc_output's next period on a loaded host: 300 ms past the timeout at most.
+        lo, hi = (link_timeout_ns - 1_000_000_000) / 1e6, (link_timeout_ns + 300_000_000) / 1e6
+        c.check(f"the cut link disarms the vehicle after ground_link_timeout_ms "
+                f"{args.ground_link_timeout_ms:g}", after is not None and lo <= after <= hi,
+                f"first disarmed thrust report {after} ms after the cut (bound [{lo:g}, {hi:g}] "
+                "ms)")
+        live = live_after(trace, first) if first is not None else None
+        c.check("it stays disarmed when the link is back, until an operator arms", live == 0,
+                f"{live} thrust reports followed commands after the disarm")
+    elif not args.bench:
         n = disarmed_between(trace, cut_ns, restored_ns)
         cut = next(p for p in phases if p["phase"] == "cut")
         c.check("a lost link does not disarm the vehicle", n == 0 and cut["samples"] > 0,
                 f"{n} thrust reports said disarmed while the link was cut; "
                 f"{cut['samples']} followed commands")
+    if not args.bench:
         c.check("the loop damps", summary.get("settling_time_s") is not None,
                 f"settling time {summary.get('settling_time_s')} s, max |q_i| "
                 f"{summary.get('max_abs_q_rad')}")

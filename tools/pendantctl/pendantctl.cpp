@@ -8,16 +8,22 @@
 //   pendantctl wait --ready svc,svc,... [--timeout S]   exit 0 once each reports active
 //   pendantctl snapshot --out FILE [--listen S] newest health of every service as JSON
 //   pendantctl session                          commands from stdin (arm, disarm, controller NAME)
-//                                               through one participant that stays discovered
+//                                               through one participant that stays discovered;
+//                                               sends the operator heartbeat while it runs
+//   pendantctl heartbeat [--duration S]         the operator heartbeat alone (the ground link for
+//                                               esc_output.ground_link_timeout_ms), until stopped
 //
 // Exit status: 0 ok, 2 usage or DDS setup error, 3 refused by the stack, 4 no answer in time.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -203,6 +209,60 @@ class SwitchLink {
   dds::Reader<msg::ActiveController> active_;
 };
 
+/// The operator heartbeat (idl/commands.idl OperatorHeartbeat) from a thread of its own, every
+/// kPeriodMs while the object lives: the ground link that esc_output watches when
+/// esc_output.ground_link_timeout_ms is configured.
+class Heartbeat {
+ public:
+  static constexpr std::uint32_t kPeriodMs = 200;
+  explicit Heartbeat(dds::Participant& p)
+      : writer_(p.create_writer<msg::OperatorHeartbeat>("event")), id_(new_request_id()) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Heartbeat() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  Heartbeat(const Heartbeat&) = delete;
+  Heartbeat& operator=(const Heartbeat&) = delete;
+
+ private:
+  void run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (std::uint64_t seq = 0; !stop_; ++seq) {
+      msg::OperatorHeartbeat hb{};
+      hb.header = header_now(seq);
+      hb.operator_id = id_;
+      hb.period_ms = kPeriodMs;
+      writer_.write(hb);
+      wake_.wait_for(lock, std::chrono::milliseconds(kPeriodMs), [this] { return stop_; });
+    }
+  }
+  dds::Writer<msg::OperatorHeartbeat> writer_;
+  std::uint64_t id_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+int cmd_heartbeat(dds::Participant& p, double duration_s) {
+  Heartbeat hb(p);
+  std::printf("sending the operator heartbeat every %u ms%s\n", Heartbeat::kPeriodMs,
+              duration_s > 0 ? "" : " until stopped");
+  std::fflush(stdout);
+  if (duration_s > 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(duration_s * 1000)));
+  } else {
+    for (;;) std::this_thread::sleep_for(1h);  // until SIGINT / SIGTERM ends the process
+  }
+  return 0;
+}
+
 /// Both links, kept alive by `session`, so a command later written from it reaches the stack
 /// without a fresh participant's discovery (hundreds of ms to a user-mode-linux guest). A one-shot
 /// command creates only the link it needs and discovers the stack first.
@@ -241,6 +301,7 @@ int cmd_arm(dds::Participant& p, bool arm, double timeout_s) {
 /// at end of input (or `quit`). For scripts that time commands (the launcher's --event) and for an
 /// operator who wants a disarm that does not wait for DDS discovery.
 int cmd_session(dds::Participant& p, double timeout_s) {
+  Heartbeat heartbeat(p);
   Operator op(p);
   if (!op.connected(timeout_s)) {
     std::fprintf(stderr,
@@ -478,6 +539,12 @@ int main(int argc, char** argv) {
       "session",
       "read arm / disarm / controller NAME lines from stdin (one discovered participant)");
 
+  double heartbeat_s = 0.0;
+  auto* heartbeat = app.add_subcommand(
+      "heartbeat", "send the operator heartbeat (the ground link esc_output may watch)");
+  heartbeat->add_option("--duration", heartbeat_s, "seconds (0: until stopped)")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
     dds::Participant participant(dds_options);
@@ -489,6 +556,7 @@ int main(int argc, char** argv) {
     if (*wait) return ctl::cmd_wait(participant, ready, timeout_s);
     if (*snapshot) return ctl::cmd_snapshot(participant, out, listen_s);
     if (*session) return ctl::cmd_session(participant, timeout_s);
+    if (*heartbeat) return ctl::cmd_heartbeat(participant, heartbeat_s);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pendantctl: error: %s\n", e.what());
     return 2;

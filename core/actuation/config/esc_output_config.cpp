@@ -7,7 +7,7 @@ namespace pendant::actuation {
 
 EscOutputParams load_esc_output_params(const config::ConfigNode& node) {
   node.check_keys({"command_timeout_ms", "max_source_age_ms", "latch_faults", "latch_after_ms",
-                   "failover_window_ms"});
+                   "failover_window_ms", "ground_link_timeout_ms"});
   EscOutputParams p;
   // Bounded so the nanosecond value is neither 0 nor beyond what llround can represent (found by
   // fuzz/config_loader); 0 is allowed only where it means "off".
@@ -27,6 +27,7 @@ EscOutputParams load_esc_output_params(const config::ConfigNode& node) {
   p.latch_faults = node.get<bool>("latch_faults", p.latch_faults);
   p.latch_after_ns = ms_in("latch_after_ms", p.latch_after_ns, 0.0);
   p.failover_window_ns = ns("failover_window_ms", p.failover_window_ns);
+  p.ground_link_timeout_ns = ms_in("ground_link_timeout_ms", p.ground_link_timeout_ns, 0.0);
   if (const std::string e = validate(p); !e.empty()) {
     std::string field = e.substr(0, e.find(':'));
     if (!node.has(field)) field = "command_timeout_ms";  // the window kept its default

@@ -13,6 +13,12 @@ std::string validate(const EscOutputParams& p) {
   if (p.command_timeout_ns == 0) return "command_timeout_ms: 0: must be > 0";
   if (p.max_source_age_ns == 0) return "max_source_age_ms: 0: must be > 0";
   if (p.failover_window_ns == 0) return "failover_window_ms: 0: must be > 0";
+  // A heartbeat timeout below the command watchdog would disarm on the jitter of a healthy link.
+  if (p.ground_link_timeout_ns > 0 && p.ground_link_timeout_ns < p.command_timeout_ns) {
+    return "ground_link_timeout_ms: " +
+           std::to_string(static_cast<double>(p.ground_link_timeout_ns) * 1e-6) +
+           ": must be 0 (never) or at least command_timeout_ms";
+  }
   // Takeover must beat the watchdog, or a dead controller zeroes the output before the standby
   // is used.
   if (p.failover_window_ns >= p.command_timeout_ns) {
@@ -69,6 +75,8 @@ EscOutputLogic::EscOutputLogic(const allocation::PlatformGeometry& geometry,
 
 void EscOutputLogic::arm() noexcept {
   state_ = ArmState::kArmed;
+  // The arm came over the ground link: the link's timeout runs from the next step on.
+  link_from_arm_ = true;
   // Commands from before arming do not count: wait for a fresh one.
   have_command_ = false;
   timed_out_ = false;
@@ -196,17 +204,35 @@ EscOutput EscOutputLogic::on_tick(std::uint64_t now_ns) noexcept {
   return evaluate(now_ns);
 }
 
+void EscOutputLogic::on_ground_heartbeat(std::uint64_t now_ns) noexcept {
+  last_heartbeat_ns_ = std::max(last_heartbeat_ns_, now_ns);
+}
+
 std::uint64_t EscOutputLogic::next_deadline_ns() const noexcept {
-  if (state_ != ArmState::kArmed || !have_command_ || timed_out_) {
-    return std::numeric_limits<std::uint64_t>::max();
-  }
-  // evaluate() zeroes when the age is strictly greater than the limit: one ns past it.
-  return std::min(last_.received_ns + params_.command_timeout_ns,
-                  last_.source_sample_ns + params_.max_source_age_ns) +
-         1;
+  constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
+  if (state_ != ArmState::kArmed) return kNone;
+  // evaluate() acts when an age is strictly greater than its limit: one ns past it.
+  const std::uint64_t link = params_.ground_link_timeout_ns == 0 || link_from_arm_
+                                 ? kNone
+                                 : last_heartbeat_ns_ + params_.ground_link_timeout_ns + 1;
+  if (!have_command_ || timed_out_) return link;
+  return std::min(link, std::min(last_.received_ns + params_.command_timeout_ns,
+                                 last_.source_sample_ns + params_.max_source_age_ns) +
+                            1);
 }
 
 EscOutput EscOutputLogic::evaluate(std::uint64_t now_ns) noexcept {
+  if (state_ == ArmState::kArmed && params_.ground_link_timeout_ns > 0) {
+    if (link_from_arm_) {
+      last_heartbeat_ns_ = std::max(last_heartbeat_ns_, now_ns);
+      link_from_arm_ = false;
+    } else if (now_ns > last_heartbeat_ns_ &&
+               now_ns - last_heartbeat_ns_ > params_.ground_link_timeout_ns) {
+      // Configured: no word from the ground for that long, as if the operator had disarmed.
+      ++counters_.ground_link_disarms;
+      disarm();
+    }
+  }
   if (state_ == ArmState::kDisarmed) return zero_output(ZeroReason::kDisarmed);
   if (state_ == ArmState::kFailsafe) return zero_output(ZeroReason::kFailsafe);
   if (!have_command_) return zero_output(ZeroReason::kNoCommandYet);

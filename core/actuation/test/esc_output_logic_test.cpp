@@ -444,5 +444,86 @@ TEST(EscOutputConfig, FailoverWindowMustBeatTheWatchdog) {
   }
 }
 
+// The ground link: off by default, a vehicle whose operator link drops keeps flying its loop.
+TEST_F(EscOutputLogicTest, ByDefaultALostGroundLinkNeverDisarms) {
+  logic.arm();
+  // 10 s of fresh commands, no operator heartbeat at all.
+  for (std::uint64_t t = 100 * kMs; t < 10'100 * kMs; t += 2 * kMs) {
+    ASSERT_EQ(logic.on_command(command(3.0, 0.0, 0.0, t), t).zero_reason, ZeroReason::kNone) << t;
+  }
+  EXPECT_EQ(logic.arm_state(), ArmState::kArmed);
+  EXPECT_EQ(logic.counters().ground_link_disarms, 0u);
+}
+
+class GroundLinkTest : public ::testing::Test {
+ protected:
+  static EscOutputParams params() {
+    EscOutputParams p;
+    p.ground_link_timeout_ns = 500 * kMs;
+    return p;
+  }
+  EscOutputLogic logic{allocation::make_geometry(PlatformKind::kPlanarThrust), params()};
+};
+
+TEST_F(GroundLinkTest, ConfiguredItDisarmsTheFirstStepPastTheTimeoutAndStaysDisarmed) {
+  logic.arm();
+  std::uint64_t t = 100 * kMs;
+  // Heartbeats every 100 ms until 1.0 s, commands every 2 ms throughout.
+  for (; t <= 1'000 * kMs; t += 2 * kMs) {
+    if (t % (100 * kMs) == 0) logic.on_ground_heartbeat(t);
+    ASSERT_EQ(logic.on_command(command(3.0, 0.0, 0.0, t), t).zero_reason, ZeroReason::kNone) << t;
+  }
+  // The last heartbeat came at 1.0 s: live up to 1.5 s inclusive, disarmed one step past it.
+  for (; t <= 1'500 * kMs; t += 2 * kMs) {
+    ASSERT_EQ(logic.on_command(command(3.0, 0.0, 0.0, t), t).zero_reason, ZeroReason::kNone) << t;
+  }
+  EXPECT_EQ(logic.next_deadline_ns(), 1'500 * kMs + 1);  // the link's, before the commands'
+  const auto out = logic.on_tick(1'500 * kMs + 1);
+  EXPECT_EQ(out.zero_reason, ZeroReason::kDisarmed);
+  EXPECT_TRUE(all_zero(out));
+  EXPECT_EQ(logic.arm_state(), ArmState::kDisarmed);
+  EXPECT_EQ(logic.counters().ground_link_disarms, 1u);
+  // The link back and commands flowing do not re-arm: only the operator's arm does.
+  logic.on_ground_heartbeat(1'600 * kMs);
+  EXPECT_EQ(logic.on_command(command(3.0, 0.0, 0.0, 1'602 * kMs), 1'602 * kMs).zero_reason,
+            ZeroReason::kDisarmed);
+  logic.arm();
+  EXPECT_EQ(logic.on_command(command(3.0, 0.0, 0.0, 1'604 * kMs), 1'604 * kMs).zero_reason,
+            ZeroReason::kNone);
+  EXPECT_EQ(logic.counters().ground_link_disarms, 1u);
+}
+
+TEST_F(GroundLinkTest, TheTimeoutRunsFromTheArmWhenNoHeartbeatCame) {
+  logic.on_ground_heartbeat(10 * kMs);  // long before the arm: does not count against it
+  logic.arm();
+  EXPECT_EQ(logic.on_command(command(3.0, 0.0, 0.0, 2'000 * kMs), 2'000 * kMs).zero_reason,
+            ZeroReason::kNone);
+  EXPECT_EQ(logic.on_command(command(3.0, 0.0, 0.0, 2'500 * kMs), 2'500 * kMs).zero_reason,
+            ZeroReason::kNone);
+  EXPECT_EQ(logic.on_tick(2'500 * kMs + 1).zero_reason, ZeroReason::kDisarmed);
+  EXPECT_EQ(logic.counters().ground_link_disarms, 1u);
+}
+
+TEST(EscOutputConfig, GroundLinkTimeoutIsOffOrAtLeastTheCommandWatchdog) {
+  const auto off = config::ConfigNode::parse("esc_output: {}\n", "esc.yaml");
+  EXPECT_EQ(load_esc_output_params(off.child("esc_output")).ground_link_timeout_ns, 0u);
+  const auto on =
+      config::ConfigNode::parse("esc_output:\n  ground_link_timeout_ms: 1500\n", "esc.yaml");
+  EXPECT_EQ(load_esc_output_params(on.child("esc_output")).ground_link_timeout_ns, 1'500 * kMs);
+  const auto bad = config::ConfigNode::parse(
+      "esc_output:\n  command_timeout_ms: 20\n  ground_link_timeout_ms: 10\n", "esc.yaml");
+  try {
+    load_esc_output_params(bad.child("esc_output"));
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "esc.yaml: esc_output.ground_link_timeout_ms: 10: must be 0 (never) or at least "
+                 "command_timeout_ms");
+  }
+  const auto negative =
+      config::ConfigNode::parse("esc_output:\n  ground_link_timeout_ms: -1\n", "esc.yaml");
+  EXPECT_THROW(load_esc_output_params(negative.child("esc_output")), config::ConfigError);
+}
+
 }  // namespace
 }  // namespace pendant::actuation

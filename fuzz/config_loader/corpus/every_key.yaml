@@ -26,6 +26,7 @@ esc_output:
   max_source_age_ms: 25
   latch_faults: true
   latch_after_ms: 0
+  ground_link_timeout_ms: 0
   failover_window_ms: 4
 services:
   controller:

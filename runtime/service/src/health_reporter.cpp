@@ -38,7 +38,7 @@ HealthReporter::HealthReporter(dds::Participant& participant, std::string_view i
 void HealthReporter::add_counter(std::string_view name, const std::uint64_t* value) {
   if (counter_count_ >= kMaxCounters) {
     throw std::length_error("health report of " + std::string(text_of(report_.service_name)) +
-                            ": more than 16 counters");
+                            ": more than " + std::to_string(kMaxCounters) + " counters");
   }
   const auto i = static_cast<std::size_t>(counter_count_++);
   copy_text(report_.counters[i].name, name);

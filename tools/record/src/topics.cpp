@@ -31,6 +31,7 @@ const Row kTable[] = {
     row<msg::ArmCommand>("state"),          row<msg::ControllerSwitchRequest>("event"),
     row<msg::DisturbanceCommand>("event"),  row<msg::EscTelemetry>("diagnostics"),
     row<msg::ServiceHealth>("diagnostics"), row<msg::LatencyTrace>("stream"),
+    row<msg::OperatorHeartbeat>("event"),
 };
 
 }  // namespace

@@ -12,6 +12,10 @@
 //                dead process, not a late sample) moves to kFailsafe. With latch_faults every
 //                watchdog or staleness fault moves to kFailsafe at once.
 //   kFailsafe  - zero until an explicit arm() (re-arming takes a command, as on a real vehicle).
+//   A lost ground link disarms only when configured (ground_link_timeout > 0): armed, no operator
+//   heartbeat (on_ground_heartbeat) for longer than that, counted from the arm at the latest, moves
+//   to kDisarmed, as the operator's disarm would. Off (0), a link that drops never changes the
+//   state: the vehicle's loop runs on and the operator's commands apply when it is back.
 //   A non-finite command always latches kFailsafe: it means a broken controller, not a late one.
 // The suspended platform is passively stable, so zero thrust is the safe output everywhere.
 //
@@ -51,6 +55,9 @@ struct EscOutputParams {
   std::uint64_t latch_after_ns = 500'000'000;
   /// Another channel takes over when the active one is behind by more than this (sample time).
   std::uint64_t failover_window_ns = 5'000'000;
+  /// Armed with no operator heartbeat for longer than this -> disarm (0: a lost ground link never
+  /// disarms).
+  std::uint64_t ground_link_timeout_ns = 0;
 };
 
 /// Command channels esc_output arbitrates (WrenchCommand.channel 0 .. kMaxChannels - 1).
@@ -104,10 +111,11 @@ struct EscOutputCounters {
   std::uint64_t stale_sources = 0;     ///< commands whose source sample was too old
   std::uint64_t unreachable = 0;       ///< allocations that could not reproduce the wrench
   std::uint64_t failsafe_entries = 0;
-  std::uint64_t failovers = 0;     ///< the active channel changed (armed or not)
-  std::uint64_t superseded = 0;    ///< commands of a non-active channel, not sent
-  std::uint64_t out_of_order = 0;  ///< active-channel commands not newer than the last sent
-  std::uint64_t bad_channel = 0;   ///< commands on a channel >= kMaxChannels (ignored)
+  std::uint64_t failovers = 0;            ///< the active channel changed (armed or not)
+  std::uint64_t superseded = 0;           ///< commands of a non-active channel, not sent
+  std::uint64_t out_of_order = 0;         ///< active-channel commands not newer than the last sent
+  std::uint64_t bad_channel = 0;          ///< commands on a channel >= kMaxChannels (ignored)
+  std::uint64_t ground_link_disarms = 0;  ///< disarmed because the operator's heartbeat stopped
 };
 
 class EscOutputLogic {
@@ -123,11 +131,14 @@ class EscOutputLogic {
   EscOutput on_command(const WrenchCommand& cmd, std::uint64_t now_ns) noexcept;
   /// Periodic check (call at least every few ms): what to send now (the watchdog may zero it).
   EscOutput on_tick(std::uint64_t now_ns) noexcept;
+  /// The operator's heartbeat arrived at now_ns (the ground link is up).
+  void on_ground_heartbeat(std::uint64_t now_ns) noexcept;
 
   /// When on_tick() must next run to zero the output on time if nothing arrives: the instant the
   /// newest command passes command_timeout or its source sample passes max_source_age (CLOCK_
   /// MONOTONIC ns, the first ns past the limit). UINT64_MAX when no such deadline is pending
-  /// (disarmed, failsafe, no command yet, or already zero).
+  /// (disarmed, failsafe, no command yet, or already zero). With ground_link_timeout, armed, also
+  /// the instant the operator's heartbeat passes it.
   std::uint64_t next_deadline_ns() const noexcept;
 
   const EscOutputCounters& counters() const noexcept { return counters_; }
@@ -156,7 +167,9 @@ class EscOutputLogic {
   bool have_command_ = false;
   bool timed_out_ = false;
   bool was_late_ = false;
-  std::uint64_t fault_since_ns_ = 0;  ///< when the current timeout/staleness fault began
+  std::uint64_t fault_since_ns_ = 0;     ///< when the current timeout/staleness fault began
+  std::uint64_t last_heartbeat_ns_ = 0;  ///< the operator's newest heartbeat (or the arm's step)
+  bool link_from_arm_ = false;  ///< armed since the last step: the link's timeout counts from now
   std::array<Channel, kMaxChannels> channels_{};
   std::array<bool, kMaxChannels> faulted_{};  ///< sent a non-finite command while standing by
   int active_ = -1;

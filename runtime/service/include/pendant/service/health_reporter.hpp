@@ -1,7 +1,7 @@
 // Publishes a service's health (pendant/diagnostics/health) at a fixed rate: lifecycle state, the
 // loop rate it measures, named counters and the last error. Counters are registered while
-// configuring (up to 16) as pointers to values the service updates in its loop; tick(), set_error()
-// and maybe_publish() are noexcept and do not allocate.
+// configuring (up to kMaxCounters) as pointers to values the service updates in its loop; tick(),
+// set_error() and maybe_publish() are noexcept and do not allocate.
 #pragma once
 
 #include <array>
@@ -16,7 +16,9 @@ namespace pendant::service {
 
 class HealthReporter {
  public:
-  static constexpr int kMaxCounters = 16;
+  static constexpr int kMaxCounters = 24;
+  static_assert(kMaxCounters == std::tuple_size_v<decltype(msg::ServiceHealth::counters)>,
+                "one counter slot per ServiceHealth.counters entry (idl/diagnostics.idl)");
 
   /// @throws std::invalid_argument if rate_hz is not in (0, 100].
   HealthReporter(dds::Participant& participant, std::string_view instance_name, double rate_hz);

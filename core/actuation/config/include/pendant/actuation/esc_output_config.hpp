@@ -8,6 +8,7 @@
 //     latch_after_ms: 500      # a timeout/stale fault lasting longer latches failsafe until an
 //                             # explicit arm (0: never)
 //     failover_window_ms: 5    # standby channel takes over when the active one is this far behind
+//     ground_link_timeout_ms: 0  # armed with no operator heartbeat this long -> disarm (0: never)
 #pragma once
 
 #include "pendant/actuation/esc_output_logic.hpp"
