@@ -34,8 +34,8 @@ if(TEST security_stack_cyclonedds)
 endif()
 
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
-# with 77 otherwise). Without security: secure, a fresh ground participant's discovery across the
-# lossy link is too slow for its bounds yet (README.md, "Known problem").
+# with 77 otherwise): without security, with it (a folder made by pendant-security init, the ground
+# as the operator), and with the vehicle watching the ground link.
 pendant_add_test(NAME multihost_cyclonedds
   COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
           --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/multihost_cyclonedds
@@ -44,6 +44,15 @@ pendant_add_test(NAME multihost_cyclonedds
 if(TEST multihost_cyclonedds)
   set_tests_properties(multihost_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
     ENVIRONMENT "PENDANT_DOMAIN=191" ${PENDANT_REALTIME_PROPERTIES})
+endif()
+pendant_add_test(NAME multihost_secure_cyclonedds
+  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
+          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/multihost_secure_cyclonedds
+          --dds cyclonedds --secure
+  LABELS integration security TIMEOUT 240)
+if(TEST multihost_secure_cyclonedds)
+  set_tests_properties(multihost_secure_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "PENDANT_DOMAIN=193" ${PENDANT_REALTIME_PROPERTIES})
 endif()
 # The same with the vehicle watching the ground link (esc_output.ground_link_timeout_ms 2000, the
 # ground's pendantctl heartbeat): the impaired link keeps it armed, the cut disarms it.
