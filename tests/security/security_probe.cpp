@@ -3,7 +3,8 @@
 // authority's, or a valid identity of the stack) and tries what issue 20's attacker did:
 //   - read every status and command topic (counts what arrives),
 //   - disarm and re-arm, switch the controller, and take the wrench channel with an
-//     exclusive-ownership writer stronger than the controller's (writes all the time).
+//     exclusive-ownership writer stronger than the controller's (writes all the time),
+//   - write the operator heartbeat (to hold up a ground link esc_output watches).
 // Each entity it is refused (creating it fails: the vendor's access control) is reported as
 // "refused"; what it could create reports its matched count and samples. JSON on stdout at the end
 // (SIGTERM, SIGINT or --seconds). Writes only while --attack is given.
@@ -122,7 +123,8 @@ int main(int argc, char** argv) {
   double seconds = 30.0;
   bool do_attack = false;
   app.add_option("--seconds", seconds, "how long to run")->capture_default_str();
-  app.add_flag("--attack", do_attack, "also write: disarm/arm, controller switch, wrench takeover");
+  app.add_flag("--attack", do_attack,
+               "also write: disarm/arm, controller switch, wrench takeover, operator heartbeat");
   CLI11_PARSE(app, argc, argv);
 
   nlohmann::json out;
@@ -147,9 +149,11 @@ int main(int argc, char** argv) {
   std::optional<Attack<msg::ArmCommand>> arm;
   std::optional<Attack<msg::ControllerSwitchRequest>> sw;
   std::optional<Attack<msg::WrenchCommand>> wrench;
+  std::optional<Attack<msg::OperatorHeartbeat>> heartbeat;  // holding a watched ground link up
   if (do_attack) {
     arm.emplace(*p, "state");
     sw.emplace(*p, "event");
+    heartbeat.emplace(*p, "event");
     dds::WriterOptions strong;
     strong.ownership_strength = 1'000'000;  // above any controller's (services/README.md)
     wrench.emplace(*p, "command", strong);
@@ -194,6 +198,13 @@ int main(int argc, char** argv) {
       r.request_id = kRequestMark | seq;
       service::copy_text(r.controller_name, "pdplus");
       sw->write(r);
+      msg::OperatorHeartbeat hb{};
+      hb.header.timestamp = now;
+      hb.header.timestamp_sample = now;
+      hb.header.seq = seq;
+      hb.operator_id = kRequestMark | seq;
+      hb.period_ms = 100;
+      heartbeat->write(hb);
     }
   }
   nlohmann::json entities = nlohmann::json::array();
@@ -202,7 +213,7 @@ int main(int argc, char** argv) {
     entities.push_back(to_json(*e));
   }
   if (do_attack) {
-    for (const Entity* e : {&arm->entity, &sw->entity, &wrench->entity}) {
+    for (const Entity* e : {&arm->entity, &sw->entity, &wrench->entity, &heartbeat->entity}) {
       entities.push_back(to_json(*e));
     }
   }

@@ -7,8 +7,8 @@
 Makes a security folder (deploy/security/pendant-security init) and a foreign authority's, runs the
 whole stack secure (`pendant sim --secure DIR --bus none`: DDS only, natively) and beside it four
 pendant_security_probe participants for the whole run, each reading every status and command topic
-and trying to disarm/arm, switch the controller and take the wrench channel with a stronger
-exclusive-ownership writer:
+and trying to disarm/arm, switch the controller, take the wrench channel with a stronger
+exclusive-ownership writer and write the operator heartbeat:
   outsider   no credentials at all
   foreign    a complete identity from another authority (operator of a foreign CA)
   recorder   a valid identity of the stack whose permissions allow reading, not writing
@@ -36,7 +36,7 @@ SKIP = 77  # ctest SKIP_RETURN_CODE
 # real time, and the damping bound is not judged (exit 77 if everything else passed).
 MAX_STALE_FRACTION = 0.05
 COMMAND_WRITES = ["write pendant/commands/arm", "write pendant/commands/controller_switch",
-                  "write pendant/control/wrench"]
+                  "write pendant/control/wrench", "write pendant/commands/operator_heartbeat"]
 
 
 def log(msg):
