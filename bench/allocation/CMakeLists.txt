@@ -4,4 +4,4 @@ if(NOT PENDANT_BUILD_BENCHMARKS)
 endif()
 add_executable(pendant-bench-allocation bench_allocation.cpp)
 target_link_libraries(pendant-bench-allocation PRIVATE pendant::allocation nlohmann_json::nlohmann_json
-  CLI11::CLI11 pendant::metrics pendant::warnings)
+  CLI11::CLI11 pendant::bench_report pendant::warnings)

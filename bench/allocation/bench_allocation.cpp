@@ -4,6 +4,7 @@
 //
 //   pendant-bench-allocation [--calls N] [--out FILE.json]
 #include "pendant/allocation/allocator.hpp"
+#include "pendant/bench/report.hpp"
 #include "pendant/metrics/percentile.hpp"
 
 #include <CLI/CLI.hpp>
@@ -17,8 +18,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <sys/utsname.h>
 
 namespace pa = pendant::allocation;
 using pendant::model::PlatformKind;
@@ -39,26 +38,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "JSON output file");
   CLI11_PARSE(app, argc, argv);
 
-  utsname uts{};
-  uname(&uts);
   nlohmann::json report;
-  report["machine"] = {{"sysname", uts.sysname},
-                       {"release", uts.release},
-                       {"machine", uts.machine},
-                       {"hardware_threads", std::thread::hardware_concurrency()}};
-  std::string cpu = "unknown";
-  {
-    std::ifstream info("/proc/cpuinfo");
-    for (std::string line; std::getline(info, line);) {
-      if (line.rfind("model name", 0) == 0) {
-        cpu = line.substr(line.find(':') + 2);
-        break;
-      }
-    }
-  }
-  report["machine"]["cpu"] = cpu;
-  std::printf("machine: %s %s %s, %s, %u hardware threads; %d calls per platform\n", uts.sysname,
-              uts.release, uts.machine, cpu.c_str(), std::thread::hardware_concurrency(), calls);
+  report["machine"] = pendant::bench::machine();
+  std::printf("machine: %s; %d calls per platform\n", report["machine"].dump().c_str(), calls);
   report["calls_per_platform"] = calls;
   std::printf("%-4s %10s %10s %10s %10s %12s %10s\n", "kind", "median_us", "p90_us", "p99_us",
               "max_us", "reachable_%", "mean_iter");

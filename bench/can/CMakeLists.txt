@@ -3,5 +3,5 @@
 if(PENDANT_BUILD_BENCHMARKS)
   add_executable(pendant_can_bench can_bench.cpp)
   target_link_libraries(pendant_can_bench PRIVATE pendant::dronecan pendant::socketcan pendant::rt
-    pendant::metrics CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads pendant::warnings)
+    pendant::bench_report CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads pendant::warnings)
 endif()

@@ -5,7 +5,6 @@
 //     space to user space (CLOCK_MONOTONIC before send() -> after recvmsg()) and send -> kernel
 //     receive timestamp (SO_TIMESTAMPNS). Mode (native-vcan / uml-vcan) from PENDANT_CAN_MODE,
 //     which launch/with-bus exports: UML figures are not those of a real kernel.
-#include <sys/utsname.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -21,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "pendant/bench/report.hpp"
 #include "pendant/dronecan/codec.hpp"
 #include "pendant/dronecan/decoder.hpp"
 #include "pendant/metrics/percentile.hpp"
@@ -71,15 +71,6 @@ Summary time_per_call(F&& f, int batches, int reps) {
   return summarize(per_call);
 }
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -95,12 +86,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   nlohmann::json j;
-  utsname u{};
-  uname(&u);
   const char* mode = std::getenv("PENDANT_CAN_MODE");
-  j["machine"] = {{"kernel", std::string(u.sysname) + " " + u.release},
-                  {"cpu", cpu_model()},
-                  {"cpus_online", sysconf(_SC_NPROCESSORS_ONLN)}};
+  j["machine"] = pendant::bench::machine();
   j["can_mode"] = mode ? mode : "unknown (not run through launch/with-bus)";
 
   // 1. encode / decode cost

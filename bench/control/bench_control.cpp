@@ -13,36 +13,17 @@
 #include <string>
 #include <vector>
 
-#include <sys/utsname.h>
-
+#include "pendant/bench/report.hpp"
 #include "pendant/control/controller.hpp"
-#include "pendant/metrics/percentile.hpp"
 
 namespace pc = pendant::control;
 namespace pm = pendant::model;
 
 namespace {
 
-struct Stats {
-  double median, p90, p99, max;
-};
-Stats stats(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double p) { return pendant::metrics::percentile_sorted(v, p); };
-  return {at(50), at(90), at(99), v.back()};
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
-}
-
-double micros(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
-  return std::chrono::duration<double, std::micro>(b - a).count();
-}
+using pendant::bench::micros;
+using pendant::bench::Stats;
+using pendant::bench::stats;
 
 }  // namespace
 
@@ -57,12 +38,10 @@ int main(int argc, char** argv) {
 
   const pm::PendulumModel model(pm::PendulumParams{});
   const pc::ControlParams params;
-  utsname uts{};
-  uname(&uts);
   nlohmann::json report;
-  report["machine"] = {{"sysname", uts.sysname}, {"release", uts.release}, {"cpu", cpu_model()}};
+  report["machine"] = pendant::bench::machine();
   report["steps"] = steps;
-  std::printf("machine: %s %s, %s\n", uts.sysname, uts.release, cpu_model().c_str());
+  std::printf("machine: %s\n", report["machine"].dump().c_str());
   std::printf("%-8s %-4s %12s %10s %10s %10s %10s\n", "ctrl", "plat", "design_ms", "median_us",
               "p90_us", "p99_us", "max_us");
   for (const auto platform : {pm::PlatformKind::kOmnidirectional, pm::PlatformKind::kPlanarThrust,

@@ -4,4 +4,4 @@ if(NOT PENDANT_BUILD_BENCHMARKS)
 endif()
 add_executable(pendant-bench-ekf bench_ekf.cpp)
 target_link_libraries(pendant-bench-ekf PRIVATE pendant::estimation pendant::sensors
-  nlohmann_json::nlohmann_json CLI11::CLI11 pendant::metrics pendant::warnings)
+  nlohmann_json::nlohmann_json CLI11::CLI11 pendant::bench_report pendant::warnings)

@@ -14,10 +14,8 @@
 #include <thread>
 #include <vector>
 
-#include <sys/utsname.h>
-
+#include "pendant/bench/report.hpp"
 #include "pendant/estimation/ekf.hpp"
-#include "pendant/metrics/percentile.hpp"
 #include "pendant/sensors/sensor_simulator.hpp"
 
 namespace pe = pendant::estimation;
@@ -66,26 +64,9 @@ std::vector<Tick> record(const pm::PendulumModel& model, int steps) {
   return ticks;
 }
 
-struct Stats {
-  double median, p90, p99, max;
-};
-Stats stats(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double p) { return pendant::metrics::percentile_sorted(v, p); };
-  return {at(50), at(90), at(99), v.back()};
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
-}
-
-double micros(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
-  return std::chrono::duration<double, std::micro>(b - a).count();
-}
+using pendant::bench::micros;
+using pendant::bench::Stats;
+using pendant::bench::stats;
 
 }  // namespace
 
@@ -142,20 +123,14 @@ int main(int argc, char** argv) {
     if (k % 200 == 199) ekf.initialize(t, x0, pe::Matrix10d::Identity() * 0.01);  // keep P moderate
   }
 
-  utsname uts{};
-  uname(&uts);
   nlohmann::json report;
-  report["machine"] = {{"sysname", uts.sysname},
-                       {"release", uts.release},
-                       {"machine", uts.machine},
-                       {"cpu", cpu_model()},
-                       {"hardware_threads", std::thread::hardware_concurrency()}};
+  report["machine"] = pendant::bench::machine();
   report["steps"] = steps;
   report["counters"] = {
       {"orientation_updates", ekf.counters().orientation_updates},
       {"velocity_updates", ekf.counters().velocity_updates},
       {"gated", ekf.counters().gated_orientation + ekf.counters().gated_velocity}};
-  std::printf("cpu: %s, %u hardware threads\n", cpu_model().c_str(),
+  std::printf("cpu: %s, %u hardware threads\n", pendant::bench::cpu_model().c_str(),
               std::thread::hardware_concurrency());
   std::printf("%-34s %10s %10s %10s %10s %8s\n", "part", "median_us", "p90_us", "p99_us", "max_us",
               "samples");

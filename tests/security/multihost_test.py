@@ -25,7 +25,9 @@ armed; the cut disarms it, its first disarmed report no earlier than T - 1 s aft
 last heartbeats before it may be lost to the impairment) and no later than T + 300 ms (frames in
 flight at the cut still arrive 50 ms late; esc_output's next period on a loaded host); it stays
 disarmed after the link is back until an operator arms.
-Checks: those, and the loop damps. Latency (attitude sample published -> esc_output's thrusts
+Checks: those, and the loop damps: every |q_i| < 0.01 rad from plant_sim's settling time up to the
+disarm (the ground's, or the cut with --ground-link-timeout-ms; disarmed, nothing holds the yaw and
+a residual rate drifts it). Latency (attitude sample published -> esc_output's thrusts
 published, from plant_sim's trace: one host's CLOCK_MONOTONIC, the vehicle's) is printed per phase;
 with --bench the phases are clean, impaired, impaired, clean (ABBA) with a live `pendantctl status`
 on the ground pulling the status streams over the link, and the figures go to FILE.json (the
@@ -158,6 +160,23 @@ def disarmed_between(trace, t0, t1):
     return n
 
 
+def settled_before(timeseries, t_end_s, tol_rad=0.01):
+    """plant_sim's settling time (s after the arm) judged over [0, t_end_s]: the first time after
+    which every |q_i| < tol_rad up to t_end_s; None when it never settles before it."""
+    settle, seen = None, False
+    with open(timeseries, newline="") as f:
+        for r in csv.DictReader(f):
+            t = float(r["t_s"])
+            if t > t_end_s:
+                break
+            seen = True
+            if max(abs(float(r[f"q{i}"])) for i in range(1, 6)) >= tol_rad:
+                settle = None
+            elif settle is None:
+                settle = t
+    return settle if seen else None
+
+
 def first_disarmed_after(trace, t0):
     with open(trace, newline="") as f:
         times = [int(r["published_ns"]) for r in csv.DictReader(f)
@@ -275,6 +294,7 @@ def main():
                            timeout=60)
             c.check("ground sees the services again once the link is back", r.returncode == 0,
                     f"pendantctl wait --ready -> {r.returncode}")
+            disarm_ns = time.monotonic_ns()
             r = ground_ctl(args, ground, env, "disarm", "--timeout", "30")
             c.check("disarm from the ground arrives", r.returncode == 0,
                     f"pendantctl disarm -> {r.returncode}")
@@ -323,9 +343,15 @@ def main():
                 f"{n} thrust reports said disarmed while the link was cut; "
                 f"{cut['samples']} followed commands")
     if not args.bench:
-        c.check("the loop damps", summary.get("settling_time_s") is not None,
-                f"settling time {summary.get('settling_time_s')} s, max |q_i| "
-                f"{summary.get('max_abs_q_rad')}")
+        # Disarmed, the rotors stop and nothing holds the yaw: a residual rate drifts it (q3), so
+        # the loop is judged up to the disarm (the cut, when the vehicle watches the link; else the
+        # ground's disarm), not by plant_sim's settling over the whole run.
+        end_ns, what = (cut_ns, "the cut") if link_timeout_ns else (disarm_ns, "the disarm")
+        t_end = (end_ns - armed_ns) / 1e9
+        settle = settled_before(plant / "timeseries.csv", t_end)
+        c.check(f"the loop damps (every |q_i| < 0.01 rad from then to {what})",
+                settle is not None, f"settling time {settle} s of {t_end:.1f} s to {what}; max "
+                f"|q_i| {summary.get('max_abs_q_rad')}")
     link_stats = json.loads((out / "link.json").read_text()) if (out / "link.json").exists() else {}
     result = {"ok": c.ok, "checks": c.items, "phases": phases, "link": link_stats,
               "secure": args.secure, "dds": args.dds}
