@@ -40,7 +40,8 @@ def variant(out, name, old, new):
     """A copy of the stack's config with the first line matching `old` (regex) replaced."""
     text = BASE_CONFIG.read_text()
     changed, n = re.subn(old, new, text, count=1, flags=re.M)
-    assert n == 1, f"{name}: pattern {old!r} not in {BASE_CONFIG}"
+    if n != 1:  # the test's own setup (not an assert: those vanish under python3 -O)
+        raise SystemExit(f"{name}: pattern {old!r} not in {BASE_CONFIG}")
     p = out / f"{name}.yaml"
     p.write_text(changed)
     return p
