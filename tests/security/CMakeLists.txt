@@ -36,32 +36,14 @@ endif()
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
 # with 77 otherwise): without security, with it (a folder made by pendant-security init, the ground
 # as the operator), and with the vehicle watching the ground link.
-pendant_add_test(NAME multihost_cyclonedds
-  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
-          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/multihost_cyclonedds
-          --dds cyclonedds
-  LABELS integration security TIMEOUT 240)
-if(TEST multihost_cyclonedds)
-  set_tests_properties(multihost_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PENDANT_DOMAIN=191" ${PENDANT_REALTIME_PROPERTIES})
-endif()
-pendant_add_test(NAME multihost_secure_cyclonedds
-  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
-          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/multihost_secure_cyclonedds
-          --dds cyclonedds --secure
-  LABELS integration security TIMEOUT 240)
-if(TEST multihost_secure_cyclonedds)
-  set_tests_properties(multihost_secure_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PENDANT_DOMAIN=193" ${PENDANT_REALTIME_PROPERTIES})
-endif()
-# The same with the vehicle watching the ground link (esc_output.ground_link_timeout_ms 2000, the
-# ground's pendantctl heartbeat): the impaired link keeps it armed, the cut disarms it.
-pendant_add_test(NAME multihost_ground_link_cyclonedds
-  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
-          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/multihost_ground_link_cyclonedds
-          --dds cyclonedds --ground-link-timeout-ms 2000
-  LABELS integration security TIMEOUT 240)
-if(TEST multihost_ground_link_cyclonedds)
-  set_tests_properties(multihost_ground_link_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PENDANT_DOMAIN=192" ${PENDANT_REALTIME_PROPERTIES})
-endif()
+function(pendant_multihost_test name domain)
+  pendant_add_test(NAME ${name}
+    COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.py
+            --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --out ${_out}/${name} --dds cyclonedds ${ARGN}
+    LABELS integration security TIMEOUT 240 REALTIME SKIPPABLE ENV PENDANT_DOMAIN=${domain})
+endfunction()
+pendant_multihost_test(multihost_cyclonedds 191)
+pendant_multihost_test(multihost_secure_cyclonedds 193 --secure)
+# With the vehicle watching the ground link (esc_output.ground_link_timeout_ms 2000, the ground's
+# pendantctl heartbeat): the impaired link keeps it armed, the cut disarms it.
+pendant_multihost_test(multihost_ground_link_cyclonedds 192 --ground-link-timeout-ms 2000)

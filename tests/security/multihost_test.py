@@ -151,13 +151,14 @@ def latency_by_phase(trace, marks, end_ns):
     return phases
 
 
-def disarmed_between(trace, t0, t1):
-    n = 0
+def thrust_reports(trace):
+    """esc_output's thrust reports in plant_sim's trace: [(published_ns, zero_reason)]."""
     with open(trace, newline="") as f:
-        for r in csv.DictReader(f):
-            if t0 <= int(r["published_ns"]) < t1 and int(r["zero_reason"]) == ZERO_DISARMED:
-                n += 1
-    return n
+        return [(int(r["published_ns"]), int(r["zero_reason"])) for r in csv.DictReader(f)]
+
+
+def disarmed_between(reports, t0, t1):
+    return sum(1 for t, z in reports if t0 <= t < t1 and z == ZERO_DISARMED)
 
 
 def settled_before(timeseries, t_end_s, tol_rad=0.01):
@@ -177,17 +178,12 @@ def settled_before(timeseries, t_end_s, tol_rad=0.01):
     return settle if seen else None
 
 
-def first_disarmed_after(trace, t0):
-    with open(trace, newline="") as f:
-        times = [int(r["published_ns"]) for r in csv.DictReader(f)
-                 if int(r["published_ns"]) >= t0 and int(r["zero_reason"]) == ZERO_DISARMED]
-    return min(times) if times else None
+def first_disarmed_after(reports, t0):
+    return min((t for t, z in reports if t >= t0 and z == ZERO_DISARMED), default=None)
 
 
-def live_after(trace, t0):
-    with open(trace, newline="") as f:
-        return sum(1 for r in csv.DictReader(f)
-                   if int(r["published_ns"]) > t0 and int(r["zero_reason"]) == 0)
+def live_after(reports, t0):
+    return sum(1 for t, z in reports if t > t0 and z == 0)
 
 
 def main():
@@ -320,11 +316,12 @@ def main():
         log(f"vehicle latency, {p['phase']:<9} {p['seconds']:5.1f} s: {p['samples']} samples, "
             f"p50 {p['p50_us']} us, p99 {p['p99_us']} us, max {p['max_us']} us")
     summary = json.loads((plant / "plant.json").read_text())
+    reports = thrust_reports(trace)
     if not args.bench and link_timeout_ns:
-        n_before = disarmed_between(trace, armed_ns, cut_ns)
+        n_before = disarmed_between(reports, armed_ns, cut_ns)
         c.check("the impaired link keeps the vehicle armed (heartbeats arrive)", n_before == 0,
                 f"{n_before} thrust reports said disarmed before the cut")
-        first = first_disarmed_after(trace, cut_ns)
+        first = first_disarmed_after(reports, cut_ns)
         after = None if first is None else (first - cut_ns) / 1e6
         # Frames in flight at the cut still arrive (the impaired link delays them 50 ms), and the
         # report is esc_output's next period on a loaded host: 300 ms past the timeout at most.
@@ -333,11 +330,11 @@ def main():
                 f"{args.ground_link_timeout_ms:g}", after is not None and lo <= after <= hi,
                 f"first disarmed thrust report {after} ms after the cut (bound [{lo:g}, {hi:g}] "
                 "ms)")
-        live = live_after(trace, first) if first is not None else None
+        live = live_after(reports, first) if first is not None else None
         c.check("it stays disarmed when the link is back, until an operator arms", live == 0,
                 f"{live} thrust reports followed commands after the disarm")
     elif not args.bench:
-        n = disarmed_between(trace, cut_ns, restored_ns)
+        n = disarmed_between(reports, cut_ns, restored_ns)
         cut = next(p for p in phases if p["phase"] == "cut")
         c.check("a lost link does not disarm the vehicle", n == 0 and cut["samples"] > 0,
                 f"{n} thrust reports said disarmed while the link was cut; "
