@@ -9,8 +9,9 @@
       (read_mcap.mjs: complete file against the recorder's counts; the killed one up to its cut, at
       most 1 s lost) and pendant-record --info agreeing with the recorder's counts
   record_run.py replay-same    --root R --bin B --out D   pendant-replay with the recording's config:
-      every replayed measurement equals the recorded one bit for bit, every wrench except at most
-      one per controller switch, every estimate (tools/replay/README.md)
+      every replayable measurement, estimate and wrench equals the recorded one bit for bit, per
+      stage and chained (a measurement whose sensor sample the recording lacks is printed, not
+      asked for; tools/replay/README.md)
   record_run.py replay-changed --root R --bin B --out D   pendant-replay with the EKF's orientation
       noise x10 and other LQR weights: ingest still exact, the estimates and wrenches differ, and the
       JSON, CSV and plots say by how much
@@ -129,9 +130,19 @@ def replay(a, config, name):
 def cmd_replay_same(a):
     j, _ = replay(a, Path(a.root) / "deploy" / "config" / "pendant.yaml", "replay_same")
     st = j["per_stage"]
+    # A recorded output whose inputs the recording lacks cannot be replayed: measurements of sensor
+    # samples made before the recorder's sensor readers matched (the recording began late for
+    # them). Those are printed and not asked for; within the recording at most 1 % may lack them.
+    ing = st["ingest"]
+    late = ing["without_inputs"] - ing["without_inputs_at_start"]
+    print(f"ingest: {ing['without_inputs']} recorded measurements without their sensor sample "
+          f"({ing['without_inputs_at_start']} before the first recorded sample of their sensor)")
+    if late > 0.01 * ing["recorded"]:
+        fail(f"ingest: {late} recorded measurements lack their sensor sample within the recording")
     for stage in ("ingest", "estimator", "controller"):
-        if st[stage]["matched"] < 0.99 * st[stage]["recorded"]:
-            fail(f"{stage}: only {st[stage]['matched']} of {st[stage]['recorded']} recorded outputs matched")
+        comparable = st[stage]["recorded"] - st[stage].get("without_inputs", 0)
+        if st[stage]["matched"] < 0.99 * comparable:
+            fail(f"{stage}: only {st[stage]['matched']} of {comparable} replayable recorded outputs matched")
     # imu_ingest: every measurement bit-exact.
     if st["ingest"]["exact"] != st["ingest"]["matched"]:
         fail(f"ingest: {st['ingest']['exact']} of {st['ingest']['matched']} exact: {st['ingest']['first_difference']}")
@@ -169,8 +180,11 @@ def cmd_replay_same(a):
         ch = chained[stage]
         print(f"chained {stage}: {ch['exact']} of {ch['matched']} exact "
               f"({ch['recorded']} recorded), max |diff| {ch['max_abs_diff']:.3g}")
-        if ch["matched"] < 0.99 * ch["recorded"]:
-            fail(f"chained {stage}: only {ch['matched']} of {ch['recorded']} recorded outputs matched")
+        # each measurement without its sensor sample costs the chain at most one estimate and one
+        # wrench (only an orientation measurement triggers an estimate).
+        comparable = ch["recorded"] - ing["without_inputs"]
+        if ch["matched"] < 0.99 * comparable:
+            fail(f"chained {stage}: only {ch['matched']} of {comparable} replayable recorded outputs matched")
         if ch["matched"] - ch["exact"] > allowed:
             fail(f"chained {stage}: {ch['exact']} of {ch['matched']} exact ({allowed} allowed to "
                  f"differ): {ch['first_difference']}")

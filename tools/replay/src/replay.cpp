@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <set>
 #include <span>
 #include <stdexcept>
 
@@ -263,6 +264,24 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     const SensorKey k{key_of(s.msg.header), static_cast<bool>(s.msg.orientation_available)};
     ingest_now.emplace(k, s.msg.header.timestamp);
     rec_meas_by_sensor.emplace(k, &s.msg);
+  }
+  // Recorded measurements whose sensor sample the recording lacks (see StageComparison).
+  {
+    std::set<SensorKey> sensor_keys;
+    std::uint64_t first_att = UINT64_MAX, first_vel = UINT64_MAX;
+    for (const auto& s : rec.attitude) {
+      sensor_keys.emplace(key_of(s.msg.header), true);
+      first_att = std::min(first_att, s.msg.header.source_timestamp_sample);
+    }
+    for (const auto& s : rec.velocity) {
+      sensor_keys.emplace(key_of(s.msg.header), false);
+      first_vel = std::min(first_vel, s.msg.header.source_timestamp_sample);
+    }
+    for (const auto& [k, m] : rec_meas_by_sensor) {
+      if (sensor_keys.count(k) != 0) continue;
+      ++r.ingest.without_inputs;
+      if (k.first.first < (k.second ? first_att : first_vel)) ++r.ingest.without_inputs_at_start;
+    }
   }
   auto now_of = [&](const msg::SampleHeader& h, std::uint64_t log_time, bool attitude) {
     const auto it = ingest_now.find(SensorKey{key_of(h), attitude});

@@ -61,6 +61,12 @@ struct Options {
 struct StageComparison {
   std::uint64_t replayed = 0;    ///< outputs the replay produced
   std::uint64_t recorded = 0;    ///< outputs in the recording
+  /// recorded outputs whose inputs the recording lacks, so no replay can make them (ingest: a
+  /// measurement of a sensor sample the recorder had not yet received, when its sensor readers
+  /// matched after imu_ingest's measurement writer); `at_start` of them precede the first recorded
+  /// sample of their sensor (the recording began late), the rest are losses within the recording.
+  std::uint64_t without_inputs = 0;
+  std::uint64_t without_inputs_at_start = 0;
   std::uint64_t matched = 0;     ///< replayed outputs with a recorded one for the same sample
   std::uint64_t exact = 0;       ///< matched and equal in every compared field, bit for bit
   double max_abs_diff = 0.0;     ///< over the compared floating-point fields of matched outputs
