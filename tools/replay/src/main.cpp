@@ -18,9 +18,12 @@
 namespace {
 
 nlohmann::json to_json(const pendant::replay::StageComparison& c) {
-  return {{"replayed", c.replayed},         {"recorded", c.recorded},
-          {"matched", c.matched},           {"exact", c.exact},
-          {"max_abs_diff", c.max_abs_diff}, {"first_difference", c.first_difference},
+  return {{"replayed", c.replayed},
+          {"recorded", c.recorded},
+          {"matched", c.matched},
+          {"exact", c.exact},
+          {"max_abs_diff", c.max_abs_diff},
+          {"first_difference", c.first_difference},
           {"without_inputs", c.without_inputs},
           {"without_inputs_at_start", c.without_inputs_at_start}};
 }

@@ -59,8 +59,8 @@ struct Options {
 /// One stage's outputs against the recorded ones, matched by sensor sample (source_seq,
 /// source_timestamp_sample).
 struct StageComparison {
-  std::uint64_t replayed = 0;    ///< outputs the replay produced
-  std::uint64_t recorded = 0;    ///< outputs in the recording
+  std::uint64_t replayed = 0;  ///< outputs the replay produced
+  std::uint64_t recorded = 0;  ///< outputs in the recording
   /// recorded outputs whose inputs the recording lacks, so no replay can make them (ingest: a
   /// measurement of a sensor sample the recorder had not yet received, when its sensor readers
   /// matched after imu_ingest's measurement writer); `at_start` of them precede the first recorded
