@@ -101,7 +101,7 @@ options:
       process (services/composed/README.md): one DDS vendor, esc_output on this host (no guest
       bus; auto: vcan, else none)"
     native_bus: true       # the bus provider may not move esc_output elsewhere
-  esc_nodes:                # opt-in until the frames-closed loop damps reliably in a slow guest
-    help: "the ESC nodes beside a bus plant_sim does not see (the guest bus): plant_sim applies the
-      thrusts they decoded from the frames; without it plant_sim applies esc_output's thrust
-      reports (bench/guest_esc_nodes compares both)"
+  no_esc_nodes:             # the ESC nodes run beside a bus plant_sim does not see by default
+    help: "plant_sim applies esc_output's thrust reports instead of the thrusts the simulated ESC
+      nodes beside a bus plant_sim does not see (the guest bus) decoded from the frames
+      (bench/guest_esc_nodes compares both)"

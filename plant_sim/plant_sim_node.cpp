@@ -191,6 +191,8 @@ void PlantSimNode::configure_node(const config::ConfigNode& root) {
   if (remote_escs_) {
     h.add_counter("remote_reports", &remote_reports_);
     h.add_counter("remote_silences", &remote_silences_);
+    h.add_counter("remote_long_gaps", &remote_long_gaps_);
+    h.add_counter("remote_max_gap_us", &remote_max_gap_us_);
   }
 }
 
@@ -243,6 +245,8 @@ void PlantSimNode::tick(std::uint64_t now_ns) noexcept {
     malformed_rx_ = remote_escs_->malformed_rx();
     remote_reports_ = remote_escs_->reports();
     remote_silences_ = remote_escs_->silences();
+    remote_long_gaps_ = remote_escs_->long_gaps();
+    remote_max_gap_us_ = remote_escs_->max_gap_ns() / 1000;
   }
   esc_watchdog_trips_ = trips;
   applied_wrench_ = geometry_->body * thrust + disturbance_at(t_s_);

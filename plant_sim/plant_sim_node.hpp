@@ -147,6 +147,8 @@ class PlantSimNode final : public service::ServiceNode, private esc_sim::FrameSi
   dds::Reader<msg::EscNodeThrusts> remote_reader_;
   std::uint64_t remote_reports_ = 0;
   std::uint64_t remote_silences_ = 0;
+  std::uint64_t remote_long_gaps_ = 0;   ///< report intervals > 20 ms (RemoteEscModel)
+  std::uint64_t remote_max_gap_us_ = 0;  ///< the longest report interval, us
 
   // raw latency trace (launch/pendant_launch/analysis.py): preallocated for max_duration_s, stops
   // recording when full

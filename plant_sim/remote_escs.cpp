@@ -24,6 +24,11 @@ void RemoteEscModel::on_report(const msg::EscNodeThrusts& r, std::uint64_t now_n
     ++rejected_;
     return;
   }
+  if (have_report_ && now_ns > last_report_ns_) {
+    const std::uint64_t gap = now_ns - last_report_ns_;
+    max_gap_ns_ = std::max(max_gap_ns_, gap);
+    if (gap > kLongGapNs) ++long_gaps_;
+  }
   tau_s_ = r.time_constant_s;
   for (std::size_t i = 0; i < rotors_; ++i) {
     rotor_[i] = i < n ? Rotor{r.thrust[i], r.target[i], now_ns} : Rotor{0.0, 0.0, now_ns};

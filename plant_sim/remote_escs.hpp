@@ -29,6 +29,11 @@ class RemoteEscModel {
   std::uint64_t reports() const noexcept { return reports_; }
   std::uint64_t rejected() const noexcept { return rejected_; }
   std::uint64_t silences() const noexcept { return silences_; }
+  /// Arrival intervals between two reports longer than kLongGapNs (ten control periods: the
+  /// rotors follow the previous report's target meanwhile), and the longest interval, ns.
+  static constexpr std::uint64_t kLongGapNs = 20'000'000;
+  std::uint64_t long_gaps() const noexcept { return long_gaps_; }
+  std::uint64_t max_gap_ns() const noexcept { return max_gap_ns_; }
   /// The nodes' own counters from the newest report.
   std::uint64_t commands() const noexcept { return commands_; }
   std::uint64_t status_sent() const noexcept { return status_sent_; }
@@ -51,6 +56,8 @@ class RemoteEscModel {
   std::uint64_t reports_ = 0;
   std::uint64_t rejected_ = 0;
   std::uint64_t silences_ = 0;
+  std::uint64_t long_gaps_ = 0;
+  std::uint64_t max_gap_ns_ = 0;
   std::uint64_t commands_ = 0;
   std::uint64_t status_sent_ = 0;
   std::uint64_t malformed_rx_ = 0;

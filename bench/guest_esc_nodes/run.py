@@ -77,7 +77,7 @@ def sim(args, with_nodes, out):
     """The launcher's timed run on the guest bus (the release build's binaries)."""
     argv = [PYTHON, "-m", "pendant_launch", "sim", "--bin", str(BIN), "--bus", "guest",
             "--duration", f"{args.duration:g}", "--swap-at", f"{args.swap_at:g}",
-            "--out", str(out)] + (["--esc-nodes"] if with_nodes else []) + args.sim_args
+            "--out", str(out)] + ([] if with_nodes else ["--no-esc-nodes"]) + args.sim_args
     return subprocess.run(argv, env=dict(os.environ, PYTHONPATH=str(ROOT / "launch")),
                           capture_output=True, text=True)
 

@@ -16,8 +16,14 @@ esc_sim:
 services:
   # The default scheduler: a simulated stack shares a development host (and its two cores) with the
   # developer's work, plant_sim and, on the guest bus, a virtual machine; SCHED_FIFO processes would
-  # starve them. `--realtime` leaves this section out: the vehicle's real-time profile as it is.
+  # starve them. `--realtime` keeps the vehicle's entries here: its real-time profile as it is.
   imu_ingest: {realtime: {lock_memory: false, fifo_priority: 0}}
   estimator: {realtime: {lock_memory: false, fifo_priority: 0}}
   controller: {realtime: {lock_memory: false, fifo_priority: 0}}
   esc_output: {realtime: {lock_memory: false, fifo_priority: 0}}
+  # The simulated ESC nodes (tools/esc_nodes, only beside a bus plant_sim does not see: the guest's)
+  # stand for hardware, which never waits for a CPU. In the guest they share its one CPU with
+  # esc_output; at the default scheduler their reports to plant_sim stalled for tens of ms, and past
+  # the nodes' watchdog plant_sim spins the rotors down (bench/guest_esc_nodes). They block on the
+  # bus between frames (at most 5 ms), so SCHED_FIFO cannot starve esc_output.
+  esc_nodes: {realtime: {lock_memory: false, fifo_priority: 60}}

@@ -349,6 +349,8 @@ def report(d, summary):
     p = print
     p(f"[report] {summary['platform']} / {summary['controller']}, {summary['duration_s']:.1f} s "
       f"simulated, bus {summary.get('can', '?')}, DDS {summary.get('dds', '?')}")
+    if summary.get("thrusts_from"):
+        p(f"[report] plant_sim applies the thrusts of {summary['thrusts_from']}")
     settle = summary.get("settling_time_s")
     p("[report] NOT damped: some |q_i| >= 0.01 rad at the end of the run" if settle is None else
       f"[report] damped: every |q_i| < 0.01 rad from t = {settle:.2f} s on")

@@ -27,14 +27,19 @@ def merge(base, over):
 
 def write(out_dir, base=VEHICLE, overlays=(SIMULATION,), settings=None, name="config.yaml",
           keep=()):
-    """Merges base, the overlay files (without their top-level sections named in `keep`: those stay
-    the base's) and the settings dict; writes OUT/name and returns its path."""
+    """Merges base, the overlay files (in their top-level sections named in `keep`, the entries the
+    base has stay the base's: --realtime keeps the vehicle's services, while a process only the
+    simulation runs keeps the overlay's) and the settings dict; writes OUT/name and returns its
+    path."""
     cfg = yaml.safe_load(Path(base).read_text()) or {}
     sources = [str(base)]
     for path in overlays:
         over = yaml.safe_load(Path(path).read_text()) or {}
-        cfg = merge(cfg, {k: v for k, v in over.items() if k not in keep})
-        sources.append(str(path) + (f" (without {', '.join(keep)})" if keep else ""))
+        for k in keep:
+            if isinstance(over.get(k), dict):
+                over[k] = {e: v for e, v in over[k].items() if e not in (cfg.get(k) or {})}
+        cfg = merge(cfg, over)
+        sources.append(str(path) + (f" (the base's {', '.join(keep)} kept)" if keep else ""))
     if settings:
         cfg = merge(cfg, settings)
         sources.append("the run's settings")

@@ -24,6 +24,26 @@ EVENT_ACTIONS = ("arm", "disarm", "controller=NAME", "stop=PROC", "cont=PROC", "
 SIGNALS = {"stop": signal.SIGSTOP, "cont": signal.SIGCONT, "kill": signal.SIGKILL}
 
 
+def remote_escs(bus, options):
+    """Whether the simulated ESC nodes run beside the bus and plant_sim applies what they decoded
+    (stack.yaml remote_escs): on a bus plant_sim does not see, unless --no-esc-nodes."""
+    return bus.escs_beside_bus() and not options.get("no_esc_nodes")
+
+
+def thrusts_from(bus, values):
+    """What the thrusts plant_sim applies come from (stack.json `thrusts_from`, the report)."""
+    if values.get("no_plant"):
+        return None
+    if values.get("fc") == "px4":
+        return "the simulated PX4's ActuatorMotors"
+    if values.get("remote_escs"):
+        return (f"the simulated ESC nodes beside esc_output on {bus.iface} (tools/esc_nodes), "
+                "decoded from the RawCommand frames")
+    if bus.plant_iface() != "none":
+        return f"plant_sim's simulated ESC nodes on {bus.plant_iface()}, decoded from the RawCommand frames"
+    return "esc_output's MotorThrusts reports (no bus plant_sim sees)"
+
+
 @dataclass
 class RunOptions:
     out: str
@@ -118,8 +138,9 @@ class Stack:
                       out=str(plant_out) if plant_out else None,
                       record_stats=record_stats(record))
         # Values of the bus (stack.yaml `set_by: bus`): the ESC nodes beside a bus plant_sim does
-        # not see, with --esc-nodes (otherwise plant_sim applies esc_output's thrust reports).
-        values["remote_escs"] = self.bus.escs_beside_bus() and bool(values.get("esc_nodes"))
+        # not see, unless --no-esc-nodes (then plant_sim applies esc_output's thrust reports).
+        values["remote_escs"] = remote_escs(self.bus, values)
+        self.thrusts_from = thrusts_from(self.bus, values)
         self.specs = stack.processes(self.desc, values, opts.bin)
         self.common_env = stack.common_env(self.desc, values)
         self.log_dir = Path(log_dir)
@@ -220,7 +241,7 @@ def run(opts, stop_flag=None):
         bus.teardown()
     (out / "stack.json").write_text(json.dumps({
         "restarts": {p.name: p.restarts for p in procs + beside}, "dds": opts.dds, "bus": bus.name,
-        "can": bus.describe(), "ok": ok, "events": done,
+        "can": bus.describe(), "ok": ok, "events": done, "thrusts_from": st.thrusts_from,
         "dds_per_process": {s.name: s.vendor for s in st.specs}}, indent=2))
     if not ok:
         log(f"run failed; logs in {out / 'logs'}")

@@ -125,10 +125,26 @@ class StackDescription(unittest.TestCase):
         self.assertEqual(s["esc_nodes"].placement, "bus")
         self.assertEqual(s["plant_sim"].argv[-1], "--remote-escs")
         ap = argparse.ArgumentParser()
-        stack.add_options(ap, self.desc)  # set by the bus: no flag; --esc-nodes is one
+        stack.add_options(ap, self.desc)  # set by the bus: no flag; --no-esc-nodes is one
         flags = {a.option_strings[0] for a in ap._actions if a.option_strings}
-        self.assertIn("--esc-nodes", flags)
+        self.assertIn("--no-esc-nodes", flags)
         self.assertNotIn("--remote-escs", flags)
+
+    def test_esc_nodes_run_by_default_where_plant_sim_does_not_see_the_bus(self):
+        class Bus:
+            def __init__(self, beside):
+                self.beside = beside
+
+            def escs_beside_bus(self):
+                return self.beside
+
+        self.assertTrue(scenario.remote_escs(Bus(True), {}))
+        self.assertFalse(scenario.remote_escs(Bus(True), {"no_esc_nodes": True}))
+        self.assertFalse(scenario.remote_escs(Bus(False), {}))  # vcan: plant_sim's own nodes
+        guest = bus.resolve("guest", "cyclonedds")
+        self.assertIn("tools/esc_nodes", scenario.thrusts_from(guest, {"remote_escs": True}))
+        self.assertIn("MotorThrusts", scenario.thrusts_from(guest, {"remote_escs": False}))
+        self.assertIn("ActuatorMotors", scenario.thrusts_from(guest, {"fc": "px4"}))
 
     def test_composed_runs_the_four_services_as_one_process(self):
         import shlex
@@ -175,11 +191,15 @@ class Configuration(unittest.TestCase):
         self.assertEqual(vehicle["esc_output"]["latch_after_ms"], 500)
         overlay = yaml.safe_load(config.SIMULATION.read_text())
         # latch off; the simulated ESC nodes' Status rate (esc_sim: the simulation's own section);
-        # the default scheduler for the four services (test_realtime_keeps_the_vehicle_profile)
+        # the default scheduler for the four services (test_realtime_keeps_the_vehicle_profile);
+        # SCHED_FIFO for the simulated ESC nodes, which only the simulation runs
         off = {"realtime": {"lock_memory": False, "fifo_priority": 0}}
+        nodes = {"realtime": {"lock_memory": False, "fifo_priority": 60}}
+        self.assertNotIn("esc_nodes", vehicle["services"])
         self.assertEqual(overlay, {"esc_output": {"latch_after_ms": 0},
                                    "esc_sim": {"status_rate_hz": 10},
-                                   "services": {s: off for s in SAMPLE_PATH}})
+                                   "services": {**{s: off for s in SAMPLE_PATH},
+                                                "esc_nodes": nodes}})
         with tempfile.TemporaryDirectory() as tmp:
             merged = yaml.safe_load(config.write(tmp, settings={"sensors": {
                 "orientation_rate_hz": 1000}}).read_text())
@@ -203,8 +223,10 @@ class Configuration(unittest.TestCase):
         for s in SAMPLE_PATH:
             self.assertEqual(sim["services"][s]["realtime"]["fifo_priority"], 0)
             self.assertEqual(rt["services"][s], vehicle["services"][s])
-        # --realtime keeps only the services section: the rest of the overlay still applies.
+        # --realtime keeps only the vehicle's services: the rest of the overlay still applies, and
+        # a process the vehicle does not run keeps the overlay's entry.
         self.assertEqual(rt["esc_output"]["latch_after_ms"], 0)
+        self.assertEqual(rt["services"]["esc_nodes"], sim["services"]["esc_nodes"])
         self.assertIn("realtime", stack.load()["options"])
 
     def test_merge_is_key_by_key(self):

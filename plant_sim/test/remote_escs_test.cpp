@@ -54,6 +54,18 @@ TEST(RemoteEscs, SilenceSpinsTheRotorsDownOnce) {
   EXPECT_EQ(m.silences(), 1u);
 }
 
+TEST(RemoteEscs, CountsReportIntervalsLongerThanTenPeriods) {
+  RemoteEscModel m(4, 0.1);
+  m.on_report(report(1.0, 1.0), 0);
+  m.on_report(report(1.0, 1.0), 2 * kMs);
+  m.on_report(report(1.0, 1.0), 22 * kMs);  // exactly 20 ms: not longer
+  EXPECT_EQ(m.long_gaps(), 0u);
+  m.on_report(report(1.0, 1.0), 42 * kMs + 1);  // 20 ms + 1 ns
+  m.on_report(report(1.0, 1.0), 80 * kMs);
+  EXPECT_EQ(m.long_gaps(), 2u);
+  EXPECT_EQ(m.max_gap_ns(), 38 * kMs - 1);
+}
+
 TEST(RemoteEscs, NonFiniteReportIsRefused) {
   RemoteEscModel m(4, 0.1);
   m.on_report(report(1.0, 1.0), 0);

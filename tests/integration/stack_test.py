@@ -113,10 +113,10 @@ def recorder_vendor(dds):
     return "cyclonedds" if dds == "mixed" else dds
 
 
-def run_stack(args, out, capture_can, record=(), **timed):
+def run_stack(args, out, capture_can, record=(), esc_nodes=True, **timed):
     """One timed run of the launcher (pendant_launch.scenario.run) into OUT/run, with a capture of
-    the bus and pendant_stack_recorder beside it as asked; then the analysis (summary.json).
-    Returns (ok, wall s, the bus provider)."""
+    the bus and pendant_stack_recorder beside it as asked (esc_nodes False: --no-esc-nodes); then
+    the analysis (summary.json). Returns (ok, wall s, the bus provider)."""
     def recorder(st):
         env = st.env(recorder_vendor(args.dds))
         return Aux("recorder", [args.recorder, "--out", str(out / "recorder"), "--config",
@@ -125,7 +125,8 @@ def run_stack(args, out, capture_can, record=(), **timed):
     opts = scenario.RunOptions(out=str(out / "run"), bin=args.bin, platform=args.platform,
                                controller=args.controller, dds=args.dds, bus=args.bus,
                                duration=args.duration, capture=capture_can,
-                               options={"composed": True} if args.composed else {},
+                               options={"composed": bool(args.composed),
+                                        "no_esc_nodes": not esc_nodes},
                                beside=[recorder] if record else [], **timed)
     (out / "run").mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
@@ -149,9 +150,10 @@ def counter(services, svc, name):
     return services.get(svc, {}).get("counters", {}).get(name)
 
 
-def check_run_health(c, summary, stack, services, duration):
+def check_run_health(c, summary, stack, services, duration, frames_loop=True):
     """What every run must show: completed, plant_sim ran from the arm to the end (it starts on the
-    first arm command), no restarts, nothing non-finite anywhere."""
+    first arm command), no restarts, nothing non-finite anywhere; on a bus, with frames_loop, that
+    the loop closed through the frames."""
     c.check("stack run completed", stack.get("ok"), f"stack.json ok = {stack.get('ok')}")
     ran = summary.get("duration_s", 0.0)
     overruns = summary.get("plant_counters", {}).get("overruns") or 0
@@ -170,6 +172,14 @@ def check_run_health(c, summary, stack, services, duration):
         # pipeline did not run in real time (a starved host, or a starved guest on the guest bus).
         raise TooSlow(f"esc_output zeroed {missed} of {sent} commands as stale or timed out "
                       f"(load {os.getloadavg()[0]:.1f})")
+    if frames_loop and stack.get("bus", "none") != "none":
+        # On a bus the loop closes through the DroneCAN frames: plant_sim applies what simulated
+        # ESC nodes decoded from esc_output's RawCommand frames (its own on a bus it sees, those
+        # beside esc_output on the guest bus), not esc_output's thrust reports.
+        decoded = summary.get("plant_counters", {}).get("commands_rx") or 0
+        c.check("plant_sim applied the thrusts ESC nodes decoded from the frames",
+                "RawCommand frames" in (stack.get("thrusts_from") or "") and decoded > 0,
+                f"thrusts from {stack.get('thrusts_from')}; commands the nodes decoded {decoded}")
     restarts = stack.get("restarts", {})
     c.check("no process restarted", all(v == 0 for v in restarts.values()), f"restarts {restarts}")
     for svc in ("imu_ingest", "estimator", "controller", "esc_output"):
@@ -388,7 +398,11 @@ def scenario_swap(args, out, c):
 def scenario_safety(args, out, c):
     events = [f"{args.stop_at}:stop=controller", f"{args.cont_at}:cont=controller",
               f"{args.disarm_at}:disarm"]
-    ok, wall, bus = run_stack(args, out, capture_can=True, record=("arm",), events=events)
+    # --no-esc-nodes: every safety verdict is read from esc_output's frames, none from plant_sim's
+    # thrusts; the simulated ESC nodes beside the guest bus would only load the guest's one CPU
+    # (the damping and swap runs close the loop through them).
+    ok, wall, bus = run_stack(args, out, capture_can=True, record=("arm",), esc_nodes=False,
+                              events=events)
     c.check("the launcher's run completed", ok, f"after {wall:.1f} s wall")
     # The bus's scheduling allowance (0 natively; a guest's one CPU is at times not run for tens
     # of ms), added to the pass/fail bound and printed beside each figure judged strictly.
@@ -400,7 +414,7 @@ def analyze_safety(args, out, c, wall):
     """The safety checks on a finished run's files (also run on a synthetic capture by
     `stack_test.py selfcheck`)."""
     summary, stack, services = load_run(out)
-    check_run_health(c, summary, stack, services, args.duration)
+    check_run_health(c, summary, stack, services, args.duration, frames_loop=False)
     transfers, nframes, decoder_summary = decode_can(args, out)
     log(f"CAN capture: {nframes} frames, {len(transfers)} RawCommand transfers from node "
         f"{ESC_OUTPUT_NODE}; decoder: {decoder_summary}")

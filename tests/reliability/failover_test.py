@@ -74,7 +74,9 @@ def main():
     opts = scenario.RunOptions(out=str(run_dir), bin=args.bin, dds=args.dds, bus=bus.name,
                                duration=args.duration, capture=bus.has_can,
                                events=[f"{args.kill_at}:kill=controller"],
-                               options={"standby": True},
+                               # verdicts from esc_output's frames, not plant_sim's thrusts:
+                               # no ESC nodes beside a guest bus (process_faults_test.py)
+                               options={"standby": True, "no_esc_nodes": True},
                                beside=[] if bus.has_can else [recorder])
     run_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.monotonic()

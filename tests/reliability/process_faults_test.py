@@ -63,8 +63,11 @@ def main():
         return SKIP
     allowance = allowance_ns(bus)
     order = ORDER if bus.bus_side_here else [n for n in ORDER if n != "esc_output"]
+    # --no-esc-nodes: every verdict is read from esc_output's RawCommand frames (or its thrust
+    # reports), not from what plant_sim applies; the simulated ESC nodes beside a guest bus would
+    # only add to the guest's one CPU (the stack tests close the loop through them).
     up_args = ["--no-record", "--run-dir", str(run_dir), "--bin", args.bin, "--dds", args.dds, "--bus", bus.name,
-               "--plant-out", str(plant_out), "--vehicle"] + (["--capture"] if bus.has_can else [])
+               "--plant-out", str(plant_out), "--vehicle", "--no-esc-nodes"] + (["--capture"] if bus.has_can else [])
     env = ctl.env_for(bus, "cyclonedds" if args.dds == "mixed" else args.dds)
     pctl = [str(Path(args.bin) / "pendantctl")]
 
