@@ -107,6 +107,9 @@ def one_run(args, with_nodes, out):
         "stale": esc.get("stale_source"), "timeouts": esc.get("timeouts"),
         "esc_status": esc.get("esc_status"), "status_tx": plant.get("status_tx"),
         "plant_commands_rx": plant.get("commands_rx"), "esc_commands": esc.get("commands"),
+        "report_gaps": plant.get("remote_long_gaps"),
+        "max_report_gap_ms": (plant["remote_max_gap_us"] / 1000
+                              if plant.get("remote_max_gap_us") is not None else None),
         "guest_cpu_s": sampler.peak, "guest_cpu_pct": 100 * (sampler.peak - (sampler.first or 0)) / span if span > 0 else None,
         "wall_s": time.monotonic() - t0,
     }
@@ -160,23 +163,28 @@ def main():
     print(f"uptime before: {uptime_before}; after: {uptime_after}")
     cols = ["ESC nodes in the guest", "run", "settling s", "latency p50 ms", "latency p99 ms",
             "commands at esc_output", "stale refused", "command timeouts", "esc_output Status rx",
-            "Status frames sent", "guest CPU %"]
+            "Status frames sent", "report gaps > 20 ms", "longest report gap ms", "guest CPU %"]
     table = [[("yes" if r["esc_nodes"] else "no"), i, r["settling_s"], round(r["p50_ms"], 2),
               round(r["p99_ms"], 2), r.get("esc_commands"), r["stale"], r["timeouts"],
-              r["esc_status"], r["status_tx"],
+              r["esc_status"], r["status_tx"], r.get("report_gaps"), r.get("max_report_gap_ms"),
               None if r["guest_cpu_pct"] is None else round(r["guest_cpu_pct"], 1)]
              for i, r in enumerate(rows)]
     summary = []
     for flag in (True, False):
         sel = [r for r in rows if r["esc_nodes"] == flag]
-        summary.append([("yes" if flag else "no"), len(sel), med(sel, "settling_s"),
+        damped = sum(1 for r in sel if r["settling_s"] is not None)
+        summary.append([("yes" if flag else "no"), len(sel), damped, med(sel, "settling_s"),
                         med(sel, "p50_ms"), med(sel, "p99_ms"), med(sel, "esc_commands"),
                         med(sel, "stale"), med(sel, "timeouts"), med(sel, "esc_status"),
-                        med(sel, "status_tx"), med(sel, "guest_cpu_pct")])
+                        med(sel, "status_tx"), med(sel, "report_gaps"),
+                        med(sel, "max_report_gap_ms"), med(sel, "guest_cpu_pct")])
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
     cpu = next((l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
                 if l.startswith("model name")), "?")
+    for t in (summary, table):  # a setting without a figure (no reports without the nodes): "-"
+        for row in t:
+            row[:] = ["-" if v is None else v for v in row]
     result = {
         "id": "guest_esc_nodes",
         "title": "Simulated ESC nodes beside esc_output in the user-mode-linux guest: what they cost",
@@ -185,28 +193,33 @@ def main():
                    + (" -- " + " ".join(args.sim_args) if args.sim_args else ""),
         "date": datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0).isoformat(),
         "commit": commit,
-        "host": f"{os.cpu_count()} cores, {cpu}, kernel {platform.release()}, loaded by other jobs "
+        "host": f"{os.cpu_count()} cores, {cpu}, kernel {platform.release()} "
                 f"(uptime before: {uptime_before}; after: {uptime_after})",
         "uml": True,
         "tables": [
             {"caption": "Medians per setting (ABBA order; UML figures: one slow guest CPU)",
-             "columns": ["ESC nodes in the guest", "runs"] + cols[2:], "rows": summary},
+             "columns": ["ESC nodes in the guest", "runs", "damped (of runs)",
+                         "settling s (median of damped)"] + cols[3:], "rows": summary},
             {"caption": "Every run, in the order run", "columns": cols, "rows": table}],
         "notes": [
             f"Main job: pendant sim --bus guest (pt / lqr, swap to pdplus at {args.swap_at:g} s, "
             "Cyclone DDS): esc_output and vcan0 in a user-mode-linux guest, the rest natively over "
             "a TAP link.",
-            "yes: tools/esc_nodes runs 6 simulated DroneCAN ESC nodes on the guest's vcan0; they "
-            "decode esc_output's RawCommand frames, answer with esc.Status (50 Hz each) and "
-            "NodeStatus, and publish the decoded thrusts (pendant/sim/esc_node_thrusts) that "
-            "plant_sim --remote-escs applies. no (--no-esc-nodes): plant_sim applies "
-            "esc_output's MotorThrusts reports and no Status frame is sent.",
+            "yes (the default): tools/esc_nodes runs 6 simulated DroneCAN ESC nodes on the guest's "
+            "vcan0 at SCHED_FIFO 60 (deploy/config/simulation.yaml); they decode esc_output's "
+            "RawCommand frames, answer with esc.Status (esc_sim.status_rate_hz, 10 Hz in the "
+            "simulation overlay) and NodeStatus, and publish the decoded thrusts "
+            "(pendant/sim/esc_node_thrusts) that plant_sim --remote-escs applies. no "
+            "(--no-esc-nodes): plant_sim applies esc_output's MotorThrusts reports and no Status "
+            "frame is sent.",
             "Settling: every |q_i| < 0.01 rad from then on (plant_sim summary). Latency: attitude "
             "sample publish -> kernel receive of the last RawCommand frame (candump in the guest, "
             "on the host's clock). Stale refused: esc_output's stale_source counter (commands "
             "older than 20 ms at the guest). Guest CPU: host CPU time of the run's linux.uml "
-            "processes over the sampled span, percent of one core.",
-            "The host was loaded by the other engineers' builds and runs: figures are noisy; "
+            "processes over the sampled span, percent of one core. Report gaps: intervals between "
+            "two EscNodeThrusts reports at plant_sim over 20 ms (plant_sim's remote_long_gaps; "
+            "meanwhile the rotors follow the last reported target), and the longest.",
+            "A guest's figures are an upper bound and vary with the host's load (uptime above): "
             "compare the settings side by side, not with other days."],
     }
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
