@@ -11,7 +11,7 @@ every attitude sample the stack answered, the time from the sample's publish tim
 time of esc_output's MotorThrusts computed from it (four DDS hops: attitude, measurement, estimate,
 wrench; the header's in-band hop trace, one host's CLOCK_MONOTONIC), and each hop. The secure runs
 use a folder made by deploy/security/pendant-security (governance: the wrench and thrusts
-encrypted, sensors, measurement and estimate signed). Pooled medians and tails per mode go to
+encrypted, sensors, measurement and estimate signed; with --dds fastdds every topic encrypted). Pooled medians and tails per mode go to
 --json (bench/results schema). Run it inside a network namespace of its own on a shared machine
 (/work/wt/isolated), and read the figures with the load printed beside them.
 """
@@ -115,7 +115,7 @@ def main():
                             capture_output=True, text=True).stdout.strip()
     model = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
                   if line.startswith("model name")), "unknown CPU")
-    doc = {"id": "security_latency",
+    doc = {"id": "security_latency" + ("" if args.dds == "cyclonedds" else "_" + args.dds),
            "title": f"Loop latency with and without DDS Security ({args.dds})",
            "command": "/work/wt/isolated bench/security/security_latency.py --dds "
                       f"{args.dds} --duration {args.duration:g} --rounds {args.rounds}",

@@ -33,6 +33,18 @@ if(TEST security_stack_cyclonedds)
     ${PENDANT_REALTIME_PROPERTIES})
 endif()
 
+# The same on Fast DDS (a Fast DDS folder protects every topic with ENCRYPT: pendant-security).
+pendant_add_test(NAME security_stack_fastdds
+  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py
+          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --probe $<TARGET_FILE:pendant_security_probe>
+          --out ${_out}/security_stack_fastdds --dds fastdds --settle-bound 2.0
+  LABELS integration security TIMEOUT 240)
+if(TEST security_stack_fastdds)
+  set_tests_properties(security_stack_fastdds PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "PENDANT_DOMAIN=194"
+    ${PENDANT_REALTIME_PROPERTIES})
+endif()
+
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
 # with 77 otherwise): without security, with it (a folder made by pendant-security init, the ground
 # as the operator), and with the vehicle watching the ground link.

@@ -99,8 +99,13 @@ def stop_probe(out, probe):
         p.wait()
     f.close()
     err.close()
+    # The probe's report is its stdout's JSON object; Fast DDS logs its errors to stdout too (the
+    # refusals the restricted identities expect), around it.
+    text = (out / f"probe_{name}.json").read_text()
+    start = 0 if text.startswith("{") else text.find("\n{") + 1
     try:
-        return json.loads((out / f"probe_{name}.json").read_text())
+        return json.JSONDecoder().raw_decode(text, start)[0] if start > 0 or text.startswith("{") \
+            else None
     except ValueError:
         return None
 
@@ -174,6 +179,12 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     c = Checks()
     sec, foreign = make_folders(root, out, args.dds)
+    # The folder verifies against its authority, and on Fast DDS signs no topic only (its signed
+    # payloads fail to verify at some readers: deploy/security/README.md).
+    chk = subprocess.run([sys.executable, str(root / SECURITY_TOOL), "check", str(sec)],
+                         capture_output=True, text=True)
+    c.check("pendant-security check passes on the folder", chk.returncode == 0,
+            chk.stdout.strip().splitlines()[-1] if chk.stdout.strip() else chk.stderr.strip())
     probes = [start_probe(args, out, "outsider", None, None),
               start_probe(args, out, "foreign", foreign, "operator"),
               start_probe(args, out, "recorder", sec, "recorder"),
@@ -202,6 +213,12 @@ def main():
     restarts = stack.get("restarts", {})
     c.check("no process restarted", bool(restarts) and all(v == 0 for v in restarts.values()),
             f"restarts {restarts}")
+    # Every protected sample a process of the stack received decoded: Fast DDS names a failed
+    # payload decode "Error decoding encoded payload" in the process' log.
+    undecoded = {log.stem: log.read_text(errors="replace").count("Error decoding encoded payload")
+                 for log in sorted((run / "logs").glob("*.log"))}
+    c.check("every protected sample the stack received decoded", not any(undecoded.values()),
+            f"payload decode errors per process log {undecoded}")
     ran = summary.get("duration_s", 0.0)
     c.check("plant_sim ran from the arm to the end (no disarm reached it)",
             ran >= 0.8 * args.duration, f"{ran:.2f} s simulated of {args.duration:.1f} s")
