@@ -14,7 +14,7 @@ IncludeOptionalFields off (the default) and on (a domain configuration that Fast
 handshake parser wants). A pair works when the reader received arm requests. The folder's
 dds_vendor file is removed, so runtime/dds lets both vendors start (it refuses a mixed system
 otherwise). Prints a table and writes out/mixed_handshake/result.json. Run it in a network
-namespace of its own (/work/wt/isolated).
+namespace of its own (`unshare --net` with lo up).
 """
 import argparse
 import json

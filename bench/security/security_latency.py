@@ -13,7 +13,7 @@ wrench; the header's in-band hop trace, one host's CLOCK_MONOTONIC), and each ho
 use a folder made by deploy/security/pendant-security (governance: the wrench and thrusts
 encrypted, sensors, measurement and estimate signed; with --dds fastdds every topic encrypted). Pooled medians and tails per mode go to
 --json (bench/results schema). Run it inside a network namespace of its own on a shared machine
-(/work/wt/isolated), and read the figures with the load printed beside them.
+(`unshare --net` with lo up), and read the figures with the load printed beside them.
 """
 import argparse
 import csv
@@ -117,11 +117,12 @@ def main():
                   if line.startswith("model name")), "unknown CPU")
     doc = {"id": "security_latency" + ("" if args.dds == "cyclonedds" else "_" + args.dds),
            "title": f"Loop latency with and without DDS Security ({args.dds})",
-           "command": "/work/wt/isolated bench/security/security_latency.py --dds "
-                      f"{args.dds} --duration {args.duration:g} --rounds {args.rounds}",
+           "command": "bench/security/security_latency.py --dds "
+                      f"{args.dds} --duration {args.duration:g} --rounds {args.rounds} "
+                      "(in a network namespace of its own)",
            "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "commit": commit,
-           "host": f"{os.cpu_count()} cores, {model}, Linux {os.uname().release}, shared with "
-                   f"other jobs (load average {os.getloadavg()[0]:.1f} at the end)",
+           "host": f"{os.cpu_count()} cores, {model}, Linux {os.uname().release} (load average "
+                   f"{os.getloadavg()[0]:.1f} at the end)",
            "uml": False,
            "tables": [{"caption": "attitude sample published -> esc_output's MotorThrusts "
                        "published, pooled over the runs of each mode (us); hop medians",
@@ -136,7 +137,10 @@ def main():
            "notes": ["pt / lqr, pendant sim --bus none (no CAN hop), "
                      f"{args.duration:g} s per run, the first second after arming left out",
                      "secure: authentication PKI-DH (EC P-256), access control, AES-GCM on "
-                     "the command topics and GMAC signatures on the sensor and estimate topics",
+                     + ("every topic (a Fast DDS folder: deploy/security/README.md)"
+                        if args.dds == "fastdds" else
+                        "the command topics and GMAC signatures on the sensor and estimate "
+                        "topics"),
                      f"uptime at the end: {uptime}"]}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(doc, indent=2) + "\n")

@@ -8,7 +8,7 @@ The README's Results section holds a generated index of the page (titles and lin
 no dates) between the markers `<!-- results:begin` and `<!-- results:end -->`.
 
 A result file (written by a benchmark, or by hand for a figure measured before benchmarks wrote
-JSON; schema in /work/wt/HELPERS.md and bench/README.md):
+JSON; schema in bench/README.md):
   {"id": str (= the file's stem), "title": str, "command": str (how to reproduce),
    "date": ISO-8601 UTC ("2026-12-17T04:39:41Z"), "commit": short hash, "host": str,
    "uml": bool (measured inside user-mode-linux: an upper bound, labelled UML),
