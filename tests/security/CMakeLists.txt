@@ -21,29 +21,23 @@ endif()
 set(_bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
 
-# Settling bound: tests/integration's for pt/lqr (the offline settling time plus 2 s for the stack).
-pendant_add_test(NAME security_stack_cyclonedds
-  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py
-          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --probe $<TARGET_FILE:pendant_security_probe>
-          --out ${_out}/security_stack_cyclonedds --dds cyclonedds --settle-bound 2.0
-  LABELS integration security TIMEOUT 240)
-if(TEST security_stack_cyclonedds)
-  set_tests_properties(security_stack_cyclonedds PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PENDANT_DOMAIN=190"
-    ${PENDANT_REALTIME_PROPERTIES})
-endif()
-
-# The same on Fast DDS (a Fast DDS folder protects every topic with ENCRYPT: pendant-security).
-pendant_add_test(NAME security_stack_fastdds
-  COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py
-          --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --probe $<TARGET_FILE:pendant_security_probe>
-          --out ${_out}/security_stack_fastdds --dds fastdds --settle-bound 2.0
-  LABELS integration security TIMEOUT 240)
-if(TEST security_stack_fastdds)
-  set_tests_properties(security_stack_fastdds PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PENDANT_DOMAIN=194"
-    ${PENDANT_REALTIME_PROPERTIES})
-endif()
+# The whole stack secured against outside participants, on each vendor (a Fast DDS folder protects
+# every topic with ENCRYPT: pendant-security). Settling bound: tests/integration's for pt/lqr (the
+# offline settling time plus 2 s for the stack).
+function(pendant_security_stack_test dds domain)
+  pendant_add_test(NAME security_stack_${dds}
+    COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py
+            --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --probe $<TARGET_FILE:pendant_security_probe>
+            --out ${_out}/security_stack_${dds} --dds ${dds} --settle-bound 2.0
+    LABELS integration security TIMEOUT 240)
+  if(TEST security_stack_${dds})
+    set_tests_properties(security_stack_${dds} PROPERTIES SKIP_RETURN_CODE 77
+      ENVIRONMENT "PENDANT_DOMAIN=${domain}"
+      ${PENDANT_REALTIME_PROPERTIES})
+  endif()
+endfunction()
+pendant_security_stack_test(cyclonedds 190)
+pendant_security_stack_test(fastdds 194)
 
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
 # with 77 otherwise): without security, with it (a folder made by pendant-security init, the ground
