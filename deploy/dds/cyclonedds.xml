@@ -4,6 +4,12 @@
      <General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces></General>). -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
+    <Discovery>
+      <!-- A participant announces itself every second (Cyclone's default: 30 s, capped by the
+           lease): a Fast DDS participant that starts after the Cyclone ones, on a network without
+           multicast, finds them at their next announcement, not seconds later. -->
+      <SPDPInterval>1s</SPDPInterval>
+    </Discovery>
     <Internal>
       <!-- Without a key hash Fast DDS readers ignore a Cyclone writer's graceful dispose/unregister
            for the whole lease (10 s); with it, about 180 ms (docs/dds-interop.md). -->

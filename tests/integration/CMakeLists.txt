@@ -25,7 +25,8 @@ set(_settle_pt_swap 2.0)
 # The mixed-vendor start-order run arms once every process reports active, but Cyclone DDS and
 # Fast DDS participants may still be matching their endpoints then (discovery
 # across the vendors takes seconds under load); the loop closes when the last hop has matched. Its
-# bound adds 4 s for that to the damping bound (seen: the loop closed 2.7 s after the arm).
+# bound adds 4 s for that to the damping bound (seen with Cyclone's default 30 s SPDP interval:
+# the loop closed 2.7-5 s after the arm; with deploy/dds/cyclonedds.xml's 1 s, at the arm).
 set(_settle_pt_mixed_start 6.0)
 
 set(_domain 170)
