@@ -1,7 +1,5 @@
 #include "pendant/estimation/ekf.hpp"
 
-#include <unsupported/Eigen/AutoDiff>
-
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -10,13 +8,14 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "pendant/model/dual.hpp"
 #include "pendant/sensors/measurement_models.hpp"
 
 namespace pendant::estimation {
 namespace {
 
 // Forward-mode derivatives over the five joint angles, fixed size: no heap allocation.
-using Ad5 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 5, 1>>;
+using Ad5 = model::Dual<5>;
 
 // A measurement stamped this much before the filter time still counts as "now" (clock rounding).
 constexpr double kTimeToleranceS = 1e-6;
@@ -55,8 +54,10 @@ Matrix3x10d orientation_measurement_jacobian(const model::PendulumModel& model, 
   return h;
 }
 
-Matrix3x10d rate_measurement_jacobian(RateSensor sensor, const model::PendulumModel& model,
-                                      const Vector10d& x, Vector3d* h_of_x) noexcept {
+PENDANT_FLATTEN Matrix3x10d rate_measurement_jacobian(RateSensor sensor,
+                                                      const model::PendulumModel& model,
+                                                      const Vector10d& x,
+                                                      Vector3d* h_of_x) noexcept {
   // h = J_s(q) qdot, linear in qdot: dh/dqdot = J_s(q) exactly, dh/dq by forward-mode AD over the
   // five joint angles only (qdot enters as a constant).
   const auto rows = [&](const auto& q) {
@@ -66,56 +67,81 @@ Matrix3x10d rate_measurement_jacobian(RateSensor sensor, const model::PendulumMo
     return Eigen::Matrix<S, 3, 5>(model.body_jacobian<S>(q).template bottomRows<3>());
   };
   Eigen::Matrix<Ad5, 5, 1> qa;
-  for (int i = 0; i < 5; ++i) qa(i) = Ad5(x(i), 5, i);
+  for (int i = 0; i < 5; ++i) qa(i) = Ad5::variable(x(i), i);
   const Eigen::Matrix<Ad5, 3, 5> js = rows(qa);
   Matrix3x10d h;
   for (int r = 0; r < 3; ++r) {
     Ad5 value(0.0);
     for (int c = 0; c < 5; ++c) {
       value += js(r, c) * x(5 + c);
-      h(r, 5 + c) = js(r, c).value();
+      h(r, 5 + c) = js(r, c).v;
     }
-    h.block<1, 5>(r, 0) = value.derivatives().transpose();
-    if (h_of_x != nullptr) (*h_of_x)(r) = value.value();
+    for (int c = 0; c < 5; ++c) h(r, c) = value.d[c];
+    if (h_of_x != nullptr) (*h_of_x)(r) = value.v;
   }
   return h;
 }
 
-void process_jacobian(const model::PendulumModel& model, const Vector10d& x, const Vector6d& u,
-                      Matrix10d* a) noexcept {
+PENDANT_FLATTEN void process_jacobian(const model::PendulumModel& model, const Vector10d& x,
+                                      const Vector6d& u, Matrix10d* a, Vector10d* f_of_x) noexcept {
   // xdot = [qdot; qddot], qddot = M(q)^-1 (J^T u - c(q, qdot) - g(q)), so
   //   A = [0 I; dqddot/dq dqddot/dqdot].
-  // dqddot/dq by forward-mode AD over the five angles (qdot and u constant). dqddot/dqdot =
-  // -M^-1 dc/dqdot analytically: c = J^T (Lambda Jdot(qdot) qdot + b(J qdot)) with Jdot linear and
-  // the Newton-Euler bias b = [m w x v; w x I w] quadratic in qdot, so along qdot_j:
+  // dqddot/dq by forward-mode dual numbers over the five angles (qdot and u constant).
+  // dqddot/dqdot = -M^-1 dc/dqdot analytically: c = J^T (Lambda Jdot(qdot) qdot + b(J qdot)) with
+  // Jdot linear in its argument and the Newton-Euler bias b = [m w x v; w x I w] quadratic in qdot,
+  // so along qdot_j:
   //   dc_j = J^T (Lambda (Jdot(e_j) qdot + Jdot(qdot) e_j) + db(nu, J e_j)).
   const auto& p = model.params();
   const Vector5d q = x.head<5>();
   const Vector5d qd = x.tail<5>();
   Eigen::Matrix<Ad5, 10, 1> xa;
-  for (int i = 0; i < 5; ++i) xa(i) = Ad5(x(i), 5, i);
+  for (int i = 0; i < 5; ++i) xa(i) = Ad5::variable(x(i), i);
   for (int i = 5; i < 10; ++i) xa(i) = Ad5(x(i));
   const Eigen::Matrix<Ad5, 10, 1> xdot = model.f<Ad5>(xa, u.cast<Ad5>());
   a->setZero();
   a->topRightCorner<5, 5>().setIdentity();
-  for (int r = 0; r < 5; ++r) a->block<1, 5>(5 + r, 0) = xdot(5 + r).derivatives().transpose();
+  for (int r = 0; r < 5; ++r) {
+    for (int c = 0; c < 5; ++c) (*a)(5 + r, c) = xdot(5 + r).d[c];
+  }
+  if (f_of_x != nullptr) {
+    for (int r = 0; r < 10; ++r) (*f_of_x)(r) = xdot(r).v;
+  }
 
   const auto g = model::detail::chain_geometry<double>(q, p.link1_m, p.link2_m);
   const Eigen::Matrix<double, 6, 5> jw = model::detail::world_jacobian(g);
   const Eigen::Matrix<double, 6, 5> jb = model::detail::to_body(g.r_wb, jw);
-  const Eigen::Matrix<double, 6, 5> jb_dot = model::detail::to_body_dot<double>(
-      g.r_wb, jw, model::detail::world_jacobian_dot<double>(g, jw, qd), jw.bottomRows<3>() * qd);
-  const Eigen::Matrix<double, 6, 1> nu = jb * qd;
-  const Vector3d v = nu.head<3>(), w = nu.tail<3>();
+  const Eigen::Matrix<double, 6, 5> jw_dot = model::detail::world_jacobian_dot<double>(g, jw, qd);
+  const Eigen::Matrix<double, 6, 1> nu_world = jw * qd;
+  const Vector3d v_world = nu_world.head<3>(), w_world = nu_world.tail<3>();
+  const Vector3d v = g.r_wb.transpose() * v_world, w = g.r_wb.transpose() * w_world;
   const Vector3d inertia = p.inertia_kgm2;
   const Vector3d iw = inertia.cwiseProduct(w);
+  const Vector3d joint2_lever = g.com - g.joint2;
   model::Matrix5d dc;
   for (int j = 0; j < 5; ++j) {
-    const Vector5d e = Vector5d::Unit(j);
-    const Eigen::Matrix<double, 6, 5> jb_dot_e = model::detail::to_body_dot<double>(
-        g.r_wb, jw, model::detail::world_jacobian_dot<double>(g, jw, e),
-        Vector3d(jw.block<3, 1>(3, j)));
-    Eigen::Matrix<double, 6, 1> d = jb_dot_e * qd + jb_dot.col(j);
+    // World frame: Jdot(e_j) qdot + Jdot(qdot) e_j - [w_W x] J e_j - [(J e_j)_ang x] J qdot, the
+    // derivative of Jdot_B(qdot) qdot = R^T (Jdot_W(qdot) - [w_W x] J_W) qdot along qdot_j (before
+    // R^T). Along e_j, axis i > j turns at a_j x a_i, the centre of mass moves at (J_W e_j)_lin and
+    // joint 2 at a_j x joint2 when j < 3 (it rides on joint 1).
+    const Vector3d a_j = g.axes.col(j);
+    const Vector3d com_vel = jw.block<3, 1>(0, j);
+    const Vector3d joint2_vel = j < 3 ? Vector3d(a_j.cross(g.joint2)) : Vector3d::Zero();
+    Vector3d lin = jw_dot.block<3, 1>(0, j) - w_world.cross(com_vel) - a_j.cross(v_world);
+    Vector3d ang = jw_dot.block<3, 1>(3, j);  // - w_W x a_j - a_j x w_W = 0
+    for (int i = 0; i < 5; ++i) {
+      const Vector3d a_i = g.axes.col(i);
+      const Vector3d lever = i < 3 ? g.com : joint2_lever;
+      const Vector3d lever_dot = i < 3 ? com_vel : Vector3d(com_vel - joint2_vel);
+      lin += qd(i) * a_i.cross(lever_dot);
+      if (i > j) {
+        const Vector3d a_dot = a_j.cross(a_i);
+        lin += qd(i) * a_dot.cross(lever);
+        ang += qd(i) * a_dot;
+      }
+    }
+    Eigen::Matrix<double, 6, 1> d;
+    d.head<3>() = g.r_wb.transpose() * lin;
+    d.tail<3>() = g.r_wb.transpose() * ang;
     const Vector3d ve = jb.block<3, 1>(0, j), we = jb.block<3, 1>(3, j);
     d.head<3>() *= p.mass_kg;
     d.tail<3>() = inertia.cwiseProduct(d.tail<3>());
@@ -123,8 +149,11 @@ void process_jacobian(const model::PendulumModel& model, const Vector10d& x, con
     d.tail<3>() += we.cross(iw) + w.cross(Vector3d(inertia.cwiseProduct(we)));
     dc.col(j) = jb.transpose() * d;
   }
-  const model::Matrix5d m = jb.transpose() * model.spatial_inertia<double>() * jb;
-  a->bottomRightCorner<5, 5>() = -m.llt().solve(dc);
+  Eigen::Matrix<double, 6, 5> lambda_jb = jb;
+  lambda_jb.topRows<3>() *= p.mass_kg;
+  for (int r = 0; r < 3; ++r) lambda_jb.row(3 + r) *= inertia(r);
+  const model::Matrix5d m = jb.transpose() * lambda_jb;
+  a->bottomRightCorner<5, 5>() = -model::detail::solve_spd(m, dc);
 }
 
 const char* to_string(EkfStatus status) noexcept {
@@ -281,8 +310,12 @@ EkfStatus Ekf::advance_to(double t_s) noexcept {
   bool a_valid = jacobian_valid_ && jacobian_u_ == u_held_;
   for (int i = 0; i < steps; ++i) {
     const double t_sub = time_s_ + h * static_cast<double>(i);
+    // f(x) is RK4's first stage; the Jacobian's evaluation yields it when A is re-evaluated here.
+    Vector10d xdot;
+    bool have_xdot = false;
     if (!a_valid || t_sub - a_time >= params_.max_step_s - kTimeToleranceS || t_sub < a_time) {
-      process_jacobian(model_, x, u_held_, &a);
+      process_jacobian(model_, x, u_held_, &a, &xdot);
+      have_xdot = true;
       a_time = t_sub;
       a_valid = true;
     }
@@ -291,7 +324,7 @@ EkfStatus Ekf::advance_to(double t_s) noexcept {
     const auto lyap = [&](const Matrix10d& pp) -> Matrix10d {
       Matrix10d ap;
       ap.topRows<5>() = pp.bottomRows<5>();
-      ap.bottomRows<5>().noalias() = a.bottomRows<5>() * pp;
+      ap.bottomRows<5>().noalias() = a.bottomRows<5>().lazyProduct(pp);
       return ap + ap.transpose() + q_continuous_;
     };
     const Matrix10d k1 = lyap(p);
@@ -299,7 +332,7 @@ EkfStatus Ekf::advance_to(double t_s) noexcept {
     const Matrix10d k3 = lyap(p + 0.5 * h * k2);
     const Matrix10d k4 = lyap(p + h * k3);
     p += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    x = model_.rk4_step(x, u_held_, h);
+    x = have_xdot ? model_.rk4_step(x, xdot, u_held_, h) : model_.rk4_step(x, u_held_, h);
   }
   symmetrize(&p);
   if (!x.allFinite() || !p.allFinite()) {
@@ -342,8 +375,8 @@ EkfStatus Ekf::hold_input(const Vector6d& u_body_wrench) noexcept {
 EkfStatus Ekf::correct(int sensor, const Vector3d& residual, const Matrix3x10d& h, double sigma,
                        std::uint64_t* accepted, std::uint64_t* gated) noexcept {
   const Eigen::Matrix3d r_noise = Eigen::Matrix3d::Identity() * (sigma * sigma);
-  const Eigen::Matrix<double, 10, 3> pht = p_ * h.transpose();
-  const Eigen::Matrix3d s = h * pht + r_noise;
+  const Eigen::Matrix<double, 10, 3> pht = p_.lazyProduct(h.transpose());
+  const Eigen::Matrix3d s = h.lazyProduct(pht) + r_noise;
   const Eigen::LLT<Eigen::Matrix3d> llt(s);
   if (llt.info() != Eigen::Success || !residual.allFinite()) {
     ++counters_.numerical_faults;
@@ -366,8 +399,9 @@ EkfStatus Ekf::correct(int sensor, const Vector3d& residual, const Matrix3x10d& 
   // K = P H^T S^-1 (S symmetric).
   const Eigen::Matrix<double, 10, 3> k = llt.solve(pht.transpose()).transpose();
   // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T stays symmetric positive definite.
-  const Matrix10d ikh = Matrix10d::Identity() - k * h;
-  Matrix10d p = ikh * p_ * ikh.transpose() + k * r_noise * k.transpose();
+  const Matrix10d ikh = Matrix10d::Identity() - k.lazyProduct(h);
+  const Matrix10d ikh_p = ikh.lazyProduct(p_);
+  Matrix10d p = ikh_p.lazyProduct(ikh.transpose()) + (sigma * sigma) * k.lazyProduct(k.transpose());
   symmetrize(&p);
   Vector10d x = x_ + k * residual;
   if (!x.allFinite() || !p.allFinite()) {

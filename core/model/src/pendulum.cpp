@@ -69,7 +69,12 @@ void PendulumModel::f_jacobians(const Vector10d& x, const Vector6d& u, Matrix10d
 
 Vector10d PendulumModel::rk4_step(const Vector10d& x, const Vector6d& u,
                                   double dt_s) const noexcept {
-  const Vector10d k1 = f(x, u);
+  return rk4_step(x, f(x, u), u, dt_s);
+}
+
+Vector10d PendulumModel::rk4_step(const Vector10d& x, const Vector10d& xdot_at_x, const Vector6d& u,
+                                  double dt_s) const noexcept {
+  const Vector10d& k1 = xdot_at_x;
   const Vector10d k2 = f<double>(x + 0.5 * dt_s * k1, u);
   const Vector10d k3 = f<double>(x + 0.5 * dt_s * k2, u);
   const Vector10d k4 = f<double>(x + dt_s * k3, u);

@@ -5,9 +5,10 @@
 //
 // Prediction: between two instants, xdot = f(x, u) is integrated with the model's RK4 and the
 // covariance with Pdot = F P + P F^T + Q, also by RK4, with F = df/dx (process_jacobian: the
-// dqdot block analytic, the dq block by AD over the five angles; F = [0 I; ..] halves F P) frozen
-// at the start of each sub-step (sub-steps of at most max_step_s). With F frozen, the covariance
-// ODE is linear and RK4 matches its exact solution to O((|lambda| h)^5): the fastest mode of the
+// dqdot block analytic, the dq block by dual numbers over the five angles, whose values are also
+// RK4's first stage; F = [0 I; ..] halves F P) frozen at the start of each sub-step (sub-steps of
+// at most max_step_s). With F frozen, the covariance ODE is linear and RK4 matches its exact
+// solution to O((|lambda| h)^5): the fastest mode of the
 // paper's pendulum (q4/q5, 30.5 rad/s at rest) gives |lambda| h = 0.06 at 2 ms, a local relative
 // error ~1e-8. u is the body wrench actually commanded, held (zero-order hold). F is re-evaluated
 // when it is max_step_s old or the held wrench changed, not at every measurement instant: the short
@@ -110,10 +111,12 @@ Matrix3x10d rate_measurement_jacobian(RateSensor sensor, const model::PendulumMo
                                       const Vector10d& x, Vector3d* h_of_x) noexcept;
 
 /// A = df/dx at (x, u), the prediction's Jacobian: [0 I; dqddot/dq, dqddot/dqdot], the dq block by
-/// forward AD over the five angles, the dqdot block analytic (c(q, qdot) is quadratic in qdot).
-/// Equals the model's f_jacobians A to rounding (tested) at about half its cost. No allocation.
+/// forward-mode dual numbers over the five angles (model/dual.hpp), the dqdot block analytic
+/// (c(q, qdot) is quadratic in qdot). Equals the model's f_jacobians A to rounding (tested) at a
+/// fraction of its cost. Optionally f(x, u) too (the dual numbers' values), which the prediction
+/// uses as its first Runge-Kutta stage. No allocation.
 void process_jacobian(const model::PendulumModel& model, const Vector10d& x, const Vector6d& u,
-                      Matrix10d* a) noexcept;
+                      Matrix10d* a, Vector10d* f_of_x = nullptr) noexcept;
 
 enum class EkfStatus : std::uint8_t {
   kOk,              ///< applied

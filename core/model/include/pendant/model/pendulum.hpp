@@ -25,9 +25,9 @@
 // - State x = [q; qdot] (rad, rad/s).
 //
 // Everything is templated on the scalar type so dependents can differentiate it with forward-mode
-// automatic differentiation (Eigen::AutoDiffScalar with a fixed-size derivative vector: no heap
-// allocation). The `PendulumModel` class wraps the double-precision evaluation and the analytic
-// Jacobians of f.
+// automatic differentiation (Eigen::AutoDiffScalar, or the lighter Dual<N> of dual.hpp, both with
+// fixed-size derivatives: no heap allocation). The `PendulumModel` class wraps the double-precision
+// evaluation and the Jacobians of f.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -133,6 +133,9 @@ class PendulumModel {
                    Matrix10x6d* B) const noexcept;
   /// One fixed-step classical Runge-Kutta step of xdot = f(x, u), u held constant.
   Vector10d rk4_step(const Vector10d& x, const Vector6d& u, double dt_s) const noexcept;
+  /// The same step with its first stage f(x, u) already evaluated (xdot_at_x).
+  Vector10d rk4_step(const Vector10d& x, const Vector10d& xdot_at_x, const Vector6d& u,
+                     double dt_s) const noexcept;
 
   double kinetic_energy(const Vector10d& x) const noexcept;  ///< 1/2 qdot^T M qdot, J
   double potential_energy(

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 namespace pendant::model {
 namespace detail {
@@ -50,21 +51,46 @@ struct ChainGeometry {
   Eigen::Matrix<S, 3, 5> axes;  // joint axes in W
 };
 
+// R * Rx(c, s), R * Ry(c, s), R * Rz(c, s) in place: only the two columns the elementary rotation
+// mixes change (12 products instead of a full 3x3 product with its structural zeros and ones).
+template <typename S>
+void post_rot_x(Mat3<S>* r, const S& c, const S& s) {
+  const Vec3<S> c1 = r->col(1), c2 = r->col(2);
+  r->col(1) = c * c1 + s * c2;
+  r->col(2) = c * c2 - s * c1;
+}
+template <typename S>
+void post_rot_y(Mat3<S>* r, const S& c, const S& s) {
+  const Vec3<S> c0 = r->col(0), c2 = r->col(2);
+  r->col(0) = c * c0 - s * c2;
+  r->col(2) = s * c0 + c * c2;
+}
+template <typename S>
+void post_rot_z(Mat3<S>* r, const S& c, const S& s) {
+  const Vec3<S> c0 = r->col(0), c1 = r->col(1);
+  r->col(0) = c * c0 + s * c1;
+  r->col(1) = c * c1 - s * c0;
+}
+
 template <typename S>
 ChainGeometry<S> chain_geometry(const Eigen::Matrix<S, 5, 1>& q, double l1, double l2) {
+  using std::cos;
+  using std::sin;
   ChainGeometry<S> g;
-  const Mat3<S> rx1 = rot_x(q(0));
-  const Mat3<S> rx1ry2 = rx1 * rot_y(q(1));
-  g.r1 = rx1ry2 * rot_z(q(2));
-  const Mat3<S> r1rx4 = g.r1 * rot_x(q(3));
-  g.r_wb = r1rx4 * rot_y(q(4));
-  // Axis of each elementary rotation, in W: the rotation's own axis mapped by the rotations before
-  // it.
+  // R_W1 = Rx(q1) Ry(q2) Rz(q3), R_WB = R_W1 Rx(q4) Ry(q5), built left to right. The axis of each
+  // elementary rotation, in W, is its own axis mapped by the rotations before it.
+  Mat3<S> r = rot_x(q(0));
   g.axes.col(0) = Vec3<S>::UnitX();
-  g.axes.col(1) = rx1.col(1);
-  g.axes.col(2) = rx1ry2.col(2);
-  g.axes.col(3) = g.r1.col(0);
-  g.axes.col(4) = r1rx4.col(1);
+  g.axes.col(1) = r.col(1);
+  post_rot_y(&r, S(cos(q(1))), S(sin(q(1))));
+  g.axes.col(2) = r.col(2);
+  post_rot_z(&r, S(cos(q(2))), S(sin(q(2))));
+  g.r1 = r;
+  g.axes.col(3) = r.col(0);
+  post_rot_x(&r, S(cos(q(3))), S(sin(q(3))));
+  g.axes.col(4) = r.col(1);
+  post_rot_y(&r, S(cos(q(4))), S(sin(q(4))));
+  g.r_wb = r;
   g.joint2 = -S(l1) * g.r1.col(2);           // link 1 along -z of frame 1
   g.com = g.joint2 - S(l2) * g.r_wb.col(2);  // link 2 along -z of the body frame
   return g;
@@ -104,6 +130,43 @@ Eigen::Matrix<S, 6, 5> world_jacobian_dot(const ChainGeometry<S>& g,
     frame_rate += a * qd(i);
   }
   return jd;
+}
+
+// Solves M X = B for a symmetric positive definite M of fixed size N by M = L D L^T (L unit lower
+// triangular, D diagonal): no square roots on the dependency chain, every loop bound known at
+// compile time, only M's lower triangle read. Eigen's LLT hands a fixed 5x5 to its dynamic-size
+// blocked kernels at several times this cost; the model solves with M in every evaluation of f.
+// A non-positive pivot (M not positive definite: never for a valid model) gives NaN.
+template <typename S, int N, int K>
+Eigen::Matrix<S, N, K> solve_spd(const Eigen::Matrix<S, N, N>& m, const Eigen::Matrix<S, N, K>& b) {
+  Eigen::Matrix<S, N, N> l;  // strictly lower triangle used; its unit diagonal implied
+  Eigen::Matrix<S, N, 1> d, inv_d;
+  Eigen::Matrix<S, N, 1> d_l;  // row j: D_k L_jk for k < j, reused by the rows below
+  for (int j = 0; j < N; ++j) {
+    S pivot = m(j, j);
+    for (int k = 0; k < j; ++k) {
+      d_l(k) = l(j, k) * d(k);
+      pivot -= l(j, k) * d_l(k);
+    }
+    d(j) = pivot;
+    inv_d(j) = pivot > S(0) ? S(1) / pivot : S(std::numeric_limits<double>::quiet_NaN());
+    for (int i = j + 1; i < N; ++i) {
+      S sum = m(i, j);
+      for (int k = 0; k < j; ++k) sum -= l(i, k) * d_l(k);
+      l(i, j) = sum * inv_d(j);
+    }
+  }
+  Eigen::Matrix<S, N, K> x = b;
+  for (int c = 0; c < K; ++c) {
+    for (int i = 0; i < N; ++i) {  // L y = b
+      for (int k = 0; k < i; ++k) x(i, c) -= l(i, k) * x(k, c);
+    }
+    for (int i = 0; i < N; ++i) x(i, c) *= inv_d(i);  // D z = y
+    for (int i = N - 1; i >= 0; --i) {                // L^T x = z
+      for (int k = i + 1; k < N; ++k) x(i, c) -= l(k, i) * x(k, c);
+    }
+  }
+  return x;
 }
 
 template <typename S>
@@ -225,30 +288,45 @@ Eigen::Matrix<Scalar, 5, 1> PendulumModel::gravity_torque(
 template <typename Scalar>
 Eigen::Matrix<Scalar, 10, 1> PendulumModel::f(const Eigen::Matrix<Scalar, 10, 1>& x,
                                               const Eigen::Matrix<Scalar, 6, 1>& u) const noexcept {
+  using Vec3 = detail::Vec3<Scalar>;
   const Eigen::Matrix<Scalar, 5, 1> q = x.template head<5>();
   const Eigen::Matrix<Scalar, 5, 1> qd = x.template tail<5>();
   const auto g = detail::chain_geometry(q, params_.link1_m, params_.link2_m);
   const auto jw = detail::world_jacobian(g);
   const auto jb = detail::to_body(g.r_wb, jw);
-  const detail::Vec3<Scalar> w_world = jw.template bottomRows<3>() * qd;
-  const auto jb_dot =
-      detail::to_body_dot(g.r_wb, jw, detail::world_jacobian_dot(g, jw, qd), w_world);
-  const Eigen::Matrix<Scalar, 6, 1> nu = jb * qd;  // [v_B; w_B]
-  const Eigen::Matrix<Scalar, 6, 6> lambda = spatial_inertia<Scalar>();
-  // Newton-Euler bias in B: m w x v and w x I w.
+  const Eigen::Matrix<Scalar, 6, 1> nu_world = jw * qd;  // [v_W; w_W]
+  const Vec3 v_world = nu_world.template head<3>(), w_world = nu_world.template tail<3>();
+  // Jdot_B qdot = R^T (Jdot_W qdot - [w_W x] J_W qdot) (detail::to_body_dot times qdot; the angular
+  // row's w_W x w_W vanishes).
+  const Eigen::Matrix<Scalar, 6, 1> jwd_qd = detail::world_jacobian_dot(g, jw, qd) * qd;
+  const Vec3 a_lin = g.r_wb.transpose() * Vec3(jwd_qd.template head<3>() - w_world.cross(v_world));
+  const Vec3 a_ang = g.r_wb.transpose() * Vec3(jwd_qd.template tail<3>());
+  const Vec3 v_b = g.r_wb.transpose() * v_world;
+  const Vec3 w_b = g.r_wb.transpose() * w_world;
+  // Lambda = blockdiag(m I3, I_B) is diagonal: scale rows instead of a 6x6 product.
+  const double mass = params_.mass_kg;
+  const Eigen::Vector3d inertia = params_.inertia_kgm2;
+  const Vec3 iw_b(inertia(0) * w_b(0), inertia(1) * w_b(1), inertia(2) * w_b(2));
+  // Lambda Jdot_B qdot plus the Newton-Euler bias in B (m w x v, w x I w): C(q, qdot) qdot = J^T of
+  // it.
   Eigen::Matrix<Scalar, 6, 1> bias;
-  const detail::Vec3<Scalar> v_b = nu.template head<3>();
-  const detail::Vec3<Scalar> w_b = nu.template tail<3>();
-  bias.template head<3>() = Scalar(params_.mass_kg) * w_b.cross(v_b);
+  bias.template head<3>() = mass * Vec3(a_lin + w_b.cross(v_b));
   bias.template tail<3>() =
-      w_b.cross(detail::Vec3<Scalar>(lambda.template bottomRightCorner<3, 3>() * w_b));
-  const Eigen::Matrix<Scalar, 5, 5> m = jb.transpose() * lambda * jb;
-  const Eigen::Matrix<Scalar, 5, 1> c_qd = jb.transpose() * (lambda * (jb_dot * qd) + bias);
-  const Eigen::Matrix<Scalar, 5, 1> grav =
-      Scalar(params_.mass_kg * params_.gravity_mps2) * jw.row(2).transpose();
+      Vec3(inertia(0) * a_ang(0), inertia(1) * a_ang(1), inertia(2) * a_ang(2)) + w_b.cross(iw_b);
+  // M = J^T Lambda J; solve_spd reads only its lower triangle.
+  Eigen::Matrix<Scalar, 6, 5> lambda_jb;
+  lambda_jb.template topRows<3>() = mass * jb.template topRows<3>();
+  for (int r = 0; r < 3; ++r) lambda_jb.row(3 + r) = inertia(r) * jb.row(3 + r);
+  Eigen::Matrix<Scalar, 5, 5> m;
+  for (int j = 0; j < 5; ++j) {
+    for (int i = j; i < 5; ++i) m(i, j) = jb.col(i).dot(lambda_jb.col(j));
+  }
+  // J^T (u - bias) - g(q), with g(q) = m g (row z of the linear world Jacobian)^T.
+  const Eigen::Matrix<Scalar, 5, 1> rhs = jb.transpose() * Eigen::Matrix<Scalar, 6, 1>(u - bias) -
+                                          (mass * params_.gravity_mps2) * jw.row(2).transpose();
   Eigen::Matrix<Scalar, 10, 1> xdot;
   xdot.template head<5>() = qd;
-  xdot.template tail<5>() = m.llt().solve(jb.transpose() * u - c_qd - grav);
+  xdot.template tail<5>() = detail::solve_spd(m, rhs);
   return xdot;
 }
 
