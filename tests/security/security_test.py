@@ -103,9 +103,10 @@ def stop_probe(out, probe):
     # refusals the restricted identities expect), around it.
     text = (out / f"probe_{name}.json").read_text()
     start = 0 if text.startswith("{") else text.find("\n{") + 1
+    if start == 0 and not text.startswith("{"):
+        return None  # no line starts a JSON object
     try:
-        return json.JSONDecoder().raw_decode(text, start)[0] if start > 0 or text.startswith("{") \
-            else None
+        return json.JSONDecoder().raw_decode(text, start)[0]
     except ValueError:
         return None
 
@@ -183,8 +184,9 @@ def main():
     # payloads fail to verify at some readers: deploy/security/README.md).
     chk = subprocess.run([sys.executable, str(root / SECURITY_TOOL), "check", str(sec)],
                          capture_output=True, text=True)
-    c.check("pendant-security check passes on the folder", chk.returncode == 0,
-            chk.stdout.strip().splitlines()[-1] if chk.stdout.strip() else chk.stderr.strip())
+    bad = [line for line in chk.stdout.splitlines() if line.startswith("BAD")]
+    c.check("pendant-security check passes on the folder", chk.returncode == 0 and not bad,
+            "; ".join(bad) or chk.stderr.strip() or f"{len(chk.stdout.splitlines())} lines, none BAD")
     probes = [start_probe(args, out, "outsider", None, None),
               start_probe(args, out, "foreign", foreign, "operator"),
               start_probe(args, out, "recorder", sec, "recorder"),

@@ -51,25 +51,15 @@ struct ChainGeometry {
   Eigen::Matrix<S, 3, 5> axes;  // joint axes in W
 };
 
-// R * Rx(c, s), R * Ry(c, s), R * Rz(c, s) in place: only the two columns the elementary rotation
-// mixes change (12 products instead of a full 3x3 product with its structural zeros and ones).
+// R <- R * (rotation by angle a about axis k of R's frame), c = cos a, s = sin a, in place: only
+// the two columns i, j (i, j, k cyclic) change, col_i <- c col_i + s col_j and col_j <- c col_j -
+// s col_i (12 products instead of a full 3x3 product with its structural zeros and ones).
 template <typename S>
-void post_rot_x(Mat3<S>* r, const S& c, const S& s) {
-  const Vec3<S> c1 = r->col(1), c2 = r->col(2);
-  r->col(1) = c * c1 + s * c2;
-  r->col(2) = c * c2 - s * c1;
-}
-template <typename S>
-void post_rot_y(Mat3<S>* r, const S& c, const S& s) {
-  const Vec3<S> c0 = r->col(0), c2 = r->col(2);
-  r->col(0) = c * c0 - s * c2;
-  r->col(2) = s * c0 + c * c2;
-}
-template <typename S>
-void post_rot_z(Mat3<S>* r, const S& c, const S& s) {
-  const Vec3<S> c0 = r->col(0), c1 = r->col(1);
-  r->col(0) = c * c0 + s * c1;
-  r->col(1) = c * c1 - s * c0;
+void post_rotate(Mat3<S>* r, int k, const S& c, const S& s) {
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  const Vec3<S> ci = r->col(i), cj = r->col(j);
+  r->col(i) = c * ci + s * cj;
+  r->col(j) = c * cj - s * ci;
 }
 
 template <typename S>
@@ -82,14 +72,14 @@ ChainGeometry<S> chain_geometry(const Eigen::Matrix<S, 5, 1>& q, double l1, doub
   Mat3<S> r = rot_x(q(0));
   g.axes.col(0) = Vec3<S>::UnitX();
   g.axes.col(1) = r.col(1);
-  post_rot_y(&r, S(cos(q(1))), S(sin(q(1))));
+  post_rotate(&r, 1, S(cos(q(1))), S(sin(q(1))));
   g.axes.col(2) = r.col(2);
-  post_rot_z(&r, S(cos(q(2))), S(sin(q(2))));
+  post_rotate(&r, 2, S(cos(q(2))), S(sin(q(2))));
   g.r1 = r;
   g.axes.col(3) = r.col(0);
-  post_rot_x(&r, S(cos(q(3))), S(sin(q(3))));
+  post_rotate(&r, 0, S(cos(q(3))), S(sin(q(3))));
   g.axes.col(4) = r.col(1);
-  post_rot_y(&r, S(cos(q(4))), S(sin(q(4))));
+  post_rotate(&r, 1, S(cos(q(4))), S(sin(q(4))));
   g.r_wb = r;
   g.joint2 = -S(l1) * g.r1.col(2);           // link 1 along -z of frame 1
   g.com = g.joint2 - S(l2) * g.r_wb.col(2);  // link 2 along -z of the body frame
