@@ -7,7 +7,7 @@ between the two modes), each with ddsperf's one-way figure of the same moment. W
 bench/results/loop_latency.json (or --result FILE, whose stem is the result's id).
 
     bench/loop/loop_latency.py [--duration 60] [--dds cyclonedds,fastdds,mixed] [--bin DIR]
-        [--modes default,realtime|default,composed] [--result FILE]
+        [--modes default,realtime|default,composed|realtime,composed_realtime] [--result FILE]
 """
 import argparse
 import json
@@ -23,8 +23,10 @@ import common  # noqa: E402  (host line, commit, the results schema)
 
 # Debian's interpreter (the launcher needs its PyYAML and matplotlib), as the launcher runs itself.
 PYTHON = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else sys.executable
-FLAGS = {"default": [], "realtime": ["--realtime"], "composed": ["--composed"]}
-LABEL = {"default": "default", "realtime": "--realtime", "composed": "--composed"}
+FLAGS = {"default": [], "realtime": ["--realtime"], "composed": ["--composed"],
+         "composed_realtime": ["--composed", "--realtime"]}
+LABEL = {"default": "default", "realtime": "--realtime", "composed": "--composed",
+         "composed_realtime": "--composed --realtime"}
 VENDOR = {"cyclonedds": "Cyclone DDS", "fastdds": "Fast DDS", "mixed": "mixed"}
 
 
@@ -97,7 +99,9 @@ def main():
              "RTT / 2), the DDS floor of one hop; the chain has four DDS hops.",
              common.uptime()]
     title = {"realtime": "with and without the real-time profile",
-             "composed": "as separate processes and composed in one"}.get(b, f"{a} and {b}")
+             "composed": "as separate processes and composed in one",
+             "composed_realtime": "as separate processes and composed in one, both with the "
+                                  "real-time profile"}.get(b, f"{a} and {b}")
     common.write_result(
         args.result, Path(args.result).stem,
         f"The 500 Hz loop {title} (DDS only, natively)",
