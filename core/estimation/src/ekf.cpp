@@ -149,10 +149,7 @@ PENDANT_FLATTEN void process_jacobian(const model::PendulumModel& model, const V
     d.tail<3>() += we.cross(iw) + w.cross(Vector3d(inertia.cwiseProduct(we)));
     dc.col(j) = jb.transpose() * d;
   }
-  Eigen::Matrix<double, 6, 5> lambda_jb = jb;
-  lambda_jb.topRows<3>() *= p.mass_kg;
-  for (int r = 0; r < 3; ++r) lambda_jb.row(3 + r) *= inertia(r);
-  const model::Matrix5d m = jb.transpose() * lambda_jb;
+  const model::Matrix5d m = model::detail::joint_mass_matrix(jb, p.mass_kg, inertia);
   a->bottomRightCorner<5, 5>() = -model::detail::solve_spd(m, dc);
 }
 

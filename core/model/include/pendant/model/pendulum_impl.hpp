@@ -188,6 +188,22 @@ Eigen::Matrix<S, 6, 5> to_body_dot(const Mat3<S>& r_wb, const Eigen::Matrix<S, 6
   return jbd;
 }
 
+// M = J_B^T Lambda J_B with Lambda = blockdiag(m I3, diag(inertia)) diagonal: rows scaled instead
+// of a 6x6 product, the lower triangle computed and mirrored. f and the EKF's Jacobian use it;
+// PendulumModel::mass_matrix keeps the plain product, the reference the tests compare f against.
+template <typename S>
+Eigen::Matrix<S, 5, 5> joint_mass_matrix(const Eigen::Matrix<S, 6, 5>& jb, double mass,
+                                         const Eigen::Vector3d& inertia) {
+  Eigen::Matrix<S, 6, 5> lambda_jb;
+  lambda_jb.template topRows<3>() = mass * jb.template topRows<3>();
+  for (int r = 0; r < 3; ++r) lambda_jb.row(3 + r) = inertia(r) * jb.row(3 + r);
+  Eigen::Matrix<S, 5, 5> m;
+  for (int j = 0; j < 5; ++j) {
+    for (int i = j; i < 5; ++i) m(j, i) = m(i, j) = jb.col(i).dot(lambda_jb.col(j));
+  }
+  return m;
+}
+
 }  // namespace detail
 
 template <typename Scalar>
@@ -303,14 +319,7 @@ Eigen::Matrix<Scalar, 10, 1> PendulumModel::f(const Eigen::Matrix<Scalar, 10, 1>
   bias.template head<3>() = mass * Vec3(a_lin + w_b.cross(v_b));
   bias.template tail<3>() =
       Vec3(inertia(0) * a_ang(0), inertia(1) * a_ang(1), inertia(2) * a_ang(2)) + w_b.cross(iw_b);
-  // M = J^T Lambda J; solve_spd reads only its lower triangle.
-  Eigen::Matrix<Scalar, 6, 5> lambda_jb;
-  lambda_jb.template topRows<3>() = mass * jb.template topRows<3>();
-  for (int r = 0; r < 3; ++r) lambda_jb.row(3 + r) = inertia(r) * jb.row(3 + r);
-  Eigen::Matrix<Scalar, 5, 5> m;
-  for (int j = 0; j < 5; ++j) {
-    for (int i = j; i < 5; ++i) m(i, j) = jb.col(i).dot(lambda_jb.col(j));
-  }
+  const Eigen::Matrix<Scalar, 5, 5> m = detail::joint_mass_matrix(jb, mass, inertia);
   // J^T (u - bias) - g(q), with g(q) = m g (row z of the linear world Jacobian)^T.
   const Eigen::Matrix<Scalar, 5, 1> rhs = jb.transpose() * Eigen::Matrix<Scalar, 6, 1>(u - bias) -
                                           (mass * params_.gravity_mps2) * jw.row(2).transpose();
