@@ -189,6 +189,50 @@ TEST(Allocator, RandomMatricesVsBruteForce) {
   }
 }
 
+// When the unbounded minimum-norm fit x0 = A^+ w lies inside the box it satisfies every constraint
+// and the KKT conditions with no bound active, so it is the optimum: the method starts there
+// (allocator.hpp) and stops after one iteration. x0 is built in A's row space (x0 = A^T lambda),
+// where A^+ A x0 = x0.
+TEST(Allocator, InteriorMinimumNormFitIsReturnedAfterOneIteration) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int checked = 0;
+  for (int t = 0; t < 2000 && checked < 20; ++t) {
+    pa::AllocationMatrix a(3, 5);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 5; ++j) a(i, j) = normal(rng);
+    Eigen::Vector3d lambda(normal(rng), normal(rng), normal(rng));
+    const Eigen::VectorXd x0 = dense(a).transpose() * lambda;
+    if (x0.minCoeff() <= 0.1 || x0.maxCoeff() >= 8.9) continue;  // not inside the box (0, 9)
+    const pa::Allocator alloc(a, 9.0);
+    const auto r = alloc.allocate(to_wrench(dense(a) * x0));
+    EXPECT_EQ(r.status, pa::AllocationStatus::kOk) << "trial " << t;
+    EXPECT_EQ(r.iterations, 1) << "trial " << t;
+    EXPECT_LT((Eigen::VectorXd(r.thrust_n) - x0).cwiseAbs().maxCoeff(), 1e-12) << "trial " << t;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20);
+}
+
+// Two rotors with the same column make every face holding both singular (the polish's Gram matrix
+// has a zero pivot, so the complete orthogonal decomposition solves it). A = [e1 e1 e2], w = (2, 1,
+// 0.5): the third row is unreachable (residual 0.5), F1 + F2 = 2 and F3 = 1, and the minimum norm
+// splits the pair evenly: F = (1, 1, 1).
+TEST(Allocator, DuplicateColumnsSplitEvenly) {
+  pa::AllocationMatrix a = pa::AllocationMatrix::Zero(3, 3);
+  a(0, 0) = 1.0;
+  a(0, 1) = 1.0;
+  a(1, 2) = 1.0;
+  const pa::Allocator alloc(a, 9.0);
+  pa::WrenchVector w(3);
+  w << 2.0, 1.0, 0.5;
+  const auto r = alloc.allocate(w);
+  EXPECT_EQ(r.status, pa::AllocationStatus::kOk);
+  EXPECT_FALSE(r.reachable);
+  EXPECT_NEAR(r.residual_norm, 0.5, 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.thrust_n(i), 1.0, 1e-12) << "rotor " << i;
+}
+
 TEST(Allocator, ZeroWrenchNeedsZeroThrust) {
   for (auto kind : {PlatformKind::kOmnidirectional, PlatformKind::kPlanarThrust,
                     PlatformKind::kMinimalActuated}) {

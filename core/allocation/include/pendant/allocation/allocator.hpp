@@ -8,9 +8,10 @@
 //
 // Method: a primal active-set method (bounded least squares) on the strictly convex box QP
 //   min ||A F - w||^2 + eps ||F||^2,  eps = 1e-9 * max diag(A^T A),
-// whose active set is that of the lexicographic problem for eps small enough; then an exact polish
-// on that face: the free thrusts are the minimum-norm least-squares solution A_f^+ (w - A_b F_b),
-// which is the lexicographic optimum on the face (no eps left). If rounding makes the polished
+// whose active set is that of the lexicographic problem for eps small enough, started from the
+// unbounded minimum-norm fit A^+ w clipped to the box; then an exact polish on that face: the free
+// thrusts are the minimum-norm least-squares solution A_f^+ (w - A_b F_b), which is the
+// lexicographic optimum on the face (no eps left). If rounding makes the polished
 // point leave the box by more than 1e-9 * F_max, the eps solution is kept (status kUnpolished).
 // Every output is clamped to [0, F_max]: the bounds are never violated.
 //
@@ -66,6 +67,8 @@ class Allocator {
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRotors, kMaxRotors>;
   AllocationMatrix a_;
   SquareMatrix hessian_;  ///< A^T A + eps I
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRotors, kMaxWrench>
+      pseudo_inverse_;  ///< A^+ (N x m)
   double max_thrust_n_;
 };
 
