@@ -101,6 +101,12 @@ options:
       process (services/composed/README.md): one DDS vendor, esc_output on this host (no guest
       bus; auto: vcan, else none)"
     native_bus: true       # the bus provider may not move esc_output elsewhere
+  chain:
+    help: "--composed: each stage of the sample path runs also on the thread of the stage before
+      it, right after its writes (no thread hand-off from imu_ingest to esc_output;
+      services/composed/README.md)"
+    flag: true             # a bare flag that adds these arguments
+    args: {composed: [--chain]}
   no_esc_nodes:             # the ESC nodes run beside a bus plant_sim does not see by default
     help: "plant_sim applies esc_output's thrust reports instead of the thrusts the simulated ESC
       nodes beside a bus plant_sim does not see (the guest bus) decoded from the frames

@@ -7,7 +7,8 @@ between the two modes), each with ddsperf's one-way figure of the same moment. W
 bench/results/loop_latency.json (or --result FILE, whose stem is the result's id).
 
     bench/loop/loop_latency.py [--duration 60] [--dds cyclonedds,fastdds,mixed] [--bin DIR]
-        [--modes default,realtime|default,composed|realtime,composed_realtime] [--result FILE]
+        [--modes A,B of: default realtime composed composed_realtime composed_chain_realtime]
+        [--result FILE]
 """
 import argparse
 import json
@@ -24,9 +25,13 @@ import common  # noqa: E402  (host line, commit, the results schema)
 # Debian's interpreter (the launcher needs its PyYAML and matplotlib), as the launcher runs itself.
 PYTHON = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else sys.executable
 FLAGS = {"default": [], "realtime": ["--realtime"], "composed": ["--composed"],
-         "composed_realtime": ["--composed", "--realtime"]}
-LABEL = {"default": "default", "realtime": "--realtime", "composed": "--composed",
-         "composed_realtime": "--composed --realtime"}
+         "composed_realtime": ["--composed", "--realtime"],
+         "composed_chain_realtime": ["--composed", "--chain", "--realtime"]}
+HOPS = ["ingest", "estimator", "controller", "esc_output"]
+
+
+def label(mode):
+    return " ".join(FLAGS[mode]) or "default"
 VENDOR = {"cyclonedds": "Cyclone DDS", "fastdds": "Fast DDS", "mixed": "mixed"}
 
 
@@ -60,7 +65,7 @@ def main():
     a, b = args.modes.split(",")
     order = [a, b, b, a]
     os.environ.setdefault("PENDANT_DOMAIN", "205")  # and 206 for ddsperf
-    rows, cpu_rows = [], []
+    rows, cpu_rows, hop_rows = [], [], []
     for vendor in args.dds.split(","):
         runs = {a: [], b: []}
         for i, mode in enumerate(order):
@@ -72,12 +77,15 @@ def main():
             misses = sum(r.get("deadline_misses", 0) for r in rs)
             ddsperf = [r["ddsperf"]["median_us"] for r in rs if "median_us" in r.get("ddsperf", {})]
             # Each figure is the median over the mode's two runs of that run's percentile.
-            rows.append([VENDOR[vendor], LABEL[mode],
+            rows.append([VENDOR[vendor], label(mode),
                          median_of(rs, "p50_us"), median_of(rs, "p90_us"), median_of(rs, "p99_us"),
                          median_of(rs, "p999_us"),
                          max((r.get("max_us") or 0 for r in rs), default=None),
                          samples, lost, misses,
                          round(statistics.median(ddsperf)) if ddsperf else None])
+            hop_rows.append([VENDOR[vendor], label(mode)] + [
+                round(statistics.median(r["hops"][h]["p50_us"] for r in rs))
+                if rs and all(h in r.get("hops", {}) for r in rs) else None for h in HOPS])
             cpu = {}
             for r in rs:
                 for name, p in (r.get("processes") or {}).items():
@@ -98,10 +106,19 @@ def main():
              "ddsperf: Cyclone's ping/pong at the loop's rate just before each run (one way = "
              "RTT / 2), the DDS floor of one hop; the chain has four DDS hops.",
              common.uptime()]
+    if "composed_chain_realtime" in (a, b):
+        notes.insert(2, "--chain: each stage of the sample path also runs on the thread of the "
+                        "stage before it, right after that stage's write (services/composed, "
+                        "service_node.hpp 'Chaining'): no thread hand-off from imu_ingest to "
+                        "esc_output; the first hop (plant_sim -> imu_ingest) is a process "
+                        "boundary and stays one.")
     title = {"realtime": "with and without the real-time profile",
              "composed": "as separate processes and composed in one",
              "composed_realtime": "as separate processes and composed in one, both with the "
-                                  "real-time profile"}.get(b, f"{a} and {b}")
+                                  "real-time profile",
+             "composed_chain_realtime": "composed, with and without chaining the stages on one "
+                                        "thread, both with the real-time profile"
+             }.get(b, f"{a} and {b}")
     common.write_result(
         args.result, Path(args.result).stem,
         f"The 500 Hz loop {title} (DDS only, natively)",
@@ -113,6 +130,10 @@ def main():
           "columns": ["vendor", "mode", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us",
                       "samples", "lost", "deadline misses", "ddsperf one way median us"],
           "rows": rows},
+         {"caption": "Median per hop, us (ingest: attitude publish -> measurement publish; "
+                     "estimator: -> estimate; controller: -> wrench; esc_output: -> MotorThrusts; "
+                     "launch/pendant_launch/analysis.py)",
+          "columns": ["vendor", "mode"] + HOPS, "rows": hop_rows},
          {"caption": "CPU of the four services (utime + stime over the run, % of one core)",
           "columns": ["vendor", "mode", "services' CPU %"], "rows": cpu_rows}],
         notes, uml=False)

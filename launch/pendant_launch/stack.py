@@ -4,7 +4,8 @@ A run option declared under `options:` becomes a command-line flag (add_options)
 the processes: `args: {process: [...]}` appends arguments, `env: {process|all: {VAR: value}}` sets
 environment, and a process with `enabled_by: NAME` / `disabled_by: NAME` runs only with / without
 that switch. An option with `choices:` may map a value to its own `args`/`env` and a `bus` under
-`values: {VALUE: {...}}` (`--fc px4`: other processes' arguments, and no CAN bus). Templates use str.format names: the run's values (platform, controller, bus_iface,
+`values: {VALUE: {...}}` (`--fc px4`: other processes' arguments, and no CAN bus); one with
+`flag: true` is a bare flag that adds its `args`. Templates use str.format names: the run's values (platform, controller, bus_iface,
 plant_iface, out) and every option by its name. An option with `set_by: bus` is no flag: the run
 sets it from the bus provider (scenario.Stack), and it maps onto processes like the others.
 
@@ -97,7 +98,7 @@ def add_options(parser, desc):
         if o.get("set_by") == "bus":
             continue
         flag = "--" + name.replace("_", "-")
-        if "args" in o or "env" in o or o.get("choices"):
+        if not o.get("flag") and ("args" in o or "env" in o or o.get("choices")):
             # const: the value of the bare flag (a path relative to the repository)
             extra = {"nargs": "?", "const": str(LAUNCH.parent / o["const"])} if "const" in o else {}
             parser.add_argument(flag, dest=f"opt_{name}", default=o.get("default"),

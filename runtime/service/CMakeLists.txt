@@ -10,3 +10,7 @@ target_link_libraries(pendant_service PUBLIC pendant::dds pendant::rt pendant::c
 
 pendant_add_gtest(NAME service_header_test SOURCES test/message_header_test.cpp
                   LINK pendant::service LABELS unit)
+# Chaining (service_node.hpp): the next node runs on the writer's thread right after the write
+# (Cyclone), never on two threads at once, no request left unserved, none taken after a stop.
+pendant_add_gtest(NAME service_chain_test SOURCES test/chain_test.cpp
+                  LINK pendant::service LABELS unit dds TIMEOUT 60 ENV PENDANT_DOMAIN=229)

@@ -2,7 +2,7 @@
 // separate executables (each service's node library), each with its own participant and lifecycle,
 // run by service::run_nodes.
 //
-//   pendant-composed --node "esc_output --platform pt --can vcan0" --node "controller" ...
+//   pendant-composed [--chain] --node "esc_output --platform pt --can vcan0" --node controller ...
 //
 // Each --node is one service's name and then exactly the command line its own executable takes,
 // split into words as CLI11 splits a command line ('...' and "..." group words). The nodes are
@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "controller_node.hpp"
@@ -33,6 +34,9 @@ constexpr ServiceKind kServices[] = {
     service_kind<pendant::estimator::EstimatorNode>("estimator"),
     service_kind<pendant::imu_ingest::ImuIngestNode>("imu_ingest"),
 };
+
+// The sample path's stages in order: each reads what the one before it writes (--chain).
+constexpr std::string_view kSamplePath[] = {"imu_ingest", "estimator", "controller", "esc_output"};
 
 std::string service_names() {
   std::string names;
@@ -53,6 +57,11 @@ int main(int argc, char** argv) {
   CLI::App app{"Pendant services as threads of one process (" + service_names() + ")",
                "pendant-composed"};
   std::vector<std::string> specs;
+  bool chain = false;
+  app.add_flag("--chain", chain,
+               "run each stage of the sample path (imu_ingest -> estimator -> controller -> "
+               "esc_output) also on the thread of the stage before it, right after its writes: no "
+               "thread hand-off between the stages (service_node.hpp, \"Chaining\")");
   app.add_option("--node", specs,
                  "\"SERVICE [ARGS...]\": run SERVICE with the command line ARGS of its own "
                  "executable (repeat, in start order; --node \"SERVICE --help\" lists them)")
@@ -98,6 +107,16 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       std::fprintf(stderr, "%s: error: %s\n", words.front().c_str(), e.what());
       return 2;
+    }
+  }
+  if (chain) {
+    for (std::size_t stage = 0; stage + 1 < std::size(kSamplePath); ++stage) {
+      for (auto& from : nodes) {
+        if (from->options().service != kSamplePath[stage]) continue;
+        for (auto& to : nodes) {
+          if (to->options().service == kSamplePath[stage + 1]) from->chain_to(to.get());
+        }
+      }
     }
   }
   return pendant::service::run_nodes(nodes, stop);

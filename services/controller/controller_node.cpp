@@ -94,7 +94,7 @@ void ControllerNode::configure_node(const config::ConfigNode& root) {
   wo.ownership_strength = strength_;
   wrench_ = participant().create_writer<msg::WrenchCommand>("command", wo);
   active_ = participant().create_writer<msg::ActiveController>("state");
-  waitset().attach(estimate_);
+  if (!fed_by_chain()) waitset().attach(estimate_);  // chained: the estimator's thread steps it
   waitset().attach(switch_requests_);
   const auto& c = switcher_->counters();
   auto& h = health();
@@ -122,6 +122,9 @@ void ControllerNode::configure_node(const config::ConfigNode& root) {
 
 void ControllerNode::spin_once(dds::WaitSet& waitset) {
   waitset.wait(std::chrono::milliseconds(20));
+}
+
+void ControllerNode::process_pending() {
   msg::ControllerSwitchRequest r;
   while (switch_requests_.take(r)) on_switch_request(r);
   msg::JointStateEstimate e;

@@ -77,7 +77,7 @@ void EscOutputNode::configure_node(const config::ConfigNode& root) {
   heartbeat_ = participant().create_reader<msg::OperatorHeartbeat>("event");
   thrusts_ = participant().create_writer<msg::MotorThrusts>("stream");
   telemetry_ = participant().create_writer<msg::EscTelemetry>("diagnostics");
-  waitset().attach(wrench_);
+  if (!fed_by_chain()) waitset().attach(wrench_);  // chained: the controller's thread sends it
   waitset().attach(arm_);
   waitset().attach(heartbeat_);
   const auto& c = logic_->counters();
@@ -122,6 +122,9 @@ void EscOutputNode::spin_once(dds::WaitSet& waitset) {
   const std::uint64_t deadline = logic_ ? logic_->next_deadline_ns() : before + kPollNs;
   const std::uint64_t wait_ns = deadline <= before ? 0 : std::min(kPollNs, deadline - before);
   waitset.wait(std::chrono::nanoseconds(wait_ns));
+}
+
+void EscOutputNode::process_pending() {
   msg::ArmCommand a;
   while (arm_.take(a)) on_arm(a, rt::monotonic_ns());
   msg::OperatorHeartbeat hb;

@@ -38,6 +38,7 @@ class EscOutputNode final : public service::ServiceNode {
   using ServiceNode::ServiceNode;
   void add_options(CLI::App& app) override;
   void spin_once(dds::WaitSet& waitset) override;
+  void process_pending() override;
 
  protected:
   void configure_node(const config::ConfigNode& root) override;

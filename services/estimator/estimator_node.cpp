@@ -18,8 +18,10 @@ void EstimatorNode::configure_node(const config::ConfigNode& root) {
   measurement_ = participant().create_reader<msg::Measurement>("stream");
   thrusts_ = participant().create_reader<msg::MotorThrusts>("stream");
   estimate_ = participant().create_writer<msg::JointStateEstimate>("stream");
-  waitset().attach(measurement_);
-  waitset().attach(thrusts_);
+  if (!fed_by_chain()) {  // chained: imu_ingest's thread runs process_pending (service_node.hpp)
+    waitset().attach(measurement_);
+    waitset().attach(thrusts_);
+  }
   const auto& c = core_->ekf().counters();
   const auto& k = core_->counters();
   auto& h = health();
@@ -38,6 +40,9 @@ void EstimatorNode::configure_node(const config::ConfigNode& root) {
 
 void EstimatorNode::spin_once(dds::WaitSet& waitset) {
   waitset.wait(std::chrono::milliseconds(20));
+}
+
+void EstimatorNode::process_pending() {
   msg::MotorThrusts t;
   while (thrusts_.take(t)) core_->on_input(t.header.timestamp, estimation::achieved_wrench(t));
   msg::Measurement m;

@@ -23,6 +23,7 @@ class EstimatorNode final : public service::ServiceNode {
  public:
   using ServiceNode::ServiceNode;
   void spin_once(dds::WaitSet& waitset) override;
+  void process_pending() override;
 
  protected:
   void configure_node(const config::ConfigNode& root) override;

@@ -65,6 +65,9 @@ void ImuIngestNode::configure_node(const config::ConfigNode& root) {
 
 void ImuIngestNode::spin_once(dds::WaitSet& waitset) {
   waitset.wait(std::chrono::milliseconds(20));
+}
+
+void ImuIngestNode::process_pending() {
   if (px4_) {
     px4_->drain(*this);
     const std::uint64_t now = rt::monotonic_ns();

@@ -28,6 +28,7 @@ class ImuIngestNode final : public service::ServiceNode, private Px4Source::Sink
   using ServiceNode::ServiceNode;
   void add_options(CLI::App& app) override;
   void spin_once(dds::WaitSet& waitset) override;
+  void process_pending() override;
 
  protected:
   void configure_node(const config::ConfigNode& root) override;

@@ -43,5 +43,5 @@ pendant_add_test(NAME can_unfinished_transfers_test
           --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --out ${CMAKE_CURRENT_BINARY_DIR}/out/unfinished_transfers
   LABELS can VCAN TIMEOUT 120)
 if(TEST can_unfinished_transfers_test)
-  set_tests_properties(can_unfinished_transfers_test PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=173")
+  set_tests_properties(can_unfinished_transfers_test PROPERTIES ENVIRONMENT "PENDANT_DOMAIN=168")
 endif()

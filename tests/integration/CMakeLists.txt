@@ -74,6 +74,16 @@ foreach(_vendor cyclonedds fastdds)
             --settle-bound ${_settle_pt_lqr}
     LABELS integration TIMEOUT 180 ENV PENDANT_DOMAIN=${_domain} SKIPPABLE REALTIME)
 endforeach()
+# ... and chained (--chain: each stage also runs on the thread of the one before it, service_node.hpp),
+# on Cyclone DDS, the vendor the chain is the lower-latency form for (docs/results.md).
+math(EXPR _domain "${_domain} + 1")
+pendant_add_test(NAME stack_damping_pt_lqr_composed_chain_cyclonedds
+  COMMAND ${PENDANT_SYSTEM_PYTHON} ${_driver} damping --bin ${_bin}
+          --recorder $<TARGET_FILE:pendant_stack_recorder>
+          --out ${_out}/stack_damping_pt_lqr_composed_chain_cyclonedds --bus none --composed --chain
+          --platform pt --controller lqr --dds cyclonedds --duration 12
+          --settle-bound ${_settle_pt_lqr}
+  LABELS integration TIMEOUT 180 ENV PENDANT_DOMAIN=${_domain} SKIPPABLE REALTIME)
 
 # Watchdog (SIGSTOP of the controller) and disarm, timed from the CAN frames (candump -L): zero
 # within 20 ms, strictly where the bus is native; on the guest bus plus its scheduling allowance,
@@ -93,4 +103,4 @@ pendant_add_test(NAME stack_test_selfcheck
 pendant_add_test(NAME stack_realtime_threads
   COMMAND ${PENDANT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/realtime_threads_test.py --bin ${_bin}
           --out ${_out}/stack_realtime_threads
-  LABELS integration dds TIMEOUT 120 ENV PENDANT_DOMAIN=178 SKIPPABLE REALTIME)
+  LABELS integration dds TIMEOUT 120 ENV PENDANT_DOMAIN=189 SKIPPABLE REALTIME)

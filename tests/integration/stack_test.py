@@ -126,6 +126,7 @@ def run_stack(args, out, capture_can, record=(), esc_nodes=True, **timed):
                                controller=args.controller, dds=args.dds, bus=args.bus,
                                duration=args.duration, capture=capture_can,
                                options={"composed": bool(args.composed),
+                                        "chain": bool(args.chain),
                                         "no_esc_nodes": not esc_nodes},
                                beside=[recorder] if record else [], **timed)
     (out / "run").mkdir(parents=True, exist_ok=True)
@@ -686,7 +687,12 @@ def main():
     ap.add_argument("--zero-bound-ms", type=float, default=20.0)
     ap.add_argument("--composed", action="store_true",
                     help="the four services as one pendant-composed process (launcher --composed)")
+    ap.add_argument("--chain", action="store_true",
+                    help="with --composed: each stage also on the thread of the one before it "
+                         "(launcher --chain)")
     args = ap.parse_args()
+    if args.chain and not args.composed:
+        ap.error("--chain needs --composed")
     args.slack_ms = 0.0
     if args.scenario != "selfcheck":
         try:  # the bus this test asks for: a missing one is a skip, with the reason
@@ -710,7 +716,7 @@ def main():
         shutil.rmtree(out)
     out.mkdir(parents=True)
     log(f"{args.scenario}: {args.platform}/{args.controller} on {args.dds}"
-        f"{' (composed)' if args.composed else ''}, "
+        f"{' (composed' + (', chained)' if args.chain else ')') if args.composed else ''}, "
         f"bus {os.environ.get('PENDANT_CAN_MODE', '-')}, out {out}")
     c = Checks()
     t0 = time.monotonic()
@@ -726,6 +732,7 @@ def main():
         result = {}
     result.update({"scenario": args.scenario, "platform": args.platform,
                    "controller": args.controller, "dds": args.dds, "composed": args.composed,
+                   "chain": args.chain,
                    "bus": os.environ.get("PENDANT_CAN_MODE", "unknown"),
                    "test_wall_s": time.monotonic() - t0, "checks": c.items, "ok": c.ok})
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")

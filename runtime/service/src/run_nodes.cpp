@@ -68,15 +68,17 @@ int run_configured(ServiceNode& node, dds::StopOnSignal& stop) {
                node.options().dds.domain,
                realtime.empty() ? "default scheduler" : realtime.c_str());
   int status = 0;
+  node.start_taking_chained_calls();
   try {
     while (!stop.requested() && !node.waitset().stopped()) {
       node.spin_once(node.waitset());
-      node.health().maybe_publish(node.state(), rt::monotonic_ns());
+      node.run_pending();
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", node.options().instance.c_str(), e.what());
     status = 1;
   }
+  node.stop_taking_chained_calls();
   node.shutdown();
   stop.detach(node.waitset());  // the node (and its wait set) may be destroyed before `stop`
   return status;

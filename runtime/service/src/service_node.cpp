@@ -1,6 +1,7 @@
 #include "pendant/service/service_node.hpp"
 
 #include <algorithm>
+#include <thread>
 
 #include "pendant/rt/clock.hpp"
 
@@ -37,6 +38,33 @@ void ServiceNode::on_configure() {
     std::fprintf(stderr, "%s: warning: real-time setup: %s\n", options_.instance.c_str(),
                  failure.c_str());
   }
+}
+
+void ServiceNode::run_pending() {
+  pending_.store(true);
+  while (pending_.load()) {
+    if (busy_.exchange(true)) return;  // the holder sees pending_ and runs again
+    if (!looping_.load()) {            // not activated yet, or stopped: its own thread only
+      busy_.store(false);
+      return;
+    }
+    pending_.store(false);
+    try {
+      process_pending();
+      health_->maybe_publish(state(), rt::monotonic_ns());
+    } catch (...) {
+      busy_.store(false);  // the loop that catches it stops the process; let its shutdown proceed
+      throw;
+    }
+    busy_.store(false);
+    for (ServiceNode* next : chained_) next->run_pending();
+  }
+}
+
+void ServiceNode::stop_taking_chained_calls() noexcept {
+  looping_.store(false);
+  // Take busy_ for good: a call in progress finishes first, later ones return at once.
+  while (busy_.exchange(true)) std::this_thread::yield();
 }
 
 void ServiceNode::on_state_changed(rt::LifecycleState /*from*/, rt::LifecycleState to) {

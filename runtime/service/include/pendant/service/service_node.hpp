@@ -18,13 +18,25 @@
 // A node derives from ServiceNode and implements:
 //   configure_node(root)  - read its config sections from `root`, create its readers/writers
 //                           (participant() is ready), register health counters. Throw on error.
-//   spin_once(waitset)    - wait for input (WaitSet::wait with a short timeout) and process it.
+//   spin_once(waitset)    - wait for input (WaitSet::wait with a short timeout); a node whose work
+//                           is not driven by its readers (plant_sim's clock) does its work here.
+//   process_pending()     - take and handle what its readers hold, without waiting (the services).
 // and optionally on_activate/on_deactivate (LifecycleNode) and add_options(app) for extra flags.
+// The loop is spin_once(), then run_pending(): process_pending() and the health report.
 // A node keeps no state outside its object (no globals): several run side by side in one process.
+//
+// Chaining (pendant-composed --chain): a node may be chained to the nodes that read what it
+// writes. After its process_pending() it runs theirs on its own thread, right after its writes
+// (both vendors deliver to a reader in the same process inside the write call), so a sample goes
+// from imu_ingest to esc_output without a thread hand-off. A node's process_pending() never runs
+// on two threads at once: run_pending() takes the node with an atomic flag; a caller that finds it
+// taken leaves a mark and returns, and the holder runs process_pending() again before it lets go
+// (no lock is waited for, nothing is left in a reader).
 #pragma once
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -55,8 +67,31 @@ class ServiceNode : public rt::LifecycleNode {
 
   /// Extra command-line options of this service (called before parsing).
   virtual void add_options(CLI::App& app) { (void)app; }
-  /// One iteration of the loop; must return within ~100 ms so stops are noticed.
+  /// The first half of one iteration of the loop (wait for input, see the header comment); must
+  /// return within ~100 ms so stops are noticed.
   virtual void spin_once(dds::WaitSet& waitset) = 0;
+  /// Takes and handles what the node's readers hold, without waiting. Called by run_pending()
+  /// only, never on two threads at once.
+  virtual void process_pending() {}
+
+  /// The second half of one iteration: process_pending() and the health report, then the chained
+  /// nodes' run_pending(). Safe from any thread (see "Chaining"); a node not yet looping or
+  /// already stopped ignores a call from another thread.
+  void run_pending();
+  /// After each of this node's process_pending(), also run `next`'s (chaining; set before the
+  /// nodes are configured).
+  void chain_to(ServiceNode* next) {
+    chained_.push_back(next);
+    next->fed_by_chain_ = true;
+  }
+  /// Some node is chained to this one: its sample-path inputs come in its upstream's thread, so
+  /// configure_node() leaves those readers off the wait set (a sample then wakes no thread; an
+  /// input from outside the process waits for the node's own poll).
+  bool fed_by_chain() const noexcept { return fed_by_chain_; }
+  /// Between activation and shutdown (run_configured): calls from a chained upstream are taken.
+  void start_taking_chained_calls() noexcept { looping_.store(true); }
+  /// Stops taking calls and waits (spinning: only at a stop) for one in progress to finish.
+  void stop_taking_chained_calls() noexcept;
 
   const ServiceOptions& options() const noexcept { return options_; }
   ServiceOptions& mutable_options() noexcept { return options_; }
@@ -84,6 +119,11 @@ class ServiceNode : public rt::LifecycleNode {
   std::unique_ptr<dds::WaitSet> waitset_;
   std::optional<config::ConfigNode> service_config_;
   rt::RealtimeReport realtime_report_;
+  std::vector<ServiceNode*> chained_;
+  bool fed_by_chain_ = false;
+  std::atomic<bool> busy_{false};     ///< a thread is in process_pending()
+  std::atomic<bool> pending_{false};  ///< a caller found busy_ set: run once more
+  std::atomic<bool> looping_{false};
 
  public:
   const rt::RealtimeReport& realtime_report() const noexcept { return realtime_report_; }
