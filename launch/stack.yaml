@@ -106,6 +106,7 @@ options:
       it, right after its writes (no thread hand-off from imu_ingest to esc_output;
       services/composed/README.md)"
     flag: true             # a bare flag that adds these arguments
+    requires: composed
     args: {composed: [--chain]}
   no_esc_nodes:             # the ESC nodes run beside a bus plant_sim does not see by default
     help: "plant_sim applies esc_output's thrust reports instead of the thrusts the simulated ESC

@@ -5,7 +5,7 @@ the processes: `args: {process: [...]}` appends arguments, `env: {process|all: {
 environment, and a process with `enabled_by: NAME` / `disabled_by: NAME` runs only with / without
 that switch. An option with `choices:` may map a value to its own `args`/`env` and a `bus` under
 `values: {VALUE: {...}}` (`--fc px4`: other processes' arguments, and no CAN bus); one with
-`flag: true` is a bare flag that adds its `args`. Templates use str.format names: the run's values (platform, controller, bus_iface,
+`flag: true` is a bare flag that adds its `args`; `requires: OTHER` refuses it without OTHER. Templates use str.format names: the run's values (platform, controller, bus_iface,
 plant_iface, out) and every option by its name. An option with `set_by: bus` is no flag: the run
 sets it from the bus provider (scenario.Stack), and it maps onto processes like the others.
 
@@ -208,7 +208,12 @@ def processes(desc, values, bin_dir):
 
 def check_composed(desc, values):
     """Raises ValueError when --dds (values["dds"], a vendor map) would split the services of an
-    enabled composing process (--composed) over two vendors: one process runs one."""
+    enabled composing process (--composed) over two vendors: one process runs one; or when an
+    option with `requires: OTHER` (--chain) is given without OTHER."""
+    for name, o in (desc.get("options") or {}).items():
+        other = (o or {}).get("requires")
+        if other and values.get(name) and not values.get(other):
+            raise ValueError(f"--{name.replace('_', '-')} needs --{other.replace('_', '-')}")
     for name, p in desc["processes"].items():
         p = p or {}
         if not p.get("composes") or not _enabled(p, values):

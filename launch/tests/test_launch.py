@@ -168,6 +168,17 @@ class StackDescription(unittest.TestCase):
         self.assertEqual(stack.bus_of(self.desc, {"composed": True}, "none"), "none")
         self.assertIn(stack.bus_of(self.desc, {"composed": True}, "auto"), ("vcan", "none"))
 
+    def test_chain_is_a_bare_flag_of_the_composed_process_only(self):
+        p = argparse.ArgumentParser()
+        stack.add_options(p, self.desc)
+        values = stack.option_values(p.parse_args(["--composed", "--chain"]), self.desc)
+        self.assertIs(values["chain"], True)
+        c = self.specs(**values)["composed"]
+        self.assertEqual(c.argv[1], "--chain")  # before the first --node: pendant-composed's own
+        self.assertNotIn("--chain", self.specs(composed=True)["composed"].argv)
+        with self.assertRaisesRegex(ValueError, "--chain needs --composed"):
+            self.specs(chain=True)
+
     def test_mixed_vendor_map(self):
         s = self.specs(dds="mixed")
         self.assertEqual({n: p.vendor for n, p in s.items()},

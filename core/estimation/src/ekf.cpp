@@ -429,30 +429,27 @@ EkfStatus Ekf::update_orientation(double t_s, const Eigen::Quaterniond& q_world_
 }
 
 EkfStatus Ekf::update_velocity(double t_s, const Vector3d& v_world_mps) noexcept {
-  if (!std::isfinite(t_s) || !v_world_mps.allFinite()) {
-    ++counters_.rejected_non_finite;
-    return EkfStatus::kNonFinite;
-  }
-  if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
-  Vector3d predicted;
-  const Matrix3x10d h =
-      rate_measurement_jacobian(RateSensor::kVelocityWorld, model_, x_, &predicted);
-  return correct(kVelocity, v_world_mps - predicted, h, params_.velocity_noise_mps,
-                 &counters_.velocity_updates, &counters_.gated_velocity);
+  return update_rate(RateSensor::kVelocityWorld, t_s, v_world_mps);
 }
 
 EkfStatus Ekf::update_angular_rate(double t_s, const Vector3d& w_body_radps) noexcept {
   if (!params_.use_angular_rate) return EkfStatus::kDisabled;
-  if (!std::isfinite(t_s) || !w_body_radps.allFinite()) {
+  return update_rate(RateSensor::kAngularRateBody, t_s, w_body_radps);
+}
+
+EkfStatus Ekf::update_rate(RateSensor sensor, double t_s, const Vector3d& z) noexcept {
+  if (!std::isfinite(t_s) || !z.allFinite()) {
     ++counters_.rejected_non_finite;
     return EkfStatus::kNonFinite;
   }
   if (const EkfStatus s = advance_to(t_s); s != EkfStatus::kOk) return s;
   Vector3d predicted;
-  const Matrix3x10d h =
-      rate_measurement_jacobian(RateSensor::kAngularRateBody, model_, x_, &predicted);
-  return correct(kAngularRate, w_body_radps - predicted, h, params_.angular_rate_noise_radps,
-                 &counters_.angular_rate_updates, &counters_.gated_angular_rate);
+  const Matrix3x10d h = rate_measurement_jacobian(sensor, model_, x_, &predicted);
+  const bool velocity = sensor == RateSensor::kVelocityWorld;
+  return velocity ? correct(kVelocity, z - predicted, h, params_.velocity_noise_mps,
+                            &counters_.velocity_updates, &counters_.gated_velocity)
+                  : correct(kAngularRate, z - predicted, h, params_.angular_rate_noise_radps,
+                            &counters_.angular_rate_updates, &counters_.gated_angular_rate);
 }
 
 }  // namespace pendant::estimation

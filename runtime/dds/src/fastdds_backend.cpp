@@ -23,6 +23,7 @@
 #include <stdexcept>
 
 #include "backend.hpp"
+#include "fastdds_wait.hpp"
 
 namespace pendant::dds::detail {
 namespace {
@@ -105,10 +106,8 @@ class FastWriter final : public WriterBackend {
     return writer_->assert_liveliness() == ReturnCode_t::RETCODE_OK;
   }
   bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) noexcept override {
-    const auto sec = std::chrono::duration_cast<std::chrono::seconds>(timeout);
-    const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(sec.count()),
-                                           static_cast<std::uint32_t>((timeout - sec).count()));
-    return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+    return writer_->wait_for_acknowledgments(detail::to_fastdds_duration(timeout)) ==
+           ReturnCode_t::RETCODE_OK;
   }
   WriterStatus status() noexcept override {
     WriterStatus s;
@@ -215,13 +214,7 @@ class FastWaitSet final : public WaitSetBackend {
     conditions_.push_back(&c);
   }
   WaitResult wait(std::chrono::nanoseconds timeout) noexcept override {
-    if (stopped_) return WaitResult::kStopped;
-    const auto sec = std::chrono::duration_cast<std::chrono::seconds>(timeout);
-    const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(sec.count()),
-                                           static_cast<std::uint32_t>((timeout - sec).count()));
-    const ReturnCode_t rc = waitset_.wait(active_, d);
-    if (stopped_) return WaitResult::kStopped;
-    return rc == ReturnCode_t::RETCODE_OK ? WaitResult::kData : WaitResult::kTimeout;
+    return detail::wait_on(waitset_, active_, timeout, stopped_);
   }
   void stop() noexcept override {
     stopped_ = true;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "fastdds_wait.hpp"
 #include "raw_backend.hpp"
 
 namespace pendant::dds::detail {
@@ -139,13 +140,7 @@ class FastRaw final : public RawReadersBackend {
   std::size_t size() const noexcept override { return readers_.size(); }
 
   WaitResult wait(std::chrono::nanoseconds timeout) noexcept override {
-    if (stopped_) return WaitResult::kStopped;
-    const auto sec = std::chrono::duration_cast<std::chrono::seconds>(timeout);
-    const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(sec.count()),
-                                           static_cast<std::uint32_t>((timeout - sec).count()));
-    const ReturnCode_t rc = waitset_.wait(active_, d);
-    if (stopped_) return WaitResult::kStopped;
-    return rc == ReturnCode_t::RETCODE_OK ? WaitResult::kData : WaitResult::kTimeout;
+    return detail::wait_on(waitset_, active_, timeout, stopped_);
   }
 
   std::size_t take(std::size_t reader, std::span<std::uint8_t> out) noexcept override {
