@@ -38,8 +38,13 @@ void ImuIngestNode::configure_node(const config::ConfigNode& root) {
     validator_.emplace(params);
     attitude_ = participant().create_reader<msg::Attitude>("sensor");
     velocity_ = participant().create_reader<msg::Velocity>("sensor");
-    waitset().attach(attitude_);
-    waitset().attach(velocity_);
+    if (chain_head()) {  // pendant-composed --chain: on the vendor's thread (service_node.hpp)
+      run_on_delivery(attitude_);
+      run_on_delivery(velocity_);
+    } else {
+      waitset().attach(attitude_);
+      waitset().attach(velocity_);
+    }
   }
   measurement_ = participant().create_writer<msg::Measurement>("stream");
   auto& h = health();

@@ -122,6 +122,21 @@ class CycloneReader final : public ReaderBackend {
   }
   ~CycloneReader() override { dds_delete(reader_); }
 
+  void set_on_data_available(void (*callback)(void*), void* context) override {
+    callback_ = callback;
+    context_ = context;
+    dds_listener_t* listener = dds_create_listener(this);
+    if (callback != nullptr) {
+      dds_lset_data_available(listener, [](dds_entity_t, void* self) {
+        const auto* r = static_cast<const CycloneReader*>(self);
+        r->callback_(r->context_);
+      });
+    }
+    const dds_return_t rc = dds_set_listener(reader_, listener);
+    dds_delete_listener(listener);
+    if (rc < 0) fail("setting a data-available listener", rc, "report this as a bug");
+  }
+
   bool take(void* neutral) noexcept override {
     void* ptrs[1] = {sample_.get()};
     dds_sample_info_t info{};
@@ -161,6 +176,8 @@ class CycloneReader final : public ReaderBackend {
   dds_entity_t condition_ = 0;
   const msg::TypeOps& ops_;
   CSample sample_;
+  void (*callback_)(void*) = nullptr;
+  void* context_ = nullptr;
 };
 
 class CycloneWaitSet final : public WaitSetBackend {

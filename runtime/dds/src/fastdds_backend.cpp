@@ -7,6 +7,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -146,8 +147,20 @@ class FastReader final : public ReaderBackend {
         type_(std::move(type)),
         sample_(type_->createData()) {}
   ~FastReader() override {
+    reader_->set_listener(nullptr, fdds::StatusMask::none());
     subscriber_->delete_datareader(reader_);
     type_->deleteData(sample_);
+  }
+
+  void set_on_data_available(void (*callback)(void*), void* context) override {
+    listener_.callback = callback;
+    listener_.context = context;
+    const bool on = callback != nullptr;
+    if (reader_->set_listener(on ? &listener_ : nullptr,
+                              on ? fdds::StatusMask::data_available() : fdds::StatusMask::none()) !=
+        ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("Fast DDS: setting a data-available listener failed");
+    }
   }
 
   bool take(void* neutral) noexcept override {
@@ -185,6 +198,12 @@ class FastReader final : public ReaderBackend {
   fdds::DataReader* reader() const noexcept { return reader_; }
 
  private:
+  struct Listener final : fdds::DataReaderListener {
+    void (*callback)(void*) = nullptr;
+    void* context = nullptr;
+    void on_data_available(fdds::DataReader* /*reader*/) override { callback(context); }
+  };
+  Listener listener_;
   std::shared_ptr<ParticipantBackend> owner_;
   fdds::Subscriber* subscriber_;
   fdds::DataReader* reader_;

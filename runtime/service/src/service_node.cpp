@@ -1,6 +1,7 @@
 #include "pendant/service/service_node.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 #include <thread>
 
 #include "pendant/rt/clock.hpp"
@@ -40,7 +41,23 @@ void ServiceNode::on_configure() {
   }
 }
 
+void ServiceNode::on_delivery(void* self) noexcept {
+  auto* node = static_cast<ServiceNode*>(self);
+  try {
+    node->run_pending();
+  } catch (const std::exception& e) {
+    // Not across the vendor's C callback: the node's own loop throws it (run_pending, below).
+    if (!node->delivery_failed_.load()) {
+      node->delivery_failure_ = e.what();
+      node->delivery_failed_.store(true);
+    }
+  }
+}
+
 void ServiceNode::run_pending() {
+  if (delivery_failed_.load()) {
+    throw std::runtime_error("on the DDS vendor's delivery thread: " + delivery_failure_);
+  }
   pending_.store(true);
   while (pending_.load()) {
     if (busy_.exchange(true)) return;  // the holder sees pending_ and runs again

@@ -7,6 +7,8 @@
 // - process_pending() never runs on two threads at once, and no request is left unserved: every
 //   run_pending() call made from two threads at once is followed by a process_pending() that starts
 //   after it;
+// - a chain's head whose input comes from another participant runs (and runs its chained node)
+//   from the vendor's delivery of each sample, with no loop of its own running;
 // - a stopped node takes no more calls from other threads.
 #include <gtest/gtest.h>
 
@@ -81,25 +83,29 @@ class Downstream final : public ps::ServiceNode {
   void process_pending() override {
     msg::ArmCommand a;
     while (reader_.take(a)) {
-      last_request_ = a.request_id;
-      taken_on_ = std::this_thread::get_id();
+      last_request_.store(a.request_id);
+      taken_on_.store(std::this_thread::get_id());
     }
   }
-  std::uint64_t last_request() const { return last_request_; }
-  std::thread::id taken_on() const { return taken_on_; }
+  std::uint64_t last_request() const { return last_request_.load(); }
+  std::thread::id taken_on() const { return taken_on_.load(); }
   bool woke_with_data() const { return woke_with_data_; }
   bool matched() { return reader_.status().matched_writers > 0; }
 
  protected:
   void configure_node(const pendant::config::ConfigNode&) override {
     reader_ = participant().create_reader<msg::ArmCommand>("state");
-    if (!fed_by_chain()) waitset().attach(reader_);
+    if (chain_head()) {
+      run_on_delivery(reader_);
+    } else if (!fed_by_chain()) {
+      waitset().attach(reader_);
+    }
   }
 
  private:
   pd::Reader<msg::ArmCommand> reader_;
-  std::uint64_t last_request_ = 0;
-  std::thread::id taken_on_;
+  std::atomic<std::uint64_t> last_request_{0};  // the vendor's thread may write them (HeadRuns...)
+  std::atomic<std::thread::id> taken_on_;
   bool woke_with_data_ = false;
 };
 
@@ -164,6 +170,30 @@ TEST_P(ChainOnVendor, DownstreamRunsOnTheWritersThreadRightAfterTheWrite) {
   EXPECT_FALSE(down.woke_with_data());
   up.stop_taking_chained_calls();
   down.stop_taking_chained_calls();
+}
+
+TEST_P(ChainOnVendor, HeadRunsFromTheVendorsDelivery) {
+  Downstream head(options("downstream", GetParam()));
+  Counter next(options("counter", GetParam()));
+  head.chain_to(&next);
+  ASSERT_TRUE(head.chain_head());
+  head.configure();
+  next.configure();
+  pd::Participant outside(options("upstream", GetParam()).dds);
+  auto writer = outside.create_writer<msg::ArmCommand>("state");
+  ASSERT_TRUE(wait_until([&] { return head.matched(); }));
+  head.start_taking_chained_calls();
+  next.start_taking_chained_calls();
+  for (std::uint64_t i = 1; i <= 20; ++i) {
+    msg::ArmCommand a{};
+    a.request_id = i;
+    ASSERT_TRUE(writer.write(a));
+    // Nobody calls head.spin_once() or run_pending(): only the vendor's delivery can take it.
+    EXPECT_TRUE(wait_until([&] { return head.last_request() == i; })) << "sample " << i;
+    EXPECT_TRUE(wait_until([&] { return next.runs() >= i; })) << "sample " << i;
+  }
+  head.stop_taking_chained_calls();
+  next.stop_taking_chained_calls();
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, ChainOnVendor,

@@ -131,6 +131,7 @@ class ReaderBackend {
   virtual ~ReaderBackend() = default;
   virtual bool take(void* neutral_sample) noexcept = 0;
   virtual ReaderStatus status() noexcept = 0;
+  virtual void set_on_data_available(void (*callback)(void* context), void* context) = 0;
 };
 class WaitSetBackend;
 class ParticipantBackend;
@@ -167,6 +168,14 @@ class Reader {
   /// Takes the next sample into `sample`; false when there is none (sample left unchanged).
   bool take(T& sample) noexcept { return impl_->take(&sample); }
   ReaderStatus status() noexcept { return impl_->status(); }
+  /// Calls `callback(context)` on the vendor's thread that puts a sample into this reader (for a
+  /// writer in another process: Cyclone's receive or delivery thread, Fast DDS's receive thread;
+  /// for one in this process: the writer's thread), instead of a wait set waking another thread.
+  /// It runs on the vendor's thread: short and non-blocking. Null clears it. Set while
+  /// configuring. @throws std::runtime_error when the vendor refuses the listener.
+  void on_data_available(void (*callback)(void* context), void* context) {
+    impl_->set_on_data_available(callback, context);
+  }
   explicit operator bool() const noexcept { return impl_ != nullptr; }
   detail::ReaderBackend& backend() noexcept { return *impl_; }
 

@@ -31,7 +31,8 @@
 // from imu_ingest to esc_output without a thread hand-off. A node's process_pending() never runs
 // on two threads at once: run_pending() takes the node with an atomic flag; a caller that finds it
 // taken leaves a mark and returns, and the holder runs process_pending() again before it lets go
-// (no lock is waited for, nothing is left in a reader).
+// (no lock is waited for, nothing is left in a reader). The chain's head (chained, fed by none)
+// takes its inputs from outside the process on the vendor's delivery thread (run_on_delivery).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -88,6 +89,16 @@ class ServiceNode : public rt::LifecycleNode {
   /// configure_node() leaves those readers off the wait set (a sample then wakes no thread; an
   /// input from outside the process waits for the node's own poll).
   bool fed_by_chain() const noexcept { return fed_by_chain_; }
+  /// The first node of a chain: chained to others, fed by none (imu_ingest in the sample path).
+  bool chain_head() const noexcept { return !chained_.empty() && !fed_by_chain_; }
+  /// The chain's head calls this for its inputs from outside the process, in configure_node()
+  /// instead of attaching them: run_pending() then runs on the vendor's thread that puts a sample
+  /// into `reader` (Reader::on_data_available), so a sensor sample goes from that thread to
+  /// esc_output's write on one thread. An exception there stops the node at its next loop.
+  template <msg::TopicType T>
+  void run_on_delivery(dds::Reader<T>& reader) {
+    reader.on_data_available(&ServiceNode::on_delivery, this);
+  }
   /// Between activation and shutdown (run_configured): calls from a chained upstream are taken.
   void start_taking_chained_calls() noexcept { looping_.store(true); }
   /// Stops taking calls and waits (spinning: only at a stop) for one in progress to finish.
@@ -124,6 +135,10 @@ class ServiceNode : public rt::LifecycleNode {
   std::atomic<bool> busy_{false};     ///< a thread is in process_pending()
   std::atomic<bool> pending_{false};  ///< a caller found busy_ set: run once more
   std::atomic<bool> looping_{false};
+  std::atomic<bool> delivery_failed_{false};  ///< on_delivery caught an exception (message below)
+  std::string delivery_failure_;
+
+  static void on_delivery(void* self) noexcept;
 
  public:
   const rt::RealtimeReport& realtime_report() const noexcept { return realtime_report_; }
