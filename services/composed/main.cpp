@@ -60,8 +60,9 @@ int main(int argc, char** argv) {
   bool chain = false;
   app.add_flag("--chain", chain,
                "run each stage of the sample path (imu_ingest -> estimator -> controller -> "
-               "esc_output) also on the thread of the stage before it, right after its writes: no "
-               "thread hand-off between the stages (service_node.hpp, \"Chaining\")");
+               "esc_output) also on the thread of the stage before it, right after its writes, and "
+               "imu_ingest on the DDS vendor's thread that delivers its sensor samples: no thread "
+               "hand-off inside the process (service_node.hpp, \"Chaining\")");
   app.add_option("--node", specs,
                  "\"SERVICE [ARGS...]\": run SERVICE with the command line ARGS of its own "
                  "executable (repeat, in start order; --node \"SERVICE --help\" lists them)")

@@ -47,7 +47,8 @@ void ServiceNode::on_delivery(void* self) noexcept {
     node->run_pending();
   } catch (const std::exception& e) {
     // Not across the vendor's C callback: the node's own loop throws it (run_pending, below).
-    if (!node->delivery_failed_.load()) {
+    // The first failure only (two readers' listeners may fail at once).
+    if (!node->delivery_failure_claimed_.exchange(true)) {
       node->delivery_failure_ = e.what();
       node->delivery_failed_.store(true);
     }

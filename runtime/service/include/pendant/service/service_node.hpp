@@ -135,6 +135,7 @@ class ServiceNode : public rt::LifecycleNode {
   std::atomic<bool> busy_{false};     ///< a thread is in process_pending()
   std::atomic<bool> pending_{false};  ///< a caller found busy_ set: run once more
   std::atomic<bool> looping_{false};
+  std::atomic<bool> delivery_failure_claimed_{false};
   std::atomic<bool> delivery_failed_{false};  ///< on_delivery caught an exception (message below)
   std::string delivery_failure_;
 
