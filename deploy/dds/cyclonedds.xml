@@ -4,6 +4,15 @@
      <General><Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces></General>). -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
+    <General>
+      <!-- Multicast for discovery only, user data unicast. Cyclone's default also sends a topic's
+           samples by multicast once it has two or more readers, to the one default group that every
+           participant on the host joins: each process then wakes for every such sample and drops
+           what it does not read. With unicast a writer sends one datagram per matched reader and no
+           one else pays (bench/results/recorder_realtime.json: a recorder beside the stack, i.e. a
+           second reader of every topic). -->
+      <AllowMulticast>spdp</AllowMulticast>
+    </General>
     <Discovery>
       <!-- A participant announces itself every second (Cyclone's default: 30 s, capped by the
            lease): a Fast DDS participant that starts after the Cyclone ones, on a network without

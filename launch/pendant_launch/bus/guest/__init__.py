@@ -4,8 +4,8 @@ folder), linked to the native rest over a TAP device; everything about the guest
 
 Link: one per DDS domain, N = PENDANT_DOMAIN % 250 + 1, device pendant-tapN, host 10.231.N.1, guest
 10.231.N.2 (/24), so parallel runs on other domains do not meet. Every DDS participant binds its
-side's address: Cyclone DDS through CYCLONEDDS_URI (Pendant's configuration plus the interface,
-multicast for discovery only: the host's multicast data had flooded the guest), Fast DDS through
+side's address: Cyclone DDS through CYCLONEDDS_URI (Pendant's configuration, whose data is unicast,
+plus the interface), Fast DDS through
 PENDANT_FASTDDS_INTERFACE with UDP only (the guest shares no memory with the host).
 
 Order: the guest boots first and the native participants start once the TAP device has carrier
@@ -95,8 +95,7 @@ class GuestBus(Provider):
     # ------------------------------------------------------------------ link
     def dds_env(self, address):
         uri = (f"file://{ROOT / 'deploy' / 'dds' / 'cyclonedds.xml'},<General><Interfaces>"
-               f"<NetworkInterface address=\"{address}\"/></Interfaces>"
-               "<AllowMulticast>spdp</AllowMulticast></General>")
+               f"<NetworkInterface address=\"{address}\"/></Interfaces></General>")
         return {"CYCLONEDDS_URI": uri, "PENDANT_FASTDDS_INTERFACE": address,
                 "PENDANT_FASTDDS_TRANSPORT": "udp"}
 
