@@ -11,6 +11,7 @@
 #include <iterator>
 #include <vector>
 
+#include "pendant/metrics/percentile.hpp"
 #include "pendant/replay/load.hpp"
 
 int main(int argc, char** argv) {
@@ -32,13 +33,11 @@ int main(int argc, char** argv) {
     us.push_back(static_cast<double>(h.timestamp - h.upstream_published[0]) * 1e-3);
   }
   std::sort(us.begin(), us.end());
-  auto q = [&](double p) {
-    return us.empty() ? 0.0 : us[static_cast<std::size_t>(p * static_cast<double>(us.size() - 1))];
-  };
+  auto q = [&](double p) { return us.empty() ? 0.0 : pendant::metrics::percentile_sorted(us, p); };
   nlohmann::json j{{"samples", us.size()},
-                   {"p50_us", q(0.5)},
-                   {"p90_us", q(0.9)},
-                   {"p99_us", q(0.99)},
+                   {"p50_us", q(50)},
+                   {"p90_us", q(90)},
+                   {"p99_us", q(99)},
                    {"max_us", us.empty() ? 0.0 : us.back()}};
   std::cout << j.dump() << "\n";
   return us.empty() ? 1 : 0;

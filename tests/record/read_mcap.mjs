@@ -3,6 +3,7 @@
 // `omgidl` schema and `cdr` messages). zstd chunks are decompressed by fzstd (a JavaScript zstd).
 //
 //   node read_mcap.mjs FILE [--stats RECORDER_STATS.json] [--truncated] [--killed-at-log-ns NS --max-loss-s S]
+//                           [--window-ns FROM TO]
 //
 // Checks (exit 1 with the reasons; prints a JSON summary either way):
 //  - complete file: McapIndexedReader opens it through the summary (summary CRC, chunk indexes,
@@ -14,6 +15,11 @@
 //    --killed-at-log-ns the last message is at most --max-loss-s before the kill;
 //  - every message decodes by its channel's schema, every number in it is finite, log times never
 //    decrease within a channel, and each message's publish_time equals its decoded header.timestamp.
+// --window-ns (CLOCK_MONOTONIC ns, the headers' clock) adds `window` to the summary, inside and
+// outside [FROM, TO] by publish time: attitude samples, the fraction of them some MotorThrusts names
+// as its source (header.source_seq: one command per attitude sample), the longest gap between two
+// MotorThrusts and their end-to-end latency (header.timestamp - header.upstream_published[0]).
+// Measures only; the caller judges.
 import fs from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
@@ -48,7 +54,8 @@ function allFinite(v, path, out) {
 }
 
 class Checker {
-  constructor() {
+  constructor(loop) {
+    this.loop = loop; // a Window to fill, or undefined
     this.readers = new Map(); // channel id -> {topic, reader}
     this.counts = {};
     this.lastLog = new Map();
@@ -84,11 +91,69 @@ class Checker {
       fail(`${r.topic} seq ${m.sequence}: publish_time ${m.publishTime} != header.timestamp ${value.header.timestamp}`);
     }
     this.counts[r.topic] += 1;
+    if (this.loop) this.loop.add(r.topic, m.publishTime, value);
   }
 }
 
+// The loop inside and outside a time window (--window-ns).
+class Window {
+  constructor(from, to) {
+    this.from = from;
+    this.to = to;
+    this.attitude = { inside: [], outside: [] }; // seq
+    this.thrusts = { inside: [], outside: [] }; // {t, source, latency_us}
+  }
+  part(t) {
+    return t >= this.from && t <= this.to ? "inside" : "outside";
+  }
+  add(topic, t, v) {
+    if (topic === "pendant/sensors/attitude") this.attitude[this.part(t)].push(BigInt(v.header.seq));
+    if (topic !== "pendant/actuation/thrusts") return;
+    const h = v.header;
+    const up = BigInt(h.upstream_published[0]);
+    this.thrusts[this.part(t)].push({
+      t,
+      source: BigInt(h.source_seq),
+      latency_us: h.upstream_count > 0 && up > 0n && t >= up ? Number(t - up) * 1e-3 : undefined,
+    });
+  }
+  summary() {
+    const sources = new Set([...this.thrusts.inside, ...this.thrusts.outside].map((x) => x.source));
+    const out = {};
+    for (const part of ["inside", "outside"]) {
+      const att = this.attitude[part];
+      const th = this.thrusts[part];
+      let gap = 0n;
+      for (let i = 1; i < th.length; ++i) {
+        const straddles = th[i - 1].t < this.from && th[i].t > this.to; // the window lies between
+        if (!straddles && th[i].t - th[i - 1].t > gap) gap = th[i].t - th[i - 1].t;
+      }
+      const lat = th.map((x) => x.latency_us).filter((x) => x !== undefined).sort((a, b) => a - b);
+      // core/metrics/percentile.hpp's definition: linear between the closest ranks
+      const q = (p) => {
+        if (!lat.length) return null;
+        const r = p * (lat.length - 1);
+        const lo = Math.floor(r);
+        return lat[lo] + (r - lo) * (lat[Math.min(lo + 1, lat.length - 1)] - lat[lo]);
+      };
+      out[part] = {
+        attitude: att.length,
+        thrusts: th.length,
+        commanded_fraction: att.length ? att.filter((s) => sources.has(s)).length / att.length : null,
+        max_thrust_gap_ms: Number(gap) * 1e-6,
+        latency_p50_us: q(0.5),
+        latency_p99_us: q(0.99),
+      };
+    }
+    return out;
+  }
+}
+const windowAt = args.indexOf("--window-ns");
+const loopWindow =
+  windowAt >= 0 ? new Window(BigInt(args[windowAt + 1]), BigInt(args[windowAt + 2])) : undefined;
+
 function streamRead(bytes) {
-  const c = new Checker();
+  const c = new Checker(loopWindow);
   const stream = new McapStreamReader({ decompressHandlers, validateCrcs: true });
   stream.append(bytes);
   const schemas = new Map();
@@ -117,6 +182,7 @@ async function main() {
     process.exit(1);
   }
   summary.stream_counts = stream.checker.counts;
+  if (loopWindow) summary.window = loopWindow.summary();
   summary.stream_footer = stream.footer;
   const readable = {
     size: async () => BigInt(bytes.length),

@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """The recorder and the replay on a real stack run (tests/record, README.md).
 
-  record_run.py run     --root R --bin B --out D   a 10 s stack run (pendant_launch, --bus none,
+  record_run.py run     --root R --bin B --out D [--dds V]   a 10 s stack run (pendant_launch, --bus none,
       a controller swap at 5 s) recorded by the launcher's pendant-record into D/stack/run.mcap, and a
-      second pendant-record beside it killed with SIGKILL 7 s after it started (D/killed.mcap;
-      its kill time in D/killed.json)
+      second pendant-record beside it, stopped (SIGSTOP) from 2 s to 5 s after it started, as a
+      recorder whose disk stalls, then killed with SIGKILL at 7 s (D/killed.mcap; the times in
+      D/killed.json)
   record_run.py readers --bin B --out D --node-dir N   the official readers on both files
       (read_mcap.mjs: complete file against the recorder's counts; the killed one up to its cut, at
-      most 1 s lost) and pendant-record --info agreeing with the recorder's counts
+      most 1 s lost), pendant-record --info agreeing with the recorder's counts, and the stopped
+      recorder holding no writer of the loop (below)
   record_run.py replay-same    --root R --bin B --out D   pendant-replay with the recording's config:
       every replayable measurement, estimate and wrench equals the recorded one bit for bit, per
       stage and chained (a measurement whose sensor sample the recording lacks is printed, not
@@ -40,24 +42,31 @@ def cmd_run(a):
     out.mkdir(parents=True, exist_ok=True)
     for f in list(out.glob("*.mcap")) + list((out / "stack").glob("*.mcap")):
         f.unlink()
-    env = dict(os.environ, PENDANT_DDS="cyclonedds")
+    env = dict(os.environ, PENDANT_DDS=a.dds)
     killed = subprocess.Popen([str(Path(a.bin) / "pendant-record"), "--out", str(out / "killed.mcap")],
                               env=env, stdout=subprocess.DEVNULL, stderr=open(out / "killed.log", "wb"))
     started = time.monotonic()
     cut = {}
 
-    def kill_second():
-        cut["ended_early"] = killed.poll()
-        cut["ns"] = time.monotonic_ns()
-        killed.send_signal(signal.SIGKILL)
+    def second():
+        # a recorder that stops reading (SIGSTOP: its disk stalls) is still matched as a reliable
+        # reader of the loop's topics; then it is killed
+        for at, sig, key in ((2.0, signal.SIGSTOP, "stopped_ns"), (5.0, signal.SIGCONT, "continued_ns"),
+                             (7.0, signal.SIGKILL, "killed_monotonic_ns")):
+            time.sleep(max(0.0, started + at - time.monotonic()))
+            if killed.poll() is not None:
+                cut["ended_early"] = killed.returncode
+                return
+            cut[key] = time.monotonic_ns()
+            killed.send_signal(sig)
         killed.wait()
 
-    timer = threading.Timer(max(0.0, started + 7.0 - time.monotonic()), kill_second)
+    timer = threading.Thread(target=second)
     timer.start()
     rec = out / "stack" / "run.mcap"
     options = {name: None for name in stack_desc.load().get("options", {})}
     options["record"] = str(rec)  # as `pendant sim` sets it by default
-    opts = scenario.RunOptions(out=str(out / "stack"), bin=str(Path(a.bin).resolve()), dds="cyclonedds",
+    opts = scenario.RunOptions(out=str(out / "stack"), bin=str(Path(a.bin).resolve()), dds=a.dds,
                                bus="none", duration=10.0, swap_at=5.0, swap_to="pdplus", options=options)
     try:
         ok = scenario.run(opts).ok
@@ -65,7 +74,7 @@ def cmd_run(a):
         timer.join()
     if cut.get("ended_early") is not None:
         fail(f"the second recorder ended early ({cut['ended_early']}); see {out / 'killed.log'}")
-    (out / "killed.json").write_text(json.dumps({"killed_monotonic_ns": cut["ns"]}))
+    (out / "killed.json").write_text(json.dumps(cut))
     if not ok:
         fail(f"stack run failed; logs in {out / 'stack' / 'logs'}")
     if not rec.exists():
@@ -86,7 +95,9 @@ def node(a, *args):
 def cmd_readers(a):
     out = Path(a.out)
     rec, stats = out / "stack" / "run.mcap", out / "stack" / "run.stats.json"
-    s = node(a, str(rec), "--stats", str(stats))
+    second = json.loads((out / "killed.json").read_text())
+    s = node(a, str(rec), "--stats", str(stats), "--window-ns", str(second["stopped_ns"]),
+             str(second["continued_ns"]))
     recorder = json.loads(stats.read_text())
     for topic in ("pendant/sensors/attitude", "pendant/measurement", "pendant/estimate",
                   "pendant/control/wrench", "pendant/actuation/thrusts"):
@@ -98,7 +109,24 @@ def cmd_readers(a):
     lost = {t: c["lost"] for t, c in recorder["channels"].items() if c["lost"]}
     if lost:
         print(f"note: DDS reported samples lost to the recorder (best-effort sensor topics under load): {lost}")
-    killed_ns = json.loads((out / "killed.json").read_text())["killed_monotonic_ns"]
+    # The second recorder, stopped for 3 s, holds no writer of the loop: a write the writer had to
+    # block for would wait the profiles' max_blocking_time (100 ms, deploy/dds/*_profiles.xml) and
+    # the loop would skip the periods meanwhile. So inside the stop no two commands are 100 ms
+    # apart, and the loop commands as large a share of the attitude samples as in the rest of the
+    # same run (one command per attitude sample; at most one in 100 more lost). Latency printed.
+    w = s["window"]
+    print("loop while the second recorder was stopped / the rest of the run: " + "; ".join(
+        f"{part}: {w[part]['attitude']} attitude samples, {w[part]['commanded_fraction']:.4f} commanded, "
+        f"longest gap {w[part]['max_thrust_gap_ms']:.1f} ms, latency p50 {w[part]['latency_p50_us']:.0f} us "
+        f"p99 {w[part]['latency_p99_us']:.0f} us" for part in ("inside", "outside")))
+    if w["inside"]["attitude"] < 1000:  # 500 Hz for 3 s
+        fail(f"only {w['inside']['attitude']} attitude samples recorded while the second recorder was stopped")
+    if w["inside"]["max_thrust_gap_ms"] >= 100.0:
+        fail(f"a {w['inside']['max_thrust_gap_ms']:.1f} ms gap between commands while a recorder was stopped")
+    if w["inside"]["commanded_fraction"] < w["outside"]["commanded_fraction"] - 0.01:
+        fail(f"{w['inside']['commanded_fraction']:.4f} of the attitude samples commanded while a recorder was "
+             f"stopped, {w['outside']['commanded_fraction']:.4f} otherwise")
+    killed_ns = second["killed_monotonic_ns"]
     k = node(a, str(out / "killed.mcap"), "--truncated", "--killed-at-log-ns", str(killed_ns),
              "--max-loss-s", "1.0")
     info = subprocess.run([str(Path(a.bin) / "pendant-record"), "--info", str(rec), "--json"],
@@ -221,6 +249,7 @@ def main():
     p.add_argument("--bin", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("--node-dir", default=None)
+    p.add_argument("--dds", default="cyclonedds", help="run: the stack's and the recorders' vendor")
     p.add_argument("--estimator-exact-fraction", default="1.0")
     a = p.parse_args()
     {"run": cmd_run, "readers": cmd_readers, "replay-same": cmd_replay_same,
