@@ -102,10 +102,11 @@ def main():
                             text=True).stdout.strip()
     doc = {
         "id": Path(a.json).stem,
-        "title": "pendant-record: its cost on the loop (ABBA) and its data rate"
+        "title": f"pendant-record: its cost on the loop (ABBA) and its data rate, {a.dds}"
                  + (", services with the real-time profile" if a.realtime else ""),
         "command": f"bench/recorder/run_recorder_bench.py --duration {a.duration:g} --rounds {a.rounds} --dds {a.dds}"
-                   + (f" --realtime --json bench/results/{Path(a.json).name}" if a.realtime else ""),
+                   + (" --realtime" if a.realtime else "")
+                   + (f" --json bench/results/{Path(a.json).name}" if Path(a.json).name != "recorder.json" else ""),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "commit": commit,
         "host": host() + f"; uptime at start: {uptime_start}; at end: {uptime_end}",
