@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
-"""The 500 Hz loop's end-to-end latency in two modes side by side, by default without and with the
-vehicle's real-time profile (`--modes default,composed`: separate processes against the composed
-form): `pendant latency --bus none` (DDS only, natively; sensor sample -> esc_output's MotorThrusts
+"""The loop's end-to-end latency (500 Hz, or --rate) in two modes side by side, by default without
+and with the vehicle's real-time profile (`--modes default,composed`: separate processes against the
+composed form): `pendant latency --bus none` (DDS only, natively; sensor sample -> esc_output's MotorThrusts
 publish) per vendor, in the order A, B, B, A (ABBA: a linear drift of the machine's load cancels
 between the two modes), each with ddsperf's one-way figure of the same moment. Writes
 bench/results/loop_latency.json (or --result FILE, whose stem is the result's id).
 
     bench/loop/loop_latency.py [--duration 60] [--dds cyclonedds,fastdds,mixed] [--bin DIR]
         [--modes A,B of: default realtime composed composed_realtime composed_chain_realtime]
-        [--result FILE]
+        [--rate HZ] [--result FILE]
 """
 import argparse
 import json
@@ -37,7 +37,8 @@ VENDOR = {"cyclonedds": "Cyclone DDS", "fastdds": "Fast DDS", "mixed": "mixed"}
 
 def one_run(args, vendor, mode, out):
     cmd = [PYTHON, "-m", "pendant_launch", "latency", "--bus", "none", "--dds", vendor,
-           "--duration", str(args.duration), "--no-record", "--bin", args.bin, "--out", str(out)]
+           "--duration", str(args.duration), "--rate", f"{args.rate:g}", "--no-record", "--bin", args.bin,
+           "--out", str(out)]
     cmd += FLAGS[mode]
     env = dict(os.environ, PYTHONPATH=str(ROOT / "launch"))
     print(f"== {vendor} {mode}: {common.uptime()}", flush=True)
@@ -61,6 +62,8 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_loop"))
     ap.add_argument("--modes", default="default,realtime", help="A,B of: " + ", ".join(FLAGS))
     ap.add_argument("--result", default=str(ROOT / "bench" / "results" / "loop_latency.json"))
+    ap.add_argument("--rate", type=float, default=500.0,
+                    help="the simulated flight controller's attitude rate, Hz (the loop's rate)")
     args = ap.parse_args()
     a, b = args.modes.split(",")
     order = [a, b, b, a]
@@ -97,7 +100,7 @@ def main():
     notes = [f"Each mode ran twice per vendor in the order {a}, {b}, {b}, {a}; "
              "a percentile is the median of the two runs' own percentiles, max the larger max, "
              "samples/lost/misses the sums. 'Lost': a sensor sample whose command never reached "
-             "esc_output; a deadline miss: end to end above the 2 ms period.",
+             f"esc_output; a deadline miss: end to end above the {1e6 / args.rate:g} us period.",
              "--composed: the four services as threads of one pendant-composed process "
              "(services/composed). --realtime: the vehicle config's real-time profile (services.*.realtime: SCHED_FIFO "
              "85 esc_output .. 70 imu_ingest, memory locked, no CPU pinning on 2 cores); default: "
@@ -121,12 +124,13 @@ def main():
              }.get(b, f"{a} and {b}")
     common.write_result(
         args.result, Path(args.result).stem,
-        f"The 500 Hz loop {title} (DDS only, natively)",
+        f"The {args.rate:g} Hz loop {title} (DDS only, natively)",
         f"bench/loop/loop_latency.py --duration {args.duration:g} --dds {args.dds} "
-        f"--modes {args.modes}" + ("" if Path(args.result).stem == "loop_latency"
+        f"--modes {args.modes}" + (f" --rate {args.rate:g}" if args.rate != 500.0 else "")
+        + ("" if Path(args.result).stem == "loop_latency"
                                    else f" --result bench/results/{Path(args.result).name}"),
         [{"caption": f"Sensor sample -> esc_output's MotorThrusts publish, {args.duration:g} s "
-                     "runs at 500 Hz",
+                     f"runs at {args.rate:g} Hz",
           "columns": ["vendor", "mode", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us",
                       "samples", "lost", "deadline misses", "ddsperf one way median us"],
           "rows": rows},
