@@ -115,13 +115,17 @@ def main():
                         "service_node.hpp 'Chaining'): no thread hand-off from imu_ingest to "
                         "esc_output; the first hop (plant_sim -> imu_ingest) is a process "
                         "boundary and stays one.")
-    title = {"realtime": "with and without the real-time profile",
-             "composed": "as separate processes and composed in one",
-             "composed_realtime": "as separate processes and composed in one, both with the "
-                                  "real-time profile",
-             "composed_chain_realtime": "composed, with and without chaining the stages on one "
-                                        "thread, both with the real-time profile"
-             }.get(b, f"{a} and {b}")
+    title = {("default", "realtime"): "with and without the real-time profile",
+             ("default", "composed"): "as separate processes and composed in one",
+             ("realtime", "composed_realtime"): "as separate processes and composed in one, both "
+                                                "with the real-time profile",
+             ("composed_realtime", "composed_chain_realtime"): "composed, with and without chaining "
+                                                               "the stages on one thread, both with "
+                                                               "the real-time profile",
+             ("realtime", "composed_chain_realtime"): "as separate processes and composed with the "
+                                                      "stages chained on one thread, both with the "
+                                                      "real-time profile",
+             }.get((a, b), f"{label(a)} and {label(b)}")
     common.write_result(
         args.result, Path(args.result).stem,
         f"The {args.rate:g} Hz loop {title} (DDS only, natively)",
