@@ -270,8 +270,12 @@ def main():
                     r.returncode == 0, f"pendantctl controller pdplus -> {r.returncode}")
             # A fresh participant: it must discover every service over the lossy link first
             # (SPDP/SEDP messages lost at 10 % are resent at the vendors' periods of seconds).
+            # Secure, it first completes a handshake with each of the five participants: three
+            # messages of several kB, IP-fragmented, so one lost frame of about a dozen loses the
+            # attempt (about 0.3 of the attempts get through at 10 % loss), each resent at the
+            # vendor's handshake timeout; then the key exchange per endpoint. So a longer listen.
             r = ground_ctl(args, ground, env, "snapshot", "--out", str(out / "ground_snapshot.json"),
-                           "--listen", "8")
+                           "--listen", "20" if args.secure else "8")
             snap = {}
             if r.returncode == 0 and (out / "ground_snapshot.json").exists():
                 snap = json.loads((out / "ground_snapshot.json").read_text())
