@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """The loop's end-to-end latency (500 Hz, or --rate) in two modes side by side, by default without
 and with the vehicle's real-time profile (`--modes default,composed`: separate processes against the
-composed form): `pendant latency --bus none` (DDS only, natively; sensor sample -> esc_output's MotorThrusts
-publish) per vendor, in the order A, B, B, A (ABBA: a linear drift of the machine's load cancels
-between the two modes), each with ddsperf's one-way figure of the same moment. Writes
+composed form): `pendant latency --bus none` (DDS only, natively; sensor sample -> esc_output's
+MotorThrusts publish) per vendor, in the order A, B, B, A (ABBA: a linear drift of the machine's
+load cancels between the two modes), each with ddsperf's one-way figure of the same moment. Writes
 bench/results/loop_latency.json (or --result FILE, whose stem is the result's id).
 
     bench/loop/loop_latency.py [--duration 60] [--dds cyclonedds,fastdds,mixed] [--bin DIR]
@@ -132,7 +132,7 @@ def main():
         f"bench/loop/loop_latency.py --duration {args.duration:g} --dds {args.dds} "
         f"--modes {args.modes}" + (f" --rate {args.rate:g}" if args.rate != 500.0 else "")
         + ("" if Path(args.result).stem == "loop_latency"
-                                   else f" --result bench/results/{Path(args.result).name}"),
+           else f" --result bench/results/{Path(args.result).name}"),
         [{"caption": f"Sensor sample -> esc_output's MotorThrusts publish, {args.duration:g} s "
                      f"runs at {args.rate:g} Hz",
           "columns": ["vendor", "mode", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us",

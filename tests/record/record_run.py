@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """The recorder and the replay on a real stack run (tests/record, README.md).
 
-  record_run.py run     --root R --bin B --out D [--dds V]   a 10 s stack run (pendant_launch, --bus none,
-      a controller swap at 5 s) recorded by the launcher's pendant-record into D/stack/run.mcap, and a
-      second pendant-record beside it, stopped (SIGSTOP) from 2 s to 5 s after it started, as a
-      recorder whose disk stalls, then killed with SIGKILL at 7 s (D/killed.mcap; the times in
-      D/killed.json)
+  record_run.py run     --root R --bin B --out D [--dds V]   a 10 s stack run (pendant_launch,
+      --bus none, a controller swap at 5 s) recorded by the launcher's pendant-record into
+      D/stack/run.mcap, and a second pendant-record beside it, stopped (SIGSTOP) from 2 s to 5 s
+      after it started, as a recorder whose disk stalls, then killed with SIGKILL at 7 s
+      (D/killed.mcap; the signals' times in D/killed.json)
   record_run.py readers --bin B --out D --node-dir N   the official readers on both files
       (read_mcap.mjs: complete file against the recorder's counts; the killed one up to its cut, at
       most 1 s lost), pendant-record --info agreeing with the recorder's counts, and the stopped
@@ -46,7 +46,7 @@ def cmd_run(a):
     killed = subprocess.Popen([str(Path(a.bin) / "pendant-record"), "--out", str(out / "killed.mcap")],
                               env=env, stdout=subprocess.DEVNULL, stderr=open(out / "killed.log", "wb"))
     started = time.monotonic()
-    cut = {}
+    signalled = {}  # when each signal went to the second recorder (CLOCK_MONOTONIC ns)
 
     def second():
         # a recorder that stops reading (SIGSTOP: its disk stalls) is still matched as a reliable
@@ -55,14 +55,14 @@ def cmd_run(a):
                              (7.0, signal.SIGKILL, "killed_monotonic_ns")):
             time.sleep(max(0.0, started + at - time.monotonic()))
             if killed.poll() is not None:
-                cut["ended_early"] = killed.returncode
+                signalled["ended_early"] = killed.returncode
                 return
-            cut[key] = time.monotonic_ns()
+            signalled[key] = time.monotonic_ns()
             killed.send_signal(sig)
         killed.wait()
 
-    timer = threading.Thread(target=second)
-    timer.start()
+    signaller = threading.Thread(target=second)
+    signaller.start()
     rec = out / "stack" / "run.mcap"
     options = {name: None for name in stack_desc.load().get("options", {})}
     options["record"] = str(rec)  # as `pendant sim` sets it by default
@@ -71,10 +71,10 @@ def cmd_run(a):
     try:
         ok = scenario.run(opts).ok
     finally:
-        timer.join()
-    if cut.get("ended_early") is not None:
-        fail(f"the second recorder ended early ({cut['ended_early']}); see {out / 'killed.log'}")
-    (out / "killed.json").write_text(json.dumps(cut))
+        signaller.join()
+    if signalled.get("ended_early") is not None:
+        fail(f"the second recorder ended early ({signalled['ended_early']}); see {out / 'killed.log'}")
+    (out / "killed.json").write_text(json.dumps(signalled))
     if not ok:
         fail(f"stack run failed; logs in {out / 'stack' / 'logs'}")
     if not rec.exists():
