@@ -5,15 +5,17 @@
                                      [--bin build/release/bin] [--out out/security_latency]
                                      [--json bench/results/security_latency.json]
 
-Runs the whole stack closed on plant_sim (`pendant sim --bus none`: DDS only, natively) in the
-order plain, secure, secure, plain (ABBA, --rounds times) and takes from plant_sim's trace, for
-every attitude sample the stack answered, the time from the sample's publish time to the publish
-time of esc_output's MotorThrusts computed from it (four DDS hops: attitude, measurement, estimate,
-wrench; the header's in-band hop trace, one host's CLOCK_MONOTONIC), and each hop. The secure runs
-use a folder made by deploy/security/pendant-security (governance: the wrench and thrusts
-encrypted, sensors, measurement and estimate signed; with --dds fastdds every topic encrypted). Pooled medians and tails per mode go to
---json (bench/results schema). Run it inside a network namespace of its own on a shared machine
-(`unshare --net` with lo up), and read the figures with the load printed beside them.
+Runs the whole stack closed on plant_sim (`pendant sim --bus none --no-record`: DDS only, natively,
+no recorder in either arm) in the order plain, secure, secure, plain (ABBA, --rounds times) and
+takes from plant_sim's trace, for every attitude sample the stack answered, the time from the
+sample's publish time to the publish time of esc_output's MotorThrusts computed from it (four DDS
+hops: attitude, measurement, estimate, wrench; the header's in-band hop trace, one host's
+CLOCK_MONOTONIC), and each hop. The secure runs use a folder made by
+deploy/security/pendant-security (governance: the wrench and thrusts encrypted, sensors,
+measurement and estimate signed; with --dds fastdds every topic encrypted). Pooled medians and
+tails per mode go to --json (bench/results schema). Run it inside a network namespace of its own
+on a shared machine (`unshare --net` with lo up), and read the figures with the load printed
+beside them.
 """
 import argparse
 import csv
@@ -62,7 +64,8 @@ def run_once(args, mode, index, security_dir):
     out = Path(args.out) / f"{index:02d}_{mode}"
     argv = [sys.executable, "-m", "pendant_launch", "sim", "--bin", args.bin,
             "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--bus", "none",
-            "--swap-at", "0", "--duration", str(args.duration), "--out", str(out)]
+            "--swap-at", "0", "--duration", str(args.duration), "--out", str(out),
+            "--no-record"]  # both arms alike: the recorder's own cost is bench/recorder's
     if mode == "secure":
         argv += ["--secure", str(security_dir)]
     log(f"run {index}: {mode}")
@@ -134,7 +137,7 @@ def main():
                        "columns": ["run", "security", "samples", "p50 us", "p99 us",
                                    "settling s", "load average"],
                        "rows": per_run}],
-           "notes": ["pt / lqr, pendant sim --bus none (no CAN hop), "
+           "notes": ["pt / lqr, pendant sim --bus none --no-record (no CAN hop, no recorder), "
                      f"{args.duration:g} s per run, the first second after arming left out",
                      "secure: authentication PKI-DH (EC P-256), access control, AES-GCM on "
                      + ("every topic (a Fast DDS folder: deploy/security/README.md)"

@@ -222,6 +222,10 @@ def run(opts, stop_flag=None):
                 break
             done.append(run_event(opts, procs, session, t_s, action))
         ok = ok and supervise_until(procs, t0 + opts.duration, stop_flag)
+        for p in beside:  # a run asked to record that did not is a failed run: the log is lost
+            if not p.running():
+                log(f"{p.name} ended during the run ({p.log_path})")
+                ok = False
         ctl.pendantctl(opts.bin, env, "snapshot", "--out", str(out / "services.json"), "--listen",
                        "6", check=False)  # a fresh participant discovers Fast DDS ones slowly
         bus.finish(out)

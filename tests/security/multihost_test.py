@@ -3,12 +3,12 @@
 (issue 20, item 5).
 
   multihost_test.py --root SRC --bin DIR --out DIR [--secure] [--dds V] [--bench FILE.json]
-                    [--ground-cmd CMD]
 
 Topology (made here, removed at the end; root needed, else exit 77):
   "vehicle" namespace: the whole stack (`pendant up --bus none`: services and plant_sim)
         veh0 10.77.0.1/24 -- lv  [ "link" namespace: lossy_link.py lv <-> lg ]  lg -- gnd0 10.77.0.2/24
-  "ground" namespace: pendantctl as the operator (and --ground-cmd, e.g. a recorder)
+  "ground" namespace: pendantctl as the operator, and pendant-record recording the vehicle's
+                     topics into OUT/ground.mcap for the whole run (secure: the recorder identity)
 Discovery by multicast across the link (both vendors' defaults; a multicast route on each end).
 
 The run, times from the ground's arm command:
@@ -25,12 +25,13 @@ armed; the cut disarms it, its first disarmed report no earlier than T - 1 s aft
 last heartbeats before it may be lost to the impairment) and no later than T + 300 ms (frames in
 flight at the cut still arrive 50 ms late; esc_output's next period on a loaded host); it stays
 disarmed after the link is back until an operator arms.
-Checks: those, and the loop damps: every |q_i| < 0.01 rad from plant_sim's settling time up to the
+Checks: those; the ground's recording holds the vehicle's loop (attitude, estimate, wrench, thrusts)
+and every service's health, received over the link; and the loop damps: every |q_i| < 0.01 rad from plant_sim's settling time up to the
 disarm (the ground's, or the cut with --ground-link-timeout-ms; disarmed, nothing holds the yaw and
 a residual rate drifts it). Latency (attitude sample published -> esc_output's thrusts
 published, from plant_sim's trace: one host's CLOCK_MONOTONIC, the vehicle's) is printed per phase;
 with --bench the phases are clean, impaired, impaired, clean (ABBA) with a live `pendantctl status`
-on the ground pulling the status streams over the link, and the figures go to FILE.json (the
+on the ground pulling the status streams over the link beside the ground's recorder, and the figures go to FILE.json (the
 bench/results schema). Figures are not bounds: performance lives in benchmarks.
 """
 import argparse
@@ -197,9 +198,6 @@ def main():
     ap.add_argument("--phase-s", type=float, default=None, help="seconds per phase")
     ap.add_argument("--ground-link-timeout-ms", type=float, default=0.0,
                     help="the vehicle's esc_output.ground_link_timeout_ms (0: the shipped never)")
-    ap.add_argument("--ground-cmd", default=None,
-                    help="one more program on the ground for the whole run (e.g. the recorder; "
-                         "PENDANT_SECURITY_IDENTITY=recorder in secure mode)")
     args = ap.parse_args()
     if os.geteuid() != 0:
         log("needs root (network namespaces, veth): skipped")
@@ -242,10 +240,12 @@ def main():
             aux.append(ground.popen(str(Path(args.bin) / "pendantctl"), "heartbeat", env=env,
                                     stdout=open(out / "heartbeat.log", "w"),
                                     stderr=subprocess.STDOUT))
-        if args.ground_cmd:
-            aux.append(ground.popen("bash", "-c", args.ground_cmd, env=env,
-                                    stdout=open(out / "ground_cmd.log", "w"),
-                                    stderr=subprocess.STDOUT))
+        # The ground's recorder, as a ground station logs a flight (its default identity).
+        recorder = ground.popen(str(Path(args.bin) / "pendant-record"), "--out",
+                                str(out / "ground.mcap"), "--stats", str(out / "ground.stats.json"),
+                                env=env, stdout=open(out / "ground_record.log", "w"),
+                                stderr=subprocess.STDOUT)
+        aux.append(recorder)
         r = ground_ctl(args, ground, env, "wait", "--ready", SERVICES, "--timeout", "60",
                        timeout=90)
         c.check("ground sees every service (discovery across the link)", r.returncode == 0,
@@ -315,6 +315,14 @@ def main():
     if not trace.exists():
         c.check("plant_sim wrote its trace", False, f"{trace} missing (see {run_dir}/logs)")
         return 1
+    stats = out / "ground.stats.json"
+    got = json.loads(stats.read_text()).get("channels", {}) if stats.exists() else {}
+    wanted = ["pendant/sensors/attitude", "pendant/estimate", "pendant/control/wrench",
+              "pendant/actuation/thrusts", "pendant/diagnostics/health"]
+    written = {t: got.get(t, {}).get("written", 0) for t in wanted}
+    c.check("the ground's pendant-record recorded the vehicle's loop and health over the link",
+            all(written.values()), f"written {written}" + ("" if stats.exists() else
+                                                          f" ({stats} missing: ground_record.log)"))
     phases = latency_by_phase(trace, marks, end_ns)
     for p in phases:
         log(f"vehicle latency, {p['phase']:<9} {p['seconds']:5.1f} s: {p['samples']} samples, "
@@ -381,8 +389,8 @@ def write_bench(args, phases, link_stats):
                        "columns": ["ground link", "s", "samples", "p50 us", "p99 us", "max us"],
                        "rows": rows}],
            "notes": [f"dds {args.dds}, {'DDS Security on' if args.secure else 'no security'}; "
-                     "the stack in one network namespace, pendantctl status on the ground in "
-                     "another, joined by veth pairs through tests/security/lossy_link.py "
+                     "the stack in one network namespace, pendantctl status and pendant-record "
+                     "(every topic) on the ground in another, joined by veth pairs through tests/security/lossy_link.py "
                      "(user space: this kernel has no netem)",
                      f"link counters {json.dumps(link_stats)}",
                      f"uptime at the end: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}"]}
@@ -401,7 +409,7 @@ def host_text():
         pass
     load = os.getloadavg()[0]
     return (f"{os.cpu_count()} cores, {model}, Linux {os.uname().release}, "
-            f"load average {load:.1f} (shared with other jobs)")
+            f"load average {load:.1f} at the end")
 
 
 if __name__ == "__main__":

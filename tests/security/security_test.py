@@ -14,8 +14,9 @@ exclusive-ownership writer and write the operator heartbeat:
   recorder   a valid identity of the stack whose permissions allow reading, not writing
   imu_ingest a valid identity allowed to read sensors only (and no command topic)
 Checks: the operator's pendantctl (the launcher's own: wait --ready, the arm session, snapshot)
-works; the loop damps within --settle-bound with no restart and the controller the run started
-with still active; the outsider and the foreign participant match nothing and read nothing; every
+works; the run's pendant-record, with the recorder identity, records every topic of the loop; the
+loop damps within --settle-bound with no restart and the controller the run started with still
+active; the outsider and the foreign participant match nothing and read nothing; every
 write the recorder tries and every read the imu_ingest identity has no permission for is refused
 at creation, while each reads what it is allowed to (the positive control that the probe does
 receive where permitted). Exit 0 pass, 1 fail.
@@ -246,6 +247,15 @@ def main():
             following > 0 and disarmed == 0,
             f"{disarmed} reports said disarmed after the first that followed a command; "
             f"{following} followed commands (the probes sent disarm every 200 ms)")
+    # The run's own recorder presents the recorder identity (read everything, write nothing).
+    stats = run / "run.stats.json"
+    written = json.loads(stats.read_text()).get("channels", {}) if stats.exists() else {}
+    loop = ["pendant/sensors/attitude", "pendant/measurement", "pendant/estimate",
+            "pendant/control/wrench", "pendant/actuation/thrusts"]
+    c.check("the run's pendant-record (recorder identity) recorded every topic of the loop",
+            all(written.get(t, {}).get("written", 0) > 0 for t in loop),
+            f"written {[written.get(t, {}).get('written', 0) for t in loop]} for {loop}"
+            + ("" if stats.exists() else f" ({stats} missing: see logs/recorder.log)"))
     c.check("esc_output kept one command channel", esc.get("failovers", 0) == 0,
             f"failovers {esc.get('failovers')}, active channel {esc.get('active_channel')}")
 

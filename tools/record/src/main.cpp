@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   dds::ParticipantOptions po;
   po.name = "pendant-record";
+  po.security.identity = "recorder";  // in secure mode: pendant-security's recorder identity
   app.add_option("--info", info_file,
                  "print what FILE holds (channels, counts, rates, gaps, span) and exit");
   app.add_flag("--json", json, "with --info: JSON instead of a table");
