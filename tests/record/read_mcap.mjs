@@ -16,7 +16,8 @@
 //  - every message decodes by its channel's schema, every number in it is finite, log times never
 //    decrease within a channel, and each message's publish_time equals its decoded header.timestamp.
 // --window-ns (CLOCK_MONOTONIC ns, the headers' clock) adds `window` to the summary, inside and
-// outside [FROM, TO] by publish time: attitude samples, the fraction of them some MotorThrusts names
+// outside [FROM, TO] by publish time, both from the first MotorThrusts that follows a command
+// (zero_reason ZERO_NONE, 0: the loop is armed and live) on: attitude samples, the fraction of them some MotorThrusts names
 // as its source (header.source_seq: one command per attitude sample), the longest gap between two
 // MotorThrusts and their end-to-end latency (header.timestamp - header.upstream_published[0]).
 // Measures only; the caller judges.
@@ -100,15 +101,19 @@ class Window {
   constructor(from, to) {
     this.from = from;
     this.to = to;
-    this.attitude = { inside: [], outside: [] }; // seq
+    this.attitude = { inside: [], outside: [] }; // {t, seq}
     this.thrusts = { inside: [], outside: [] }; // {t, source, latency_us}
+    this.live = undefined; // publish time of the first MotorThrusts following a command
   }
   part(t) {
     return t >= this.from && t <= this.to ? "inside" : "outside";
   }
   add(topic, t, v) {
-    if (topic === "pendant/sensors/attitude") this.attitude[this.part(t)].push(BigInt(v.header.seq));
+    if (topic === "pendant/sensors/attitude") {
+      this.attitude[this.part(t)].push({ t, seq: BigInt(v.header.seq) });
+    }
     if (topic !== "pendant/actuation/thrusts") return;
+    if (v.zero_reason === 0 && (this.live === undefined || t < this.live)) this.live = t;
     const h = v.header;
     const up = BigInt(h.upstream_published[0]);
     this.thrusts[this.part(t)].push({
@@ -119,10 +124,11 @@ class Window {
   }
   summary() {
     const sources = new Set([...this.thrusts.inside, ...this.thrusts.outside].map((x) => x.source));
-    const out = {};
+    const live = this.live ?? -1n; // never live: nothing counts
+    const out = { live_from_ns: this.live === undefined ? null : String(this.live) };
     for (const part of ["inside", "outside"]) {
-      const att = this.attitude[part];
-      const th = this.thrusts[part];
+      const att = this.attitude[part].filter((x) => live >= 0n && x.t >= live).map((x) => x.seq);
+      const th = this.thrusts[part].filter((x) => live >= 0n && x.t >= live);
       let gap = 0n;
       for (let i = 1; i < th.length; ++i) {
         const straddles = th[i - 1].t < this.from && th[i].t > this.to; // the window lies between

@@ -113,7 +113,9 @@ def cmd_readers(a):
     # block for would wait the profiles' max_blocking_time (100 ms, deploy/dds/*_profiles.xml) and
     # the loop would skip the periods meanwhile. So inside the stop no two commands are 100 ms
     # apart, and the loop commands as large a share of the attitude samples as in the rest of the
-    # same run (one command per attitude sample; at most one in 100 more lost). Latency printed.
+    # same run (one command per attitude sample; at most one in 100 more lost). Both parts count
+    # from the loop's first live command on (read_mcap.mjs: before the arm nothing is commanded).
+    # Latency printed.
     w = s["window"]
     print("loop while the second recorder was stopped / the rest of the run: " + "; ".join(
         f"{part}: {w[part]['attitude']} attitude samples, {w[part]['commanded_fraction']:.4f} commanded, "
