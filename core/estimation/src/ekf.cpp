@@ -331,14 +331,7 @@ EkfStatus Ekf::advance_to(double t_s) noexcept {
     p += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     x = have_xdot ? model_.rk4_step(x, xdot, u_held_, h) : model_.rk4_step(x, u_held_, h);
   }
-  symmetrize(&p);
-  if (!x.allFinite() || !p.allFinite()) {
-    ++counters_.numerical_faults;
-    return EkfStatus::kNumericalFault;
-  }
-  for (int i = 0; i < 5; ++i) x(i) = wrap_angle(x(i));
-  x_ = x;
-  p_ = p;
+  if (const EkfStatus st = commit(x, p); st != EkfStatus::kOk) return st;
   time_s_ = t_s;
   jacobian_ = a;
   jacobian_u_ = u_held_;
@@ -398,9 +391,15 @@ EkfStatus Ekf::correct(int sensor, const Vector3d& residual, const Matrix3x10d& 
   // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T stays symmetric positive definite.
   const Matrix10d ikh = Matrix10d::Identity() - k.lazyProduct(h);
   const Matrix10d ikh_p = ikh.lazyProduct(p_);
-  Matrix10d p = ikh_p.lazyProduct(ikh.transpose()) + (sigma * sigma) * k.lazyProduct(k.transpose());
+  const Matrix10d p =
+      ikh_p.lazyProduct(ikh.transpose()) + (sigma * sigma) * k.lazyProduct(k.transpose());
+  if (const EkfStatus st = commit(x_ + k * residual, p); st != EkfStatus::kOk) return st;
+  ++*accepted;
+  return EkfStatus::kOk;
+}
+
+EkfStatus Ekf::commit(Vector10d x, Matrix10d p) noexcept {
   symmetrize(&p);
-  Vector10d x = x_ + k * residual;
   if (!x.allFinite() || !p.allFinite()) {
     ++counters_.numerical_faults;
     return EkfStatus::kNumericalFault;
@@ -408,7 +407,6 @@ EkfStatus Ekf::correct(int sensor, const Vector3d& residual, const Matrix3x10d& 
   for (int i = 0; i < 5; ++i) x(i) = wrap_angle(x(i));
   x_ = x;
   p_ = p;
-  ++*accepted;
   return EkfStatus::kOk;
 }
 

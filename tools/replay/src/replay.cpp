@@ -215,6 +215,21 @@ void add(std::vector<Event>& ev, const std::vector<Stamped<T>>& v, int kind) {
   }
 }
 
+/// Sorts a pass's events by time; ties keep the order they were added in.
+void in_order(std::vector<Event>& ev) {
+  std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+}
+
+/// The recorded sensor samples in publish order (attitude before velocity on a tie): what
+/// imu_ingest received.
+std::vector<Event> sensor_events(const RecordedRun& rec) {
+  std::vector<Event> ev;
+  add(ev, rec.attitude, kAttitude);
+  add(ev, rec.velocity, kVelocity);
+  in_order(ev);
+  return ev;
+}
+
 std::string kind_name(msg::ControllerKind k) {
   return k == msg::ControllerKind::CONTROLLER_PDPLUS ? "pdplus" : "lqr";
 }
@@ -298,12 +313,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
   // Per stage: ingest on the sensor samples, in publish order.
   {
     IngestStage ingest(ingest_params);
-    std::vector<Event> ev;
-    add(ev, rec.attitude, kAttitude);
-    add(ev, rec.velocity, kVelocity);
-    std::stable_sort(ev.begin(), ev.end(),
-                     [](const Event& a, const Event& b) { return a.t < b.t; });
-    for (const auto& e : ev) {
+    for (const auto& e : sensor_events(rec)) {
       const auto m = ingest_one(ingest, e);
       if (!m) continue;
       ++r.ingest.replayed;
@@ -443,8 +453,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::vector<Event> ev;
     add(ev, rec.switch_requests, kSwitch);
     add(ev, rec.estimate, kEstimate);
-    std::stable_sort(ev.begin(), ev.end(),
-                     [](const Event& a, const Event& b) { return a.t < b.t; });
+    in_order(ev);
     auto kind_of_name = [](const auto& name) {
       const std::string_view n(name.data(), strnlen(name.data(), name.size()));
       return n == "lqr"      ? msg::ControllerKind::CONTROLLER_LQR
@@ -494,18 +503,11 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     ControllerStage ctl(*kind, model, control_params, controller);
     // Ingest on every sensor sample, in publish order; told apart by sensor as above.
     std::map<SensorKey, msg::Measurement> replayed;
-    {
-      std::vector<Event> ev;
-      add(ev, rec.attitude, kAttitude);
-      add(ev, rec.velocity, kVelocity);
-      std::stable_sort(ev.begin(), ev.end(),
-                       [](const Event& a, const Event& b) { return a.t < b.t; });
-      for (const auto& e : ev) {
-        const auto m = ingest_one(ingest, e);
-        if (m)
-          replayed.emplace(
-              SensorKey{key_of(m->header), static_cast<bool>(m->orientation_available)}, *m);
-      }
+    for (const auto& e : sensor_events(rec)) {
+      const auto m = ingest_one(ingest, e);
+      if (m)
+        replayed.emplace(SensorKey{key_of(m->header), static_cast<bool>(m->orientation_available)},
+                         *m);
     }
     // The estimator on the schedule: each measurement the live estimator consumed, as this config's
     // ingest makes it (none where it now rejects the sample), with the thrusts the live one held.
@@ -541,8 +543,7 @@ Result run(const RecordedRun& rec, const config::ConfigNode& root, const Options
     std::vector<Event> ev;
     add(ev, rec.switch_requests, kSwitch);
     for (std::size_t i = 0; i < out.size(); ++i) ev.push_back({out[i].first, kEstimate, i});
-    std::stable_sort(ev.begin(), ev.end(),
-                     [](const Event& a, const Event& b) { return a.t < b.t; });
+    in_order(ev);
     std::uint64_t t0 = 0;
     std::array<double, 5> sq{};
     std::array<double, 6> sw{};

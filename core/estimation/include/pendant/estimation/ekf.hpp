@@ -199,6 +199,9 @@ class Ekf {
   EkfStatus correct(int sensor, const Vector3d& residual, const Matrix3x10d& h, double sigma,
                     std::uint64_t* accepted, std::uint64_t* gated) noexcept;
   EkfStatus check_time(double t_s) noexcept;
+  /// Symmetrizes p and takes (x with its angles wrapped, p) as the state when both are finite;
+  /// otherwise counts a numerical fault and keeps the previous state.
+  EkfStatus commit(Vector10d x, Matrix10d p) noexcept;
   /// A rate sensor's update (velocity, angular rate): check, advance, z - h(x), correct.
   EkfStatus update_rate(RateSensor sensor, double t_s, const Vector3d& z) noexcept;
 
