@@ -24,22 +24,22 @@ set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
 # The whole stack secured against outside participants, on each vendor (a Fast DDS folder protects
 # every topic with ENCRYPT: pendant-security). Settling bound: tests/integration's for pt/lqr (the
 # offline settling time plus 2 s for the stack).
-function(pendant_security_stack_test dds domain)
-  pendant_add_test(NAME security_stack_${dds}
+function(pendant_security_stack_test name dds domain)
+  pendant_add_test(NAME ${name}
     COMMAND ${PENDANT_SECURITY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py
             --root ${CMAKE_SOURCE_DIR} --bin ${_bin} --probe $<TARGET_FILE:pendant_security_probe>
-            --out ${_out}/security_stack_${dds} --dds ${dds} --settle-bound 2.0
+            --out ${_out}/${name} --dds ${dds} --settle-bound 2.0 ${ARGN}
     LABELS integration security TIMEOUT 240)
-  if(TEST security_stack_${dds})
-    set_tests_properties(security_stack_${dds} PROPERTIES SKIP_RETURN_CODE 77
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77
       ENVIRONMENT "PENDANT_DOMAIN=${domain}"
       ${PENDANT_REALTIME_PROPERTIES})
   endif()
 endfunction()
-pendant_security_stack_test(cyclonedds 190)
-# Not registered on Fast DDS: beside the four probes the secured Fast DDS stack at times never
-# delivers the controller's wrench to esc_output (deploy/security/README.md); run it by hand with
-# security_test.py --dds fastdds.
+pendant_security_stack_test(security_stack_cyclonedds cyclonedds 190)
+# Not registered on Fast DDS: its secured stack at times never delivers some writers' samples to
+# matched readers, beside the four probes and alone (deploy/security/README.md); run it by hand
+# with security_test.py --dds fastdds [--no-probes].
 
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
 # with 77 otherwise): without security, with it (a folder made by pendant-security init, the ground

@@ -2,7 +2,7 @@
 """The secured stack against outside participants (issue 20, item 4).
 
   security_test.py --root SRC --bin DIR --probe pendant_security_probe --out DIR --dds V
-                   --settle-bound S [--duration S]
+                   --settle-bound S [--duration S] [--no-probes]
 
 Makes a security folder (deploy/security/pendant-security init) and a foreign authority's, runs the
 whole stack secure (`pendant sim --secure DIR --bus none`: DDS only, natively) and beside it four
@@ -19,7 +19,8 @@ loop damps within --settle-bound with no restart and the controller the run star
 active; the outsider and the foreign participant match nothing and read nothing; every
 write the recorder tries and every read the imu_ingest identity has no permission for is refused
 at creation, while each reads what it is allowed to (the positive control that the probe does
-receive where permitted). Exit 0 pass, 1 fail.
+receive where permitted). With --no-probes the stack runs secured alone (what a vehicle runs): the
+checks of the stack, none of the probes'. Exit 0 pass, 1 fail.
 """
 import argparse
 import csv
@@ -176,6 +177,7 @@ def main():
     ap.add_argument("--dds", default="cyclonedds", choices=["cyclonedds", "fastdds"])
     ap.add_argument("--duration", type=float, default=12.0)
     ap.add_argument("--settle-bound", type=float, required=True)
+    ap.add_argument("--no-probes", action="store_true", help="the secured stack alone")
     args = ap.parse_args()
     root, out = Path(args.root).resolve(), Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -188,10 +190,11 @@ def main():
     bad = [line for line in chk.stdout.splitlines() if line.startswith("BAD")]
     c.check("pendant-security check passes on the folder", chk.returncode == 0 and not bad,
             "; ".join(bad) or chk.stderr.strip() or f"{len(chk.stdout.splitlines())} lines, none BAD")
-    probes = [start_probe(args, out, "outsider", None, None),
-              start_probe(args, out, "foreign", foreign, "operator"),
-              start_probe(args, out, "recorder", sec, "recorder"),
-              start_probe(args, out, "imu_ingest", sec, "imu_ingest")]
+    probes = [] if args.no_probes else [
+        start_probe(args, out, "outsider", None, None),
+        start_probe(args, out, "foreign", foreign, "operator"),
+        start_probe(args, out, "recorder", sec, "recorder"),
+        start_probe(args, out, "imu_ingest", sec, "imu_ingest")]
     argv = [sys.executable, "-m", "pendant_launch", "sim", "--bin", args.bin,
             "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--bus", "none",
             "--swap-at", "0", "--duration", str(args.duration), "--out", str(out / "run"),
@@ -241,12 +244,14 @@ def main():
             f"{MAX_STALE_FRACTION:.0%} stale)")
     active = snap.get("active_controller")
     c.check("the controller the run started with is still active", active == "lqr",
-            f"active controller {active!r} at the end (the probes asked for pdplus every 100 ms)")
+            f"active controller {active!r} at the end"
+            + (" (the probes asked for pdplus every 100 ms)" if probes else ""))
     disarmed, following = thrust_reports(run / "trace_thrusts.csv")
     c.check("never disarmed after the arm (esc_output's thrust reports)",
             following > 0 and disarmed == 0,
             f"{disarmed} reports said disarmed after the first that followed a command; "
-            f"{following} followed commands (the probes sent disarm every 200 ms)")
+            f"{following} followed commands"
+            + (" (the probes sent disarm every 200 ms)" if probes else ""))
     # The run's own recorder presents the recorder identity (read everything, write nothing).
     stats = run / "run.stats.json"
     written = json.loads(stats.read_text()).get("channels", {}) if stats.exists() else {}
@@ -259,15 +264,16 @@ def main():
     c.check("esc_output kept one command channel", esc.get("failovers", 0) == 0,
             f"failovers {esc.get('failovers')}, active channel {esc.get('active_channel')}")
 
-    check_outside(c, "outsider without credentials", results["outsider"])
-    check_outside(c, "foreign authority's operator", results["foreign"])
-    check_permissions(c, "recorder identity", results["recorder"], COMMAND_WRITES,
-                      ["read pendant/sensors/attitude", "read pendant/estimate",
-                       "read pendant/control/wrench"])
-    check_permissions(c, "imu_ingest identity", results["imu_ingest"],
-                      ["read pendant/control/wrench", "read pendant/estimate",
-                       "read pendant/commands/arm"] + COMMAND_WRITES,
-                      ["read pendant/sensors/attitude"])
+    if probes:
+        check_outside(c, "outsider without credentials", results["outsider"])
+        check_outside(c, "foreign authority's operator", results["foreign"])
+        check_permissions(c, "recorder identity", results["recorder"], COMMAND_WRITES,
+                          ["read pendant/sensors/attitude", "read pendant/estimate",
+                           "read pendant/control/wrench"])
+        check_permissions(c, "imu_ingest identity", results["imu_ingest"],
+                          ["read pendant/control/wrench", "read pendant/estimate",
+                           "read pendant/commands/arm"] + COMMAND_WRITES,
+                          ["read pendant/sensors/attitude"])
     (out / "result.json").write_text(json.dumps({"ok": c.ok, "checks": c.items,
                                                  "settling_time_s": settle, "wall_s": wall},
                                                 indent=2))
