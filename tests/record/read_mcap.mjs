@@ -17,10 +17,10 @@
 //    decrease within a channel, and each message's publish_time equals its decoded header.timestamp.
 // --window-ns (CLOCK_MONOTONIC ns, the headers' clock) adds `window` to the summary, inside and
 // outside [FROM, TO] by publish time, both from the first MotorThrusts that follows a command
-// (zero_reason ZERO_NONE, 0: the loop is armed and live) on: attitude samples, the fraction of them some MotorThrusts names
-// as its source (header.source_seq: one command per attitude sample), the longest gap between two
-// MotorThrusts and their end-to-end latency (header.timestamp - header.upstream_published[0]).
-// Measures only; the caller judges.
+// (zero_reason ZERO_NONE, 0: the loop is armed and live) on: attitude samples, the fraction of them
+// some MotorThrusts names as its source (header.source_seq: one command per attitude sample), the
+// longest gap between two MotorThrusts and their end-to-end latency (header.timestamp -
+// header.upstream_published[0]). Measures only; the caller judges.
 import fs from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";

@@ -26,13 +26,14 @@ last heartbeats before it may be lost to the impairment) and no later than T + 3
 flight at the cut still arrive 50 ms late; esc_output's next period on a loaded host); it stays
 disarmed after the link is back until an operator arms.
 Checks: those; the ground's recording holds the vehicle's loop (attitude, estimate, wrench, thrusts)
-and every service's health, received over the link; and the loop damps: every |q_i| < 0.01 rad from plant_sim's settling time up to the
-disarm (the ground's, or the cut with --ground-link-timeout-ms; disarmed, nothing holds the yaw and
-a residual rate drifts it). Latency (attitude sample published -> esc_output's thrusts
-published, from plant_sim's trace: one host's CLOCK_MONOTONIC, the vehicle's) is printed per phase;
-with --bench the phases are clean, impaired, impaired, clean (ABBA) with a live `pendantctl status`
-on the ground pulling the status streams over the link beside the ground's recorder, and the figures go to FILE.json (the
-bench/results schema). Figures are not bounds: performance lives in benchmarks.
+and health messages, received over the link; and the loop damps: every |q_i| < 0.01 rad from
+plant_sim's settling time up to the disarm (the ground's, or the cut with --ground-link-timeout-ms;
+disarmed, nothing holds the yaw and a residual rate drifts it). Latency (attitude sample published
+-> esc_output's thrusts published, from plant_sim's trace: one host's CLOCK_MONOTONIC, the
+vehicle's) is printed per phase; with --bench the phases are clean, impaired, impaired, clean (ABBA)
+with a live `pendantctl status` on the ground pulling the status streams over the link beside the
+ground's recorder, and the figures go to FILE.json (the bench/results schema). Figures are not
+bounds: performance lives in benchmarks.
 """
 import argparse
 import csv
@@ -320,7 +321,8 @@ def main():
     wanted = ["pendant/sensors/attitude", "pendant/estimate", "pendant/control/wrench",
               "pendant/actuation/thrusts", "pendant/diagnostics/health"]
     written = {t: got.get(t, {}).get("written", 0) for t in wanted}
-    c.check("the ground's pendant-record recorded the vehicle's loop and health over the link",
+    c.check("the ground's pendant-record recorded the vehicle's loop and health messages over "
+            "the link",
             all(written.values()), f"written {written}" + ("" if stats.exists() else
                                                           f" ({stats} missing: ground_record.log)"))
     phases = latency_by_phase(trace, marks, end_ns)
@@ -390,8 +392,8 @@ def write_bench(args, phases, link_stats):
                        "rows": rows}],
            "notes": [f"dds {args.dds}, {'DDS Security on' if args.secure else 'no security'}; "
                      "the stack in one network namespace, pendantctl status and pendant-record "
-                     "(every topic) on the ground in another, joined by veth pairs through tests/security/lossy_link.py "
-                     "(user space: this kernel has no netem)",
+                     "(every topic) on the ground in another, joined by veth pairs through "
+                     "tests/security/lossy_link.py (user space: this kernel has no netem)",
                      f"link counters {json.dumps(link_stats)}",
                      f"uptime at the end: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}"]}
     Path(args.bench).write_text(json.dumps(doc, indent=2) + "\n")
