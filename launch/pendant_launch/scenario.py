@@ -227,8 +227,8 @@ def run(opts, stop_flag=None):
                 log(f"{p.name} ended during the run ({p.log_path})")
                 ok = False
         # A fresh participant discovers Fast DDS ones slowly; secure, it first completes a
-        # handshake with each (on secured Fast DDS 6 s missed the latched ActiveController in 1 of
-        # 3 tries, 10 s a service's health in 1 of 4, 15 s nothing in 6).
+        # handshake with each, and 6 s at times missed the latched ActiveController or a service's
+        # health on secured Fast DDS (deploy/security/README.md).
         listen_s = "15" if opts.options.get("secure") else "6"
         ctl.pendantctl(opts.bin, env, "snapshot", "--out", str(out / "services.json"), "--listen",
                        listen_s, check=False)
