@@ -27,6 +27,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
+sys.path.insert(0, str(ROOT / "launch"))
+from pendant_launch.analysis import percentile  # noqa: E402
 HOPS = ["measurement", "estimate", "wrench", "thrusts"]  # upstream_1.. and the report itself
 
 
@@ -35,10 +37,8 @@ def log(msg):
 
 
 def pct(values, q):
-    if not values:
-        return None
-    v = sorted(values)
-    return v[min(len(v) - 1, int(q * len(v)))]
+    """The q-quantile (q in [0, 1]) by the launcher's one definition (launch/pendant_launch)."""
+    return percentile(values, 100.0 * q)
 
 
 def read_trace(path, skip_s=1.0):

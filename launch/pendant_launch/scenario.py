@@ -226,12 +226,10 @@ def run(opts, stop_flag=None):
             if not p.running():
                 log(f"{p.name} ended during the run ({p.log_path})")
                 ok = False
-        # A fresh participant discovers Fast DDS ones slowly; secure, it first completes a
-        # handshake with each, and 6 s at times missed the latched ActiveController or a service's
-        # health on secured Fast DDS (deploy/security/README.md).
-        listen_s = "15" if opts.options.get("secure") else "6"
+        # Written once every service and the active controller reported: a fresh participant
+        # discovers Fast DDS ones slowly, secured only after a handshake with each.
         ctl.pendantctl(opts.bin, env, "snapshot", "--out", str(out / "services.json"), "--listen",
-                       listen_s, check=False)
+                       "20", "--until", ",".join(st.service_names()), timeout=40, check=False)
         bus.finish(out)
     except (RuntimeError, ValueError, subprocess.TimeoutExpired) as e:
         log(f"error: {e}")

@@ -25,6 +25,10 @@ def prepare(opts, log=print):
         raise ValueError(f"--secure with --dds {opts.dds}: DDS Security handshakes between Cyclone "
                          "DDS 0.10 and Fast DDS 2.9 fail (deploy/security/README.md, 'Mixed "
                          "vendors'); a secured stack runs one vendor")
+    if opts.dds == "fastdds":
+        log("--secure --dds fastdds: warning: secured Fast DDS 2.9.1 at times leaves a "
+            "writer-reader pair without delivery and logs nothing (deploy/security/README.md); "
+            "Cyclone DDS is the vendor to secure a vehicle with")
     d = Path(value).resolve()
     if not (d / "ca" / "ca.pem").exists():
         log(f"--secure: no security folder at {d}; making one (pendant-security init)")

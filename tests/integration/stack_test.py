@@ -464,11 +464,11 @@ def analyze_safety(args, out, c, wall):
         raise TooSlow(f"{rate} live RawCommands in the second before SIGSTOP (500 at 500 Hz; "
                       f"esc_output refused {counter(services, 'esc_output', 'stale_source')} as "
                       f"stale): too slow to time a 20 ms watchdog (load {os.getloadavg()[0]:.1f})")
-    gaps = sorted(b - a for a, b in zip(live, live[1:]))
+    gaps = [b - a for a, b in zip(live, live[1:])]
     if gaps:
-        result["live_gap_ms"] = {"p50": gaps[len(gaps) // 2] / 1e6,
-                                 "p99": gaps[int(len(gaps) * 0.99)] / 1e6, "max": gaps[-1] / 1e6,
-                                 "count": len(gaps)}
+        result["live_gap_ms"] = {"p50": analysis.percentile(gaps, 50) / 1e6,
+                                 "p99": analysis.percentile(gaps, 99) / 1e6,
+                                 "max": max(gaps) / 1e6, "count": len(gaps)}
         log(f"gaps between live RawCommands before the stop: {result['live_gap_ms']}")
 
     # Watchdog: the first all-zero RawCommand after SIGSTOP, and the last live one before it.

@@ -37,9 +37,9 @@ function(pendant_security_stack_test name dds domain)
   endif()
 endfunction()
 pendant_security_stack_test(security_stack_cyclonedds cyclonedds 190)
-# Not registered on Fast DDS: beside the four probes its secured stack at times never delivers some
-# writers' samples to matched readers (deploy/security/README.md); run it by hand with
-# security_test.py --dds fastdds, and the secured stack alone with --no-probes.
+# Not registered on Fast DDS: its secured stack, with the probes or alone, at times never delivers
+# some writers' samples (deploy/security/README.md); run it by hand with security_test.py --dds
+# fastdds [--no-probes].
 
 # The vehicle and the ground in two network namespaces over a lossy user-space link (root; skips
 # with 77 otherwise): without security, with it (a folder made by pendant-security init, the ground

@@ -46,28 +46,13 @@ import sys
 import time
 from pathlib import Path
 
+from stack_checks import ZERO_DISARMED, ZERO_NONE, Checks, percentile, recorded
+
 SKIP = 77
 VEHICLE_IP, GROUND_IP = "10.77.0.1", "10.77.0.2"
 SERVICES = "imu_ingest,estimator,controller,esc_output,plant_sim"
-ZERO_DISARMED = 1  # MotorThrusts.zero_reason (idl/actuation.idl)
-
-
-def log(msg):
-    print(f"[multihost] {msg}", flush=True)
-
-
-class Checks:
-    def __init__(self):
-        self.items = []
-
-    def check(self, name, ok, detail):
-        self.items.append({"check": name, "ok": bool(ok), "detail": detail})
-        print(f"[multihost] {'PASS' if ok else 'FAIL'} {name}: {detail}", flush=True)
-        return ok
-
-    @property
-    def ok(self):
-        return bool(self.items) and all(i["ok"] for i in self.items)
+CHECKS = Checks("multihost")
+log = CHECKS.log
 
 
 class Namespace:
@@ -139,17 +124,17 @@ def latency_by_phase(trace, marks, end_ns):
     rows = []
     with open(trace, newline="") as f:
         for r in csv.DictReader(f):
-            if int(r["zero_reason"]) != 0 or int(r["upstream_count"]) < 1:
+            if int(r["zero_reason"]) != ZERO_NONE or int(r["upstream_count"]) < 1:
                 continue
             rows.append((int(r["published_ns"]), (int(r["published_ns"]) -
                                                   int(r["upstream_0_ns"])) / 1e3))
     phases = []
     for i, (mode, t0) in enumerate(marks):
         t1 = marks[i + 1][1] if i + 1 < len(marks) else end_ns
-        lat = sorted(v for t, v in rows if t0 <= t < t1)
-        pick = (lambda q: lat[min(len(lat) - 1, int(q * len(lat)))] if lat else None)
+        lat = [v for t, v in rows if t0 <= t < t1]
         phases.append({"phase": mode, "seconds": (t1 - t0) / 1e9, "samples": len(lat),
-                       "p50_us": pick(0.5), "p99_us": pick(0.99), "max_us": lat[-1] if lat else None})
+                       "p50_us": percentile(lat, 50), "p99_us": percentile(lat, 99),
+                       "max_us": max(lat, default=None)})
     return phases
 
 
@@ -208,7 +193,7 @@ def main():
         shutil.rmtree(out)
     out.mkdir(parents=True)
     phase_s = args.phase_s or (10.0 if args.bench else 6.0)
-    c = Checks()
+    c = CHECKS
     env = dict(os.environ, PENDANT_DDS=args.dds, PENDANT_CAN_MODE="none (DDS only)")
     for k in ("PENDANT_SECURITY_DIR", "PENDANT_SECURITY_IDENTITY", "CYCLONEDDS_URI",
               "PENDANT_FASTDDS_INTERFACE"):
@@ -274,9 +259,10 @@ def main():
             # Secure, it first completes a handshake with each of the five participants: three
             # messages of several kB, IP-fragmented, so one lost frame of about a dozen loses the
             # attempt (about 0.3 of the attempts get through at 10 % loss), each resent at the
-            # vendor's handshake timeout; then the key exchange per endpoint. So a longer listen.
+            # vendor's handshake timeout; then the key exchange per endpoint. So a longer listen,
+            # ended once every service and the active controller were heard.
             r = ground_ctl(args, ground, env, "snapshot", "--out", str(out / "ground_snapshot.json"),
-                           "--listen", "20" if args.secure else "8")
+                           "--listen", "20" if args.secure else "8", "--until", SERVICES)
             snap = {}
             if r.returncode == 0 and (out / "ground_snapshot.json").exists():
                 snap = json.loads((out / "ground_snapshot.json").read_text())
@@ -316,15 +302,11 @@ def main():
     if not trace.exists():
         c.check("plant_sim wrote its trace", False, f"{trace} missing (see {run_dir}/logs)")
         return 1
-    stats = out / "ground.stats.json"
-    got = json.loads(stats.read_text()).get("channels", {}) if stats.exists() else {}
-    wanted = ["pendant/sensors/attitude", "pendant/estimate", "pendant/control/wrench",
-              "pendant/actuation/thrusts", "pendant/diagnostics/health"]
-    written = {t: got.get(t, {}).get("written", 0) for t in wanted}
+    written, missing = recorded(out / "ground.stats.json", [
+        "pendant/sensors/attitude", "pendant/estimate", "pendant/control/wrench",
+        "pendant/actuation/thrusts", "pendant/diagnostics/health"])
     c.check("the ground's pendant-record recorded the vehicle's loop and health messages over "
-            "the link",
-            all(written.values()), f"written {written}" + ("" if stats.exists() else
-                                                          f" ({stats} missing: ground_record.log)"))
+            "the link", all(written.values()), f"written {written}{missing}")
     phases = latency_by_phase(trace, marks, end_ns)
     for p in phases:
         log(f"vehicle latency, {p['phase']:<9} {p['seconds']:5.1f} s: {p['samples']} samples, "

@@ -32,6 +32,8 @@ import sys
 import time
 from pathlib import Path
 
+from stack_checks import ZERO_DISARMED, ZERO_NONE, Checks, recorded
+
 SECURITY_TOOL = Path("deploy") / "security" / "pendant-security"
 SKIP = 77  # ctest SKIP_RETURN_CODE
 # Above this share of commands refused as stale (older than 20 ms) the host did not keep the loop's
@@ -41,22 +43,8 @@ COMMAND_WRITES = ["write pendant/commands/arm", "write pendant/commands/controll
                   "write pendant/control/wrench", "write pendant/commands/operator_heartbeat"]
 
 
-def log(msg):
-    print(f"[security_test] {msg}", flush=True)
-
-
-class Checks:
-    def __init__(self):
-        self.items = []
-
-    def check(self, name, ok, detail):
-        self.items.append({"check": name, "ok": bool(ok), "detail": detail})
-        print(f"[security_test] {'PASS' if ok else 'FAIL'} {name}: {detail}", flush=True)
-        return ok
-
-    @property
-    def ok(self):
-        return bool(self.items) and all(i["ok"] for i in self.items)
+CHECKS = Checks("security_test")
+log = CHECKS.log
 
 
 def make_folders(root, out, dds):
@@ -161,9 +149,9 @@ def thrust_reports(trace):
     with open(trace, newline="") as f:
         for r in csv.DictReader(f):
             reason = int(r["zero_reason"])
-            if reason == 0:
+            if reason == ZERO_NONE:
                 following += 1
-            elif reason == 1 and following > 0:  # MotorThrusts.zero_reason 1: disarmed
+            elif reason == ZERO_DISARMED and following > 0:
                 disarmed += 1
     return disarmed, following
 
@@ -178,10 +166,15 @@ def main():
     ap.add_argument("--duration", type=float, default=12.0)
     ap.add_argument("--settle-bound", type=float, required=True)
     ap.add_argument("--no-probes", action="store_true", help="the secured stack alone")
+    ap.add_argument("--start-delay", type=float, default=0.0,
+                    help="seconds between the stack's process starts (the launcher's option)")
+    ap.add_argument("--probes-start", choices=["before", "after-ready"], default="before",
+                    help="start the probes before the stack (their handshakes overlap the "
+                    "stack's) or 5 s after the stack is ready (its arm session has started)")
     args = ap.parse_args()
     root, out = Path(args.root).resolve(), Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    c = Checks()
+    c = CHECKS
     sec, foreign = make_folders(root, out, args.dds)
     # The folder verifies against its authority, and on Fast DDS signs no topic only (its signed
     # payloads fail to verify at some readers: deploy/security/README.md).
@@ -190,22 +183,34 @@ def main():
     bad = [line for line in chk.stdout.splitlines() if line.startswith("BAD")]
     c.check("pendant-security check passes on the folder", chk.returncode == 0 and not bad,
             "; ".join(bad) or chk.stderr.strip() or f"{len(chk.stdout.splitlines())} lines, none BAD")
-    probes = [] if args.no_probes else [
-        start_probe(args, out, "outsider", None, None),
-        start_probe(args, out, "foreign", foreign, "operator"),
-        start_probe(args, out, "recorder", sec, "recorder"),
-        start_probe(args, out, "imu_ingest", sec, "imu_ingest")]
+    def start_probes():
+        return [start_probe(args, out, "outsider", None, None),
+                start_probe(args, out, "foreign", foreign, "operator"),
+                start_probe(args, out, "recorder", sec, "recorder"),
+                start_probe(args, out, "imu_ingest", sec, "imu_ingest")]
+
+    probes = [] if args.no_probes or args.probes_start != "before" else start_probes()
     argv = [sys.executable, "-m", "pendant_launch", "sim", "--bin", args.bin,
             "--platform", "pt", "--controller", "lqr", "--dds", args.dds, "--bus", "none",
             "--swap-at", "0", "--duration", str(args.duration), "--out", str(out / "run"),
-            "--secure", str(sec)]
+            "--secure", str(sec), "--start-delay", str(args.start_delay)]
     log("running: " + " ".join(argv))
     t0 = time.monotonic()
+    sim = subprocess.Popen(argv, env=dict(os.environ, PYTHONPATH=str(root / "launch"),
+                                          **dds_env(root)))
+    if not args.no_probes and args.probes_start == "after-ready":
+        # The launcher starts the operator's arm session once every service reported ready.
+        session_log = out / "run" / "logs" / "pendantctl_session.log"
+        while sim.poll() is None and not session_log.exists():
+            time.sleep(0.1)
+        time.sleep(5.0)  # and the stack's own handshakes and endpoint matches done
+        probes = start_probes()
+        log(f"probes started {time.monotonic() - t0:.1f} s after the run, the stack ready")
     try:
-        rc = subprocess.run(argv, env=dict(os.environ, PYTHONPATH=str(root / "launch"),
-                                           **dds_env(root)),
-                            timeout=args.duration + 150).returncode
+        rc = sim.wait(timeout=args.duration + 150)
     except subprocess.TimeoutExpired:
+        sim.kill()
+        sim.wait()
         rc = 124
     wall = time.monotonic() - t0
     results = {p[0]: stop_probe(out, p) for p in probes}
@@ -253,14 +258,11 @@ def main():
             f"{following} followed commands"
             + (" (the probes sent disarm every 200 ms)" if probes else ""))
     # The run's own recorder presents the recorder identity (read everything, write nothing).
-    stats = run / "run.stats.json"
-    written = json.loads(stats.read_text()).get("channels", {}) if stats.exists() else {}
-    loop = ["pendant/sensors/attitude", "pendant/measurement", "pendant/estimate",
-            "pendant/control/wrench", "pendant/actuation/thrusts"]
+    written, missing = recorded(run / "run.stats.json", [
+        "pendant/sensors/attitude", "pendant/measurement", "pendant/estimate",
+        "pendant/control/wrench", "pendant/actuation/thrusts"])
     c.check("the run's pendant-record (recorder identity) recorded every topic of the loop",
-            all(written.get(t, {}).get("written", 0) > 0 for t in loop),
-            f"written {[written.get(t, {}).get('written', 0) for t in loop]} for {loop}"
-            + ("" if stats.exists() else f" ({stats} missing: see logs/recorder.log)"))
+            all(written.values()), f"written {written}{missing}")
     c.check("esc_output kept one command channel", esc.get("failovers", 0) == 0,
             f"failovers {esc.get('failovers')}, active channel {esc.get('active_channel')}")
 

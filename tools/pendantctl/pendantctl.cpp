@@ -6,7 +6,11 @@
 //   pendantctl arm | disarm                     operator arming; waits until esc_output reports it
 //   pendantctl disturb --wrench Fx,Fy,Fz,Mx,My,Mz [--duration S] [--step]
 //   pendantctl wait --ready svc,svc,... [--timeout S]   exit 0 once each reports active
-//   pendantctl snapshot --out FILE [--listen S] newest health of every service as JSON
+//   pendantctl snapshot --out FILE [--listen S] [--until svc,svc,...]
+//                                               newest health of every service as JSON; with
+//                                               --until, written once each of those services'
+//                                               health and the active controller arrived (at
+//                                               most S after the start)
 //   pendantctl session                          commands from stdin (arm, disarm, controller NAME)
 //                                               through one participant that stays discovered;
 //                                               sends the operator heartbeat while it runs
@@ -414,9 +418,38 @@ nlohmann::json to_json(const StackView& view) {
   return j;
 }
 
-int cmd_snapshot(dds::Participant& p, const std::string& out, double listen_s) {
+// Whether the view holds a report of each named service and the (latched) active controller.
+bool complete(const StackView& view, const std::vector<std::string>& names) {
+  if (!view.active_controller()) return false;
+  return std::all_of(names.begin(), names.end(),
+                     [&](const std::string& n) { return view.services().count(n) > 0; });
+}
+
+int cmd_snapshot(dds::Participant& p, const std::string& out, double listen_s,
+                 const std::string& until) {
   StackView view(p);
-  sleep_polling(view, std::chrono::milliseconds(static_cast<int>(listen_s * 1000)));
+  const auto listen = std::chrono::milliseconds(static_cast<int>(listen_s * 1000));
+  if (until.empty()) {
+    sleep_polling(view, listen);
+  } else {
+    // A fresh participant discovers each service in its own time (secured, after a handshake with
+    // each), so a fixed listen is either too short for the slowest or long for every run.
+    const auto names = split(until);
+    const auto end = std::chrono::steady_clock::now() + listen;
+    while (std::chrono::steady_clock::now() < end && !complete(view, names)) {
+      view.poll();
+      std::this_thread::sleep_for(20ms);
+    }
+    // Half a second more for the ESC telemetry (esc_output.telemetry_hz, 10 Hz by default), which
+    // comes only where ESCs report and so is not waited for.
+    sleep_polling(view, std::min(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                     end - std::chrono::steady_clock::now()),
+                                 std::chrono::milliseconds(500)));
+    if (!complete(view, names)) {
+      std::fprintf(stderr, "pendantctl: snapshot after %.1f s without all of %s\n", listen_s,
+                   until.c_str());
+    }
+  }
   std::ofstream f(out);
   if (!f) {
     std::fprintf(stderr, "pendantctl: cannot write %s\n", out.c_str());
@@ -533,7 +566,12 @@ int main(int argc, char** argv) {
   auto* snapshot =
       app.add_subcommand("snapshot", "write the newest health of every service as JSON");
   snapshot->add_option("--out", out, "JSON file")->required();
-  snapshot->add_option("--listen", listen_s, "seconds to listen")->capture_default_str();
+  snapshot->add_option("--listen", listen_s, "seconds to listen (with --until: at most)")
+      ->capture_default_str();
+  std::string until;
+  snapshot->add_option("--until", until,
+                       "comma-separated service names: write once each of them and the active "
+                       "controller reported");
 
   auto* session = app.add_subcommand(
       "session",
@@ -554,7 +592,7 @@ int main(int argc, char** argv) {
     if (*disarm) return ctl::cmd_arm(participant, false, timeout_s);
     if (*disturb) return ctl::cmd_disturb(participant, wrench, duration_s, step, timeout_s);
     if (*wait) return ctl::cmd_wait(participant, ready, timeout_s);
-    if (*snapshot) return ctl::cmd_snapshot(participant, out, listen_s);
+    if (*snapshot) return ctl::cmd_snapshot(participant, out, listen_s, until);
     if (*session) return ctl::cmd_session(participant, timeout_s);
     if (*heartbeat) return ctl::cmd_heartbeat(participant, heartbeat_s);
   } catch (const std::exception& e) {
