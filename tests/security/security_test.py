@@ -2,7 +2,8 @@
 """The secured stack against outside participants (issue 20, item 4).
 
   security_test.py --root SRC --bin DIR --probe pendant_security_probe --out DIR --dds V
-                   --settle-bound S [--duration S] [--no-probes]
+                   --settle-bound S [--duration S] [--no-probes] [--start-delay S]
+                   [--probes-start before|after-ready]
 
 Makes a security folder (deploy/security/pendant-security init) and a foreign authority's, runs the
 whole stack secure (`pendant sim --secure DIR --bus none`: DDS only, natively) and beside it four
@@ -20,7 +21,9 @@ active; the outsider and the foreign participant match nothing and read nothing;
 write the recorder tries and every read the imu_ingest identity has no permission for is refused
 at creation, while each reads what it is allowed to (the positive control that the probe does
 receive where permitted). With --no-probes the stack runs secured alone (what a vehicle runs): the
-checks of the stack, none of the probes'. Exit 0 pass, 1 fail.
+checks of the stack, none of the probes'. --start-delay passes the launcher's seconds between
+process starts; --probes-start after-ready starts the probes 5 s after the stack reported ready.
+Exit 0 pass, 1 fail.
 """
 import argparse
 import csv
@@ -203,9 +206,12 @@ def main():
         session_log = out / "run" / "logs" / "pendantctl_session.log"
         while sim.poll() is None and not session_log.exists():
             time.sleep(0.1)
-        time.sleep(5.0)  # and the stack's own handshakes and endpoint matches done
+        ready = session_log.exists()
+        if ready:
+            time.sleep(5.0)  # and the stack's own handshakes and endpoint matches done
         probes = start_probes()
-        log(f"probes started {time.monotonic() - t0:.1f} s after the run, the stack ready")
+        log(f"probes started {time.monotonic() - t0:.1f} s after the run, "
+            + ("5 s after the stack was ready" if ready else "the run ended before it was ready"))
     try:
         rc = sim.wait(timeout=args.duration + 150)
     except subprocess.TimeoutExpired:
